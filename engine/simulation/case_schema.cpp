@@ -1,0 +1,521 @@
+#include "simulation/case_schema.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace pyrobed::simulation {
+
+namespace {
+
+using config::Key;
+using config::Presence;
+using config::SectionKind;
+
+std::string identifier_check(const toml::node& n) {
+    const std::string s = *n.value_exact<std::string>();
+    if (s == "wall") return "'wall' is reserved for the domain walls";
+    auto alpha = [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+    };
+    auto alnum = [&](char c) { return alpha(c) || (c >= '0' && c <= '9') || c == '-'; };
+    if (s.empty() || !alpha(s.front()) || !std::all_of(s.begin(), s.end(), alnum))
+        return "a name starts with a letter or '_' and has only letters, digits, '_' and '-'";
+    return "";
+}
+
+config::Schema build_schema() {
+    config::Schema s;
+
+    auto& domain = s.add_section("domain", "The simulation box.");
+    domain.add(Key::float3("lo_m", "m", "lower corner of the box"));
+    domain.add(Key::float3("hi_m", "m", "upper corner of the box; hi > lo on every axis"));
+    domain.add(Key::bool3("periodic", "per axis; non-periodic faces are plane walls")
+                   .with_default("[false, false, false]"));
+    domain.add(Key::float3("gravity_m_s2", "m/s^2", "gravitational acceleration"));
+
+    auto& materials = s.add_section("materials", "Solid materials.", SectionKind::array);
+    materials.add(Key::string("name", "identifier used by [[contact.pairs]] and [[insert]]; not "
+                                      "'wall'")
+                      .with_check(identifier_check));
+    materials.add(Key::floating("density_kg_m3", "kg/m^3", "(0, inf)", "solid density"));
+
+    s.add_section("contact",
+                  "Contact laws: linear spring-dashpot with Coulomb friction (PHYSICS.md §3.1). "
+                  "Every pair of materials that can meet needs a law, and every material a wall "
+                  "law unless all three axes are periodic.");
+    auto& pairs = s.add_section("contact.pairs",
+                                "The law between two materials, or a material and the walls.",
+                                SectionKind::array);
+    pairs.add(Key::string2("materials", "the two materials, [\"sand\", \"glass\"], or "
+                                        "[\"sand\", \"wall\"] for the walls"));
+    pairs.add(Key::floating("stiffness_n_m", "N/m", "(0, inf)", "normal spring stiffness k_n"));
+    pairs.add(Key::floating("restitution", "-", "(0, 1]", "normal coefficient of restitution e_n"));
+    pairs.add(Key::floating("friction", "-", "[0, inf)", "Coulomb friction coefficient μ"));
+    pairs.add(
+        Key::floating("tangential_stiffness_ratio", "-", "(0, inf)", "k_t/k_n (MFiX uses 2/7)"));
+    pairs.add(
+        Key::floating("tangential_damping_ratio", "-", "[0, inf)", "η_t/η_n (MFiX uses 1/2)"));
+
+    auto& insert = s.add_section("insert", "Initial particles.", SectionKind::array);
+    insert.add(Key::enumeration("kind", {"lattice", "random", "file"},
+                                "lattice: cubic lattice in a box; random: random positions in a "
+                                "box; file: positions from a CSV file"));
+    insert.add(Key::string("material", "a [[materials]] name"));
+    insert.add(Key::floating("diameter_m", "m", "(0, inf)",
+                             "particle diameter; for kind = file, of rows without a diameter"));
+    insert.add(Key::float3("box_lo_m", "m", "lower corner of the box holding the particle centres")
+                   .when("kind", {"lattice", "random"}));
+    insert.add(Key::float3("box_hi_m", "m", "upper corner of the box holding the particle centres")
+                   .when("kind", {"lattice", "random"}));
+    insert.add(Key::floating("spacing_m", "m", "(0, inf)",
+                             "cubic lattice spacing, at least the diameter; first centre at "
+                             "box_lo_m + spacing/2")
+                   .when("kind", {"lattice"}));
+    insert.add(Key::integer("count", "[1, 1e9]", "number of particles").when("kind", {"random"}));
+    insert.add(Key::integer("seed", "[0, 2^63)", "placement seed")
+                   .with_default("1")
+                   .when("kind", {"random"}));
+    insert.add(Key::string("file", "CSV with x,y,z[,d] in metres, '#' starts a comment; "
+                                   "relative to the case file's directory")
+                   .when("kind", {"file"}));
+    insert.add(Key::enumeration("velocity", {"zero", "fixed", "gaussian"}, "initial velocities")
+                   .with_default("\"zero\""));
+    insert.add(Key::float3("velocity_m_s", "m/s", "the initial velocity of every particle")
+                   .when("velocity", {"fixed"}));
+    insert.add(Key::floating("velocity_sigma_m_s", "m/s", "[0, inf)",
+                             "per-component standard deviation; zero net momentum")
+                   .when("velocity", {"gaussian"}));
+    insert.add(Key::integer("velocity_seed", "[0, 2^63)", "seed of the gaussian velocities")
+                   .with_default("12345")
+                   .when("velocity", {"gaussian"}));
+
+    auto& neighbor = s.add_section("neighbor", "Verlet neighbour lists.");
+    neighbor.add(Key::floating("skin_m", "m", "(0, inf)",
+                               "Verlet skin; lists are rebuilt when a particle moved skin/2"));
+    neighbor.add(Key::integer("sort_every", "[0, 1e9]",
+                              "rebuilds between spatial sorts of the particles; 0 never")
+                     .with_default("20"));
+
+    auto& time = s.add_section("time", "Time integration.");
+    time.add(Key::floating("dt_s", "s", "(0, inf)", "time step"));
+    time.add(Key::integer("steps", "[0, 1e15]", "number of steps"));
+
+    auto& stability =
+        s.add_section("stability", "Run-time checks.", SectionKind::table, Presence::optional);
+    stability.add(Key::floating("tc_ratio_warn", "-", "(1, inf)",
+                                "warn when contact time t_c / dt is below this")
+                      .with_default("20.0"));
+    stability.add(Key::floating("tc_ratio_error", "-", "(1, inf)",
+                                "stop when t_c / dt is below this, unless allow_low_tc_ratio; "
+                                "less than tc_ratio_warn")
+                      .with_default("5.0"));
+    stability.add(Key::boolean("allow_low_tc_ratio", "run even if t_c / dt < tc_ratio_error")
+                      .with_default("false"));
+    stability.add(Key::floating("overlap_warn", "-", "(0, 1)",
+                                "warn when the largest overlap / smaller diameter exceeds this")
+                      .with_default("0.05"));
+    stability.add(Key::floating("overlap_error", "-", "(0, 1)",
+                                "stop when the largest overlap / smaller diameter exceeds this; "
+                                "more than overlap_warn")
+                      .with_default("0.25"));
+    stability.add(Key::integer("check_every", "[1, 1e9]",
+                               "steps between NaN, escape and overlap "
+                               "checks")
+                      .with_default("100"));
+
+    auto& parallel =
+        s.add_section("parallel", "Domain decomposition.", SectionKind::table, Presence::optional);
+    parallel.add(Key::floating("rebalance_threshold", "-", "[1, inf)",
+                               "recompute cut planes when max/mean particles per rank exceeds it")
+                     .with_default("1.2"));
+    parallel.add(Key::integer("rebalance_check_every", "[1, 1e9]",
+                              "neighbour rebuilds between load-balance checks")
+                     .with_default("10"));
+    parallel.add(Key::int3("ranks_per_axis", "[0, 1e6]", "ranks per axis; 0 = automatic")
+                     .with_default("[0, 0, 0]"));
+
+    auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
+    output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
+                   .with_default("1000"));
+
+    return s;
+}
+
+Vec3 vec3(const std::array<double, 3>& a) {
+    return {a[0], a[1], a[2]};
+}
+
+const char* axis_name(int d) {
+    return d == 0 ? "x" : (d == 1 ? "y" : "z");
+}
+
+std::string num(double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+}
+
+const toml::table& sub_table(const toml::table& t, std::string_view key) {
+    const toml::table* r = t.get_as<toml::table>(key);
+    if (!r) throw InternalError("case: validated section '" + std::string(key) + "' is absent");
+    return *r;
+}
+
+std::string quoted_list(const std::string& a, const std::string& b) {
+    return "[\"" + a + "\", \"" + b + "\"]";
+}
+
+/// Cross-checks between sections, and conversion to Case. Runs on a schema-valid document.
+class Builder {
+public:
+    explicit Builder(const config::Document& doc)
+        : doc_(doc)
+        , root_(doc.table()) {}
+
+    Case build() {
+        Case c;
+        c.file = doc_.source_name();
+        domain(c);
+        materials(c);
+        pairs(c);
+        inserts(c);
+        coverage(c);
+        others(c);
+        errors_.throw_if_any();
+        return c;
+    }
+
+private:
+    void error(const toml::node& at, const std::string& msg, const toml::node* fallback = nullptr) {
+        doc_.add_error(errors_, at, msg, fallback);
+    }
+
+    void domain(Case& c) {
+        const toml::table& d = sub_table(root_, "domain");
+        c.domain.lo_m = vec3(config::get_float3(d, "lo_m"));
+        c.domain.hi_m = vec3(config::get_float3(d, "hi_m"));
+        c.domain.periodic = config::get_bool3(d, "periodic");
+        c.domain.gravity_m_s2 = vec3(config::get_float3(d, "gravity_m_s2"));
+        for (int a = 0; a < 3; ++a) {
+            if (!(c.domain.hi_m[a] > c.domain.lo_m[a])) {
+                error(*d.get("hi_m"),
+                      "domain.hi_m = " + config::format_value(*d.get("hi_m")) +
+                          " (m) must exceed domain.lo_m = " + config::format_value(*d.get("lo_m")) +
+                          " on every axis; " + axis_name(a) + ": " + num(c.domain.hi_m[a]) +
+                          " <= " + num(c.domain.lo_m[a]),
+                      &d);
+                domain_ok_ = false;
+                break;
+            }
+        }
+    }
+
+    void materials(Case& c) {
+        const auto tables = config::get_tables(root_, "materials");
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            particles::Material m;
+            m.name = config::get_string(t, "name");
+            m.density_kg_m3 = config::get_float(t, "density_kg_m3");
+            auto it = material_node_.find(m.name);
+            if (it != material_node_.end()) {
+                error(*t.get("name"), "materials[" + std::to_string(i) + "].name = \"" + m.name +
+                                          "\" is a duplicate; first defined at " +
+                                          doc_.where(*it->second));
+            } else {
+                material_node_[m.name] = t.get("name");
+                material_names_.push_back(m.name);
+            }
+            c.materials.push_back(std::move(m));
+        }
+    }
+
+    bool known_material(const std::string& name) const { return material_node_.count(name) > 0; }
+
+    void pairs(Case& c) {
+        const toml::table& contact = sub_table(root_, "contact");
+        const auto tables = config::get_tables(contact, "pairs");
+        std::vector<std::string> with_wall = material_names_;
+        with_wall.push_back("wall");
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            const std::string path = "contact.pairs[" + std::to_string(i) + "]";
+            const auto names = config::get_string2(t, "materials");
+            const toml::array& arr = *t.get("materials")->as_array();
+            contact::PairLaw law;
+            law.material_a = names[0];
+            law.material_b = names[1];
+            law.stiffness_n_m = config::get_float(t, "stiffness_n_m");
+            law.restitution = config::get_float(t, "restitution");
+            law.friction = config::get_float(t, "friction");
+            law.tangential_stiffness_ratio = config::get_float(t, "tangential_stiffness_ratio");
+            law.tangential_damping_ratio = config::get_float(t, "tangential_damping_ratio");
+            law.where = doc_.where(t);
+            bool ok = true;
+            for (int j = 0; j < 2; ++j) {
+                const std::string shown =
+                    path + ".materials[" + std::to_string(j) + "] = \"" + names[j] + "\"";
+                if (names[j] == "wall" && j == 0) {
+                    error(*arr.get(0), shown + ": 'wall' may only be the second entry, e.g. " +
+                                           quoted_list(names[1], "wall"));
+                    ok = false;
+                } else if (names[j] != "wall" && !known_material(names[j])) {
+                    error(*arr.get(j),
+                          shown + " is not a material in [[materials]]" +
+                              config::did_you_mean(names[j], j == 0 ? material_names_ : with_wall));
+                    ok = false;
+                }
+            }
+            if (ok) {
+                const auto key = std::minmax(names[0], names[1]);
+                auto it = pair_node_.find(key);
+                if (it != pair_node_.end()) {
+                    error(*t.get("materials"),
+                          path + ".materials = " + config::format_value(*t.get("materials")) +
+                              " repeats the law at " + doc_.where(*it->second));
+                } else {
+                    pair_node_[key] = &t;
+                }
+            }
+            c.contact_pairs.push_back(std::move(law));
+        }
+    }
+
+    void inserts(Case& c) {
+        const auto tables = config::get_tables(root_, "insert");
+        const std::filesystem::path base = std::filesystem::path(doc_.source_name()).parent_path();
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            const std::string path = "insert[" + std::to_string(i) + "]";
+            particles::InsertRegion r;
+            const std::string kind = config::get_string(t, "kind");
+            r.kind = kind == "lattice"  ? particles::InsertRegion::Kind::lattice
+                     : kind == "random" ? particles::InsertRegion::Kind::random
+                                        : particles::InsertRegion::Kind::file;
+            r.material = config::get_string(t, "material");
+            r.diameter_m = config::get_float(t, "diameter_m");
+            r.where = doc_.where(t);
+            if (!known_material(r.material)) {
+                error(*t.get("material"), path + ".material = \"" + r.material +
+                                              "\" is not a material in [[materials]]" +
+                                              config::did_you_mean(r.material, material_names_));
+            } else {
+                used_.push_back({r.material, &t, i});
+            }
+            if (kind == "lattice" || kind == "random") {
+                r.lo_m = vec3(config::get_float3(t, "box_lo_m"));
+                r.hi_m = vec3(config::get_float3(t, "box_hi_m"));
+                box_checks(c, t, path, r);
+            }
+            if (kind == "lattice") {
+                r.spacing_m = config::get_float(t, "spacing_m");
+                if (r.spacing_m < r.diameter_m)
+                    error(*t.get("spacing_m"),
+                          path + ".spacing_m = " + config::format_value(*t.get("spacing_m")) +
+                              " (m) is smaller than " + path +
+                              ".diameter_m = " + config::format_value(*t.get("diameter_m")) +
+                              "; lattice particles would overlap");
+            }
+            if (kind == "random") {
+                r.count = config::get_int(t, "count");
+                r.seed = static_cast<std::uint64_t>(config::get_int(t, "seed"));
+            }
+            if (kind == "file") {
+                const std::string given = config::get_string(t, "file");
+                std::filesystem::path p(given);
+                if (p.is_relative() && !base.empty()) p = (base / p).lexically_normal();
+                r.file = p.string();
+                std::error_code ec;
+                if (!std::filesystem::is_regular_file(p, ec))
+                    error(*t.get("file"),
+                          path + ".file = \"" + given + "\" is not a readable file" +
+                              (r.file != given ? " (resolved to " + r.file + ")" : std::string()));
+            }
+            const std::string velocity = config::get_string(t, "velocity");
+            r.velocity.seed = 12345;
+            if (velocity == "zero") {
+                r.velocity.kind = particles::VelocityInit::Kind::zero;
+            } else if (velocity == "fixed") {
+                r.velocity.kind = particles::VelocityInit::Kind::fixed;
+                r.velocity.fixed_m_s = vec3(config::get_float3(t, "velocity_m_s"));
+            } else {
+                r.velocity.kind = particles::VelocityInit::Kind::gaussian;
+                r.velocity.sigma_m_s = config::get_float(t, "velocity_sigma_m_s");
+                r.velocity.seed = static_cast<std::uint64_t>(config::get_int(t, "velocity_seed"));
+            }
+            c.inserts.push_back(std::move(r));
+        }
+    }
+
+    void box_checks(const Case& c, const toml::table& t, const std::string& path,
+                    const particles::InsertRegion& r) {
+        const toml::node& lo = *t.get("box_lo_m");
+        const toml::node& hi = *t.get("box_hi_m");
+        for (int a = 0; a < 3; ++a) {
+            if (!(r.hi_m[a] > r.lo_m[a])) {
+                error(hi, path + ".box_hi_m = " + config::format_value(hi) + " (m) must exceed " +
+                              path + ".box_lo_m = " + config::format_value(lo) +
+                              " on every axis; " + axis_name(a) + ": " + num(r.hi_m[a]) +
+                              " <= " + num(r.lo_m[a]));
+                return;
+            }
+        }
+        if (!domain_ok_) return;
+        for (int a = 0; a < 3; ++a) {
+            if (r.lo_m[a] < c.domain.lo_m[a]) {
+                error(lo, path + ".box_lo_m = " + config::format_value(lo) +
+                              " (m) is outside the domain; " + axis_name(a) + ": " +
+                              num(r.lo_m[a]) + " < domain.lo_m " + num(c.domain.lo_m[a]));
+                return;
+            }
+        }
+        for (int a = 0; a < 3; ++a) {
+            if (r.hi_m[a] > c.domain.hi_m[a]) {
+                error(hi, path + ".box_hi_m = " + config::format_value(hi) +
+                              " (m) is outside the domain; " + axis_name(a) + ": " +
+                              num(r.hi_m[a]) + " > domain.hi_m " + num(c.domain.hi_m[a]));
+                return;
+            }
+        }
+    }
+
+    /// Every pair of used materials needs a law; every used material a wall law unless fully
+    /// periodic. Reported at the insert that first uses the later material.
+    void coverage(const Case& c) {
+        std::vector<const Use*> first; // first use of each material, in insert order
+        for (const Use& u : used_) {
+            if (std::none_of(first.begin(), first.end(),
+                             [&](const Use* f) { return f->material == u.material; }))
+                first.push_back(&u);
+        }
+        const bool all_periodic =
+            c.domain.periodic[0] && c.domain.periodic[1] && c.domain.periodic[2];
+        for (std::size_t j = 0; j < first.size(); ++j) {
+            const Use& u = *first[j];
+            const std::string at =
+                "insert[" + std::to_string(u.index) + "] uses material '" + u.material + "': ";
+            for (std::size_t i = 0; i <= j; ++i) {
+                const std::string& other = first[i]->material;
+                if (pair_node_.count(std::minmax(other, u.material))) continue;
+                const std::string between =
+                    i == j ? "between '" + u.material + "' particles"
+                           : "between materials '" + other + "' and '" + u.material + "'";
+                error(*u.table, at + "no contact law " + between +
+                                    "; add a [[contact.pairs]] with materials = " +
+                                    quoted_list(other, u.material));
+            }
+            if (!all_periodic && !pair_node_.count(std::minmax(u.material, std::string("wall"))))
+                error(*u.table, at +
+                                    "no wall contact law; add a [[contact.pairs]] with "
+                                    "materials = " +
+                                    quoted_list(u.material, "wall") +
+                                    ", or make all three axes periodic");
+        }
+    }
+
+    void others(Case& c) {
+        const toml::table& n = sub_table(root_, "neighbor");
+        c.neighbor.skin_m = config::get_float(n, "skin_m");
+        c.neighbor.sort_every = config::get_int(n, "sort_every");
+
+        const toml::table& t = sub_table(root_, "time");
+        c.time.dt_s = config::get_float(t, "dt_s");
+        c.time.steps = config::get_int(t, "steps");
+
+        const toml::table& s = sub_table(root_, "stability");
+        c.stability.tc_ratio_warn = config::get_float(s, "tc_ratio_warn");
+        c.stability.tc_ratio_error = config::get_float(s, "tc_ratio_error");
+        c.stability.allow_low_tc_ratio = config::get_bool(s, "allow_low_tc_ratio");
+        c.stability.overlap_warn = config::get_float(s, "overlap_warn");
+        c.stability.overlap_error = config::get_float(s, "overlap_error");
+        c.stability.check_every = config::get_int(s, "check_every");
+        if (!(c.stability.tc_ratio_error < c.stability.tc_ratio_warn))
+            error(*s.get("tc_ratio_error"),
+                  "stability.tc_ratio_error = " + config::format_value(*s.get("tc_ratio_error")) +
+                      " (-) must be smaller than stability.tc_ratio_warn = " +
+                      config::format_value(*s.get("tc_ratio_warn")),
+                  s.get("tc_ratio_warn"));
+        if (!(c.stability.overlap_warn < c.stability.overlap_error))
+            error(*s.get("overlap_error"),
+                  "stability.overlap_error = " + config::format_value(*s.get("overlap_error")) +
+                      " (-) must be larger than stability.overlap_warn = " +
+                      config::format_value(*s.get("overlap_warn")),
+                  s.get("overlap_warn"));
+
+        const toml::table& p = sub_table(root_, "parallel");
+        c.parallel.rebalance_threshold = config::get_float(p, "rebalance_threshold");
+        c.parallel.rebalance_check_every = config::get_int(p, "rebalance_check_every");
+        const auto ranks = config::get_int3(p, "ranks_per_axis");
+        for (int a = 0; a < 3; ++a) c.parallel.ranks_per_axis[a] = static_cast<int>(ranks[a]);
+
+        const toml::table& o = sub_table(root_, "output");
+        c.output.thermo_every = config::get_int(o, "thermo_every");
+    }
+
+    struct Use {
+        std::string material;
+        const toml::table* table;
+        std::size_t index;
+    };
+
+    const config::Document& doc_;
+    const toml::table& root_;
+    config::ErrorList errors_;
+    bool domain_ok_ = true;
+    std::map<std::string, const toml::node*> material_node_;
+    std::vector<std::string> material_names_;
+    std::map<std::pair<std::string, std::string>, const toml::table*> pair_node_;
+    std::vector<Use> used_;
+};
+
+} // namespace
+
+const config::Schema& case_schema() {
+    static const config::Schema schema = build_schema();
+    return schema;
+}
+
+Case parse_case(const std::string& toml_text, const std::string& source_name,
+                const std::vector<std::string>& overrides) {
+    config::Document doc = config::Document::parse(toml_text, source_name);
+    for (const std::string& o : overrides) doc.apply_override(case_schema(), o);
+    doc.validate(case_schema());
+    Case c = Builder(doc).build();
+    c.resolved_toml = doc.to_toml();
+    return c;
+}
+
+Case read_case(const std::string& path, const std::vector<std::string>& overrides) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw InputError("cannot read case file '" + path + "': it is a directory");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError("cannot read case file '" + path + "': " + std::strerror(errno));
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw InputError("cannot read case file '" + path + "': read error");
+    return parse_case(text.str(), path, overrides);
+}
+
+std::string case_reference_markdown() {
+    return config::markdown_reference(
+        case_schema(), "Case file reference",
+        "Generated from the schema in `engine/simulation/case_schema.cpp` by "
+        "`pyrobed schema > docs/case-reference.md`; do not edit by hand.\n\n"
+        "A case is a TOML file. Units are SI and appear in the key names (`_m`, `_s`, "
+        "`_kg_m3`, ...). Keys marked *required* have no default: physics parameters must be "
+        "given explicitly. Ranges use interval notation: `(0, 1]` excludes 0 and includes 1. "
+        "Any key can be overridden on the command line with `--set key=value`, e.g. "
+        "`--set time.steps=100` or `--set contact.pairs[0].friction=0.2`.");
+}
+
+} // namespace pyrobed::simulation
