@@ -1,0 +1,197 @@
+#include "contact/contact_forces.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pyrobed::contact {
+
+ContactModel ContactModel::build(const std::vector<std::string>& names,
+                                 const std::vector<PairLaw>& laws) {
+    ContactModel m;
+    m.n_materials = static_cast<int>(names.size());
+    const auto n = names.size();
+    m.pair.assign(n * n, {});
+    m.wall.assign(n, {});
+    m.has_pair.assign(n * n, 0);
+    m.has_wall.assign(n, 0);
+    auto index = [&](const std::string& s) {
+        auto it = std::find(names.begin(), names.end(), s);
+        return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+    };
+    for (const auto& law : laws) {
+        const int a = index(law.material_a);
+        PYROBED_VERIFY(a >= 0, "unknown material " << law.material_a);
+        const auto c = coefficients(law);
+        if (law.material_b == "wall") {
+            m.wall[static_cast<std::size_t>(a)] = c;
+            m.has_wall[static_cast<std::size_t>(a)] = 1;
+            continue;
+        }
+        const int b = index(law.material_b);
+        PYROBED_VERIFY(b >= 0, "unknown material " << law.material_b);
+        for (auto k : {static_cast<std::size_t>(a) * n + static_cast<std::size_t>(b),
+                       static_cast<std::size_t>(b) * n + static_cast<std::size_t>(a)}) {
+            m.pair[k] = c;
+            m.has_pair[k] = 1;
+        }
+    }
+    return m;
+}
+
+void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
+                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
+                     ContactStats& stats) {
+    const std::size_t n = p.n_local();
+    const auto n_owned = static_cast<std::int32_t>(p.n_owned());
+    const Vec3* x = p.x.data();
+    const Vec3* v = p.v.data();
+    const Vec3* w = p.omega.data();
+    const double* r = p.radius.data();
+    const double* m = p.mass.data();
+    const std::int32_t* mat = p.material.data();
+    Vec3* f = p.force.data();
+    Vec3* t = p.torque.data();
+    const std::int32_t* nbr = list.nbr.data();
+    Vec3* xi = shear.data();
+    const bool single_material = model.n_materials == 1;
+    const LawCoefficients& law0 = model.pair[0];
+
+    double contacts = 0, max_ratio = stats.max_overlap_ratio;
+    std::int32_t max_i = -1;
+    for (std::size_t ii = 0; ii < n; ++ii) {
+        const auto i = static_cast<std::int32_t>(ii);
+        const std::int32_t k0 = list.first[ii], k1 = list.first[ii + 1];
+        if (k0 == k1) continue;
+        const Vec3 xi_pos = x[ii];
+        const double ri = r[ii];
+        Vec3 fi{}, ti{};
+        for (std::int32_t k = k0; k < k1; ++k) {
+            const std::int32_t j = nbr[k];
+            const Vec3 d = xi_pos - x[j];
+            const double rsum = ri + r[j];
+            const double d2 = dot(d, d);
+            if (d2 >= rsum * rsum) {
+                xi[k] = Vec3{};
+                continue;
+            }
+            const double dist = std::sqrt(d2);
+            const double overlap = rsum - dist;
+            const double m_eff = m[ii] * m[j] / (m[ii] + m[j]);
+            const Vec3 vr = v[ii] - v[j];
+            const Vec3 wr = ri * w[ii] + r[j] * w[j];
+            const LawCoefficients& c = single_material ? law0 : model.law(mat[ii], mat[j]);
+            const ContactResult res = spring_dashpot(c, d, dist, overlap, vr, wr, m_eff, dt, xi[k]);
+            fi += res.force;
+            ti -= ri * res.n_cross_ft;
+            f[j] -= res.force;
+            t[j] -= r[j] * res.n_cross_ft;
+            contacts += (i < n_owned && j < n_owned) ? 1.0 : 0.5;
+            const double ratio = overlap / (2.0 * std::min(ri, r[j]));
+            if (ratio > max_ratio) {
+                max_ratio = ratio;
+                max_i = i < n_owned ? i : j;
+            }
+        }
+        f[ii] += fi;
+        t[ii] += ti;
+    }
+    stats.contacts += contacts;
+    if (max_i >= 0) {
+        stats.max_overlap_ratio = max_ratio;
+        stats.max_overlap_id = p.id[static_cast<std::size_t>(max_i)];
+        stats.max_overlap_x = p.x[static_cast<std::size_t>(max_i)];
+    }
+}
+
+void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,
+                     const ContactModel& model, WallContacts& wc, double dt, ContactStats& stats) {
+    for (std::size_t k = 0; k < wc.particle.size(); ++k) {
+        const auto i = static_cast<std::size_t>(wc.particle[k]);
+        const Wall& wall = walls[static_cast<std::size_t>(wc.wall[k])];
+        const double s = wall.distance(p.x[i]);
+        const double overlap = p.radius[i] - s;
+        if (overlap <= 0) {
+            wc.xi[k] = Vec3{};
+            continue;
+        }
+        const Vec3 nw = wall.normal();
+        const double dist = std::max(s, 1e-3 * p.radius[i]); // centre behind the wall: keep n
+        const Vec3 d = dist * nw;
+        const LawCoefficients& c = model.wall[static_cast<std::size_t>(p.material[i])];
+        const ContactResult res = spring_dashpot(c, d, dist, overlap, p.v[i],
+                                                 p.radius[i] * p.omega[i], p.mass[i], dt, wc.xi[k]);
+        p.force[i] += res.force;
+        p.torque[i] -= p.radius[i] * res.n_cross_ft;
+        stats.wall_contacts += 1;
+        const double ratio = overlap / (2.0 * p.radius[i]);
+        if (ratio > stats.max_overlap_ratio) {
+            stats.max_overlap_ratio = ratio;
+            stats.max_overlap_id = p.id[i];
+            stats.max_overlap_x = p.x[i];
+        }
+    }
+}
+
+void collect_history(const particles::ParticleStore& p, const particles::NeighborList& list,
+                     const std::vector<Vec3>& shear, const std::vector<Wall>& walls,
+                     const WallContacts& wc, std::vector<HistoryRecord>& out,
+                     std::vector<std::array<std::int32_t, 2>>& owner_index) {
+    out.clear();
+    owner_index.clear();
+    const auto n_owned = static_cast<std::int32_t>(p.n_owned());
+    const std::size_t n = p.n_local();
+    for (std::size_t ii = 0; ii + 1 <= n && ii < list.first.size() - 1; ++ii) {
+        for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
+            const Vec3& s = shear[static_cast<std::size_t>(k)];
+            if (s.x == 0 && s.y == 0 && s.z == 0) continue;
+            const auto i = static_cast<std::int32_t>(ii);
+            const std::int32_t j = list.nbr[static_cast<std::size_t>(k)];
+            const std::uint64_t a = p.id[ii], b = p.id[static_cast<std::size_t>(j)];
+            out.push_back(a < b ? HistoryRecord{a, b, s} : HistoryRecord{b, a, -s});
+            owner_index.push_back({i < n_owned ? i : -1, j < n_owned ? j : -1});
+        }
+    }
+    for (std::size_t k = 0; k < wc.particle.size(); ++k) {
+        const Vec3& s = wc.xi[k];
+        if (s.x == 0 && s.y == 0 && s.z == 0) continue;
+        const std::int32_t i = wc.particle[k];
+        out.push_back({p.id[static_cast<std::size_t>(i)],
+                       wall_partner(walls[static_cast<std::size_t>(wc.wall[k])].code()), s});
+        owner_index.push_back({i, -1});
+    }
+}
+
+void restore_pair_history(const particles::ParticleStore& p, const particles::NeighborList& list,
+                          const HistoryTable& table, std::vector<Vec3>& shear) {
+    shear.assign(list.nbr.size(), Vec3{});
+    if (table.size() == 0) return;
+    const std::size_t n = p.n_local();
+    for (std::size_t ii = 0; ii < n; ++ii) {
+        const std::uint64_t a = p.id[ii];
+        for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
+            const std::uint64_t b = p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
+            const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
+            if (s) shear[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
+        }
+    }
+}
+
+void build_wall_contacts(const particles::ParticleStore& p, const std::vector<Wall>& walls,
+                         double skin, const HistoryTable& table, WallContacts& wc) {
+    wc.particle.clear();
+    wc.wall.clear();
+    wc.xi.clear();
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        for (std::size_t w = 0; w < walls.size(); ++w) {
+            if (walls[w].distance(p.x[i]) >= p.radius[i] + skin) continue;
+            wc.particle.push_back(static_cast<std::int32_t>(i));
+            wc.wall.push_back(static_cast<std::int8_t>(w));
+            const Vec3* s = table.size() ? table.find(p.id[i], wall_partner(walls[w].code())) : nullptr;
+            wc.xi.push_back(s ? *s : Vec3{});
+        }
+    }
+}
+
+} // namespace pyrobed::contact

@@ -1,0 +1,72 @@
+#pragma once
+// Contact forces over the neighbour list and the wall-contact list (the DEM force task).
+#include "contact/contact_history.hpp"
+#include "contact/contact_params.hpp"
+#include "contact/spring_dashpot.hpp"
+#include "contact/walls.hpp"
+#include "particles/neighbor_list.hpp"
+#include "particles/particle_store.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pyrobed::contact {
+
+/// Contact laws by material pair and material-wall, resolved from the case's [[contact.pairs]].
+struct ContactModel {
+    int n_materials = 0;
+    std::vector<LawCoefficients> pair; // [a * n + b], symmetric
+    std::vector<LawCoefficients> wall; // [a]
+    std::vector<char> has_pair, has_wall;
+
+    /// material_names index the particles' material field.
+    static ContactModel build(const std::vector<std::string>& material_names,
+                              const std::vector<PairLaw>& laws);
+    const LawCoefficients& law(int a, int b) const {
+        return pair[static_cast<std::size_t>(a * n_materials + b)];
+    }
+};
+
+/// Particles near walls at the last build, with their tangential history.
+struct WallContacts {
+    std::vector<std::int32_t> particle;
+    std::vector<std::int8_t> wall; // index into the wall vector
+    std::vector<Vec3> xi;
+};
+
+/// Diagnostics gathered by the force loops (this rank only).
+struct ContactStats {
+    double contacts = 0;           // pairs in contact (cross-rank pairs count 1/2 on each rank)
+    double wall_contacts = 0;
+    double max_overlap_ratio = 0;  // overlap / smaller diameter
+    std::uint64_t max_overlap_id = 0;
+    Vec3 max_overlap_x{};
+};
+
+/// Pair forces and torques on all local particles (ghost entries are scratch). shear is aligned
+/// with list.nbr. Forces and torques are accumulated (zero them first).
+void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
+                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
+                     ContactStats& stats);
+
+/// Wall forces on owned particles listed in wc.
+void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,
+                     const ContactModel& model, WallContacts& wc, double dt, ContactStats& stats);
+
+/// Records of every touching pair / wall contact with an owned particle (ξ != 0).
+/// owner_index receives, per record, the local indices of its owned endpoints (-1 if not owned).
+void collect_history(const particles::ParticleStore& p, const particles::NeighborList& list,
+                     const std::vector<Vec3>& shear, const std::vector<Wall>& walls,
+                     const WallContacts& wc, std::vector<HistoryRecord>& out,
+                     std::vector<std::array<std::int32_t, 2>>& owner_index);
+
+/// History for a freshly built list from the table (zero where absent).
+void restore_pair_history(const particles::ParticleStore& p, const particles::NeighborList& list,
+                          const HistoryTable& table, std::vector<Vec3>& shear);
+
+/// Rebuild the wall-contact list (owned particles within r + skin of a wall) and its history.
+void build_wall_contacts(const particles::ParticleStore& p, const std::vector<Wall>& walls,
+                         double skin, const HistoryTable& table, WallContacts& wc);
+
+} // namespace pyrobed::contact

@@ -1,0 +1,112 @@
+#include "decomposition/load_balance.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+namespace pyrobed::decomposition {
+
+std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts) {
+    const int n = static_cast<int>(marginal.size());
+    PYROBED_VERIFY(parts >= 1 && parts <= n, "parts " << parts << " bins " << n);
+    std::vector<double> prefix(marginal.size() + 1, 0.0);
+    for (std::size_t i = 0; i < marginal.size(); ++i) prefix[i + 1] = prefix[i] + marginal[i];
+    const double total = prefix.back();
+    std::vector<int> cuts(static_cast<std::size_t>(parts) + 1);
+    cuts[0] = 0;
+    cuts[static_cast<std::size_t>(parts)] = n;
+    for (int k = 1; k < parts; ++k) {
+        const double target = total * k / parts;
+        // nearest bin face to the target, keeping >= 1 bin per part on both sides
+        int c = static_cast<int>(std::lower_bound(prefix.begin(), prefix.end(), target) -
+                                 prefix.begin());
+        if (c > 0 && target - prefix[static_cast<std::size_t>(c - 1)] <
+                         prefix[static_cast<std::size_t>(c)] - target)
+            --c;
+        if (total <= 0) c = static_cast<int>(static_cast<long>(n) * k / parts);
+        c = std::clamp(c, cuts[static_cast<std::size_t>(k - 1)] + 1, n - (parts - k));
+        cuts[static_cast<std::size_t>(k)] = c;
+    }
+    return cuts;
+}
+
+double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3>& cb) {
+    const int px = static_cast<int>(cb[0].size()) - 1, py = static_cast<int>(cb[1].size()) - 1,
+              pz = static_cast<int>(cb[2].size()) - 1;
+    std::vector<double> block(static_cast<std::size_t>(px * py * pz), 0.0);
+    // block index of every bin along each axis
+    std::array<std::vector<int>, 3> owner;
+    for (int d = 0; d < 3; ++d) {
+        owner[static_cast<std::size_t>(d)].resize(static_cast<std::size_t>(h.bins[d]));
+        const auto& c = cb[static_cast<std::size_t>(d)];
+        for (std::size_t b = 0; b + 1 < c.size(); ++b)
+            for (int i = c[b]; i < c[b + 1]; ++i)
+                owner[static_cast<std::size_t>(d)][static_cast<std::size_t>(i)] = static_cast<int>(b);
+    }
+    double total = 0;
+    for (int z = 0; z < h.bins[2]; ++z)
+        for (int y = 0; y < h.bins[1]; ++y)
+            for (int x = 0; x < h.bins[0]; ++x) {
+                const double c = h.at(x, y, z);
+                total += c;
+                block[static_cast<std::size_t>(
+                    (owner[2][static_cast<std::size_t>(z)] * py + owner[1][static_cast<std::size_t>(y)]) * px +
+                    owner[0][static_cast<std::size_t>(x)])] += c;
+            }
+    if (total <= 0) return 1.0;
+    const double mean = total / static_cast<double>(block.size());
+    return *std::max_element(block.begin(), block.end()) / mean;
+}
+
+BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed,
+                     const std::array<double, 3>& extent) {
+    std::array<std::vector<double>, 3> marginal;
+    for (int d = 0; d < 3; ++d) marginal[static_cast<std::size_t>(d)].assign(static_cast<std::size_t>(h.bins[d]), 0.0);
+    for (int z = 0; z < h.bins[2]; ++z)
+        for (int y = 0; y < h.bins[1]; ++y)
+            for (int x = 0; x < h.bins[0]; ++x) {
+                const double c = h.at(x, y, z);
+                marginal[0][static_cast<std::size_t>(x)] += c;
+                marginal[1][static_cast<std::size_t>(y)] += c;
+                marginal[2][static_cast<std::size_t>(z)] += c;
+            }
+    BalancedCuts best;
+    double best_area = std::numeric_limits<double>::infinity();
+    bool found = false;
+    for (int px = 1; px <= ranks; ++px) {
+        if (ranks % px) continue;
+        for (int py = 1; py <= ranks / px; ++py) {
+            if ((ranks / px) % py) continue;
+            const int pz = ranks / px / py;
+            const std::array<int, 3> dims{px, py, pz};
+            bool ok = true;
+            for (int d = 0; d < 3; ++d) {
+                if (fixed[static_cast<std::size_t>(d)] > 0 && fixed[static_cast<std::size_t>(d)] != dims[static_cast<std::size_t>(d)]) ok = false;
+                if (dims[static_cast<std::size_t>(d)] > h.bins[d]) ok = false;
+            }
+            if (!ok) continue;
+            BalancedCuts c;
+            c.dims = dims;
+            for (int d = 0; d < 3; ++d)
+                c.cut_bins[static_cast<std::size_t>(d)] = quantile_cuts(marginal[static_cast<std::size_t>(d)], dims[static_cast<std::size_t>(d)]);
+            c.imbalance = imbalance_of(h, c.cut_bins);
+            // internal cut area (communication volume proxy)
+            const double area = (px - 1) * extent[1] * extent[2] + (py - 1) * extent[0] * extent[2] +
+                                (pz - 1) * extent[0] * extent[1];
+            const bool better = !found || c.imbalance < best.imbalance - 1e-9 ||
+                                (c.imbalance < best.imbalance + 1e-9 && area < best_area);
+            if (better) {
+                best = c;
+                best_area = area;
+                found = true;
+            }
+        }
+    }
+    PYROBED_VERIFY(found, "no decomposition of " << ranks << " ranks fits the bin grid "
+                                                  << h.bins[0] << "x" << h.bins[1] << "x" << h.bins[2]);
+    return best;
+}
+
+} // namespace pyrobed::decomposition

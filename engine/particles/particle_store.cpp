@@ -1,0 +1,87 @@
+#include "particles/particle_store.hpp"
+
+#include "base/error.hpp"
+
+#include <cmath>
+
+namespace pyrobed::particles {
+
+ParticleStore::ParticleStore() {
+    using G = GhostMode;
+    //            name          unit        migrates ghost           ckpt   export
+    m_fields = {
+        {{"id", "-", true, G::at_build, true, true}, &id},
+        {{"material", "-", true, G::at_build, true, true}, &material},
+        {{"radius", "m", true, G::at_build, true, true}, &radius},
+        {{"mass", "kg", true, G::at_build, true, true}, &mass},
+        {{"inv_mass", "1/kg", true, G::none, false, false}, &inv_mass},
+        {{"inv_inertia", "1/(kg m2)", true, G::none, false, false}, &inv_inertia},
+        {{"position", "m", true, G::every_step, true, true}, &x},
+        {{"velocity", "m/s", true, G::every_step, true, true}, &v},
+        {{"angular_velocity", "rad/s", true, G::every_step, true, true}, &omega},
+        {{"force", "N", true, G::none, true, false}, &force},
+        {{"torque", "N m", true, G::none, true, false}, &torque},
+        {{"x_at_build", "m", false, G::none, false, false}, &x_at_build},
+    };
+}
+
+const FieldEntry* ParticleStore::field(const std::string& name) const {
+    for (const auto& f : m_fields)
+        if (f.info.name == name) return &f;
+    return nullptr;
+}
+
+void ParticleStore::resize(std::size_t n) {
+    for (auto& f : m_fields) std::visit([n](auto* vec) { vec->resize(n); }, f.data);
+    if (m_owned > n) m_owned = n;
+}
+
+void ParticleStore::add(std::uint64_t pid, int mat, double r, double m, const Vec3& pos,
+                        const Vec3& vel, const Vec3& w) {
+    PYROBED_VERIFY(n_ghost() == 0, "add() with ghosts present");
+    const std::size_t i = n_local();
+    resize(i + 1);
+    id[i] = pid;
+    material[i] = mat;
+    radius[i] = r;
+    mass[i] = m;
+    inv_mass[i] = 1.0 / m;
+    inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+    x[i] = pos;
+    x_at_build[i] = pos;
+    v[i] = vel;
+    omega[i] = w;
+    m_owned = i + 1;
+}
+
+void ParticleStore::compact_owned(const std::vector<char>& keep) {
+    PYROBED_VERIFY(keep.size() == m_owned, "keep mask size");
+    clear_ghosts();
+    for (auto& f : m_fields)
+        std::visit(
+            [&](auto* vec) {
+                std::size_t k = 0;
+                for (std::size_t i = 0; i < m_owned; ++i)
+                    if (keep[i]) (*vec)[k++] = (*vec)[i];
+            },
+            f.data);
+    std::size_t kept = 0;
+    for (char c : keep) kept += c ? 1 : 0;
+    m_owned = kept;
+    resize(kept);
+}
+
+void ParticleStore::permute_owned(std::span<const std::size_t> order) {
+    PYROBED_VERIFY(order.size() == m_owned, "permutation size");
+    for (auto& f : m_fields)
+        std::visit(
+            [&](auto* vec) {
+                using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                std::vector<T> tmp(m_owned);
+                for (std::size_t k = 0; k < m_owned; ++k) tmp[k] = (*vec)[order[k]];
+                std::copy(tmp.begin(), tmp.end(), vec->begin());
+            },
+            f.data);
+}
+
+} // namespace pyrobed::particles

@@ -1,0 +1,54 @@
+#pragma once
+// Case: the whole validated case file as plain structs. Built by read_case() (case_schema.hpp);
+// every module receives only its own section.
+#include "base/vec3.hpp"
+#include "contact/contact_params.hpp"
+#include "decomposition/decomposition_params.hpp"
+#include "particles/particle_params.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pyrobed::simulation {
+
+struct DomainParams {
+    Vec3 lo_m{}, hi_m{};
+    std::array<bool, 3> periodic{false, false, false}; // per axis; non-periodic faces are walls
+    Vec3 gravity_m_s2{};
+};
+
+struct TimeParams {
+    double dt_s = 0.0;
+    std::int64_t steps = 0;
+};
+
+struct StabilityParams {
+    double tc_ratio_warn = 20.0;  // warn when t_c/Δt is below
+    double tc_ratio_error = 5.0;  // error when below, unless allow_low_tc_ratio
+    bool allow_low_tc_ratio = false;
+    double overlap_warn = 0.05;   // largest overlap / smaller diameter
+    double overlap_error = 0.25;
+    std::int64_t check_every = 100; // NaN / escape / overlap checks every N steps
+};
+
+struct OutputParams {
+    std::int64_t thermo_every = 1000; // steps between thermo lines
+};
+
+struct Case {
+    std::string file;          // path of the case file as given
+    std::string resolved_toml; // the case after --set overrides, as TOML text
+    DomainParams domain;
+    std::vector<particles::Material> materials;
+    std::vector<contact::PairLaw> contact_pairs;
+    std::vector<particles::InsertRegion> inserts;
+    particles::NeighborParams neighbor;
+    TimeParams time;
+    StabilityParams stability;
+    decomposition::ParallelParams parallel;
+    OutputParams output;
+};
+
+} // namespace pyrobed::simulation

@@ -1,0 +1,54 @@
+#include "simulation/scene.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pyrobed::simulation {
+
+std::vector<std::string> material_names(const Case& c) {
+    std::vector<std::string> names;
+    for (const auto& m : c.materials) names.push_back(m.name);
+    return names;
+}
+
+std::vector<particles::NewParticle> generate_case_particles(const Case& c) {
+    const auto names = material_names(c);
+    std::vector<particles::NewParticle> all;
+    for (const auto& reg : c.inserts) {
+        const auto it = std::find(names.begin(), names.end(), reg.material);
+        PYROBED_VERIFY(it != names.end(), "material " << reg.material);
+        const auto mat = static_cast<std::size_t>(it - names.begin());
+        auto ps = particles::generate(reg, static_cast<int>(mat), c.materials[mat].density_kg_m3,
+                                      all, all.size() + 1);
+        all.insert(all.end(), ps.begin(), ps.end());
+    }
+    return all;
+}
+
+std::vector<CollisionTime> collision_times(const contact::ContactModel& model,
+                                           const std::vector<std::string>& names,
+                                           const std::vector<double>& min_mass, bool walls,
+                                           double dt) {
+    std::vector<CollisionTime> out;
+    const auto nm = names.size();
+    for (std::size_t a = 0; a < nm; ++a) {
+        const double ma = min_mass[a];
+        if (!std::isfinite(ma)) continue;
+        for (std::size_t b = a; b < nm; ++b) {
+            const double mb = min_mass[b];
+            if (!std::isfinite(mb)) continue;
+            const double tc = contact::collision_time(
+                model.law(static_cast<int>(a), static_cast<int>(b)), ma * mb / (ma + mb));
+            out.push_back({names[a] + "-" + names[b], tc, tc / dt});
+        }
+        if (walls) {
+            const double tc = contact::collision_time(model.wall[a], ma);
+            out.push_back({names[a] + "-wall", tc, tc / dt});
+        }
+    }
+    return out;
+}
+
+} // namespace pyrobed::simulation

@@ -1,0 +1,32 @@
+#pragma once
+// Scene assembly shared by `run` and `check`: the global particle list of a case, and the
+// collision times of the material pairs present.
+#include "contact/contact_forces.hpp"
+#include "particles/insertion.hpp"
+#include "simulation/case.hpp"
+
+#include <string>
+#include <vector>
+
+namespace pyrobed::simulation {
+
+/// All particles of all [[insert]] tables, ids 1..N in case order (same on every rank).
+std::vector<particles::NewParticle> generate_case_particles(const Case& c);
+
+/// Index of each material name.
+std::vector<std::string> material_names(const Case& c);
+
+struct CollisionTime {
+    std::string pair; // "sand-sand", "sand-wall"
+    double tc_s = 0;
+    double ratio = 0; // t_c / dt
+};
+
+/// Smallest t_c of every pair of materials present (min_mass[m] = +inf if m is absent) and of
+/// every present material with the walls (when there are walls).
+std::vector<CollisionTime> collision_times(const contact::ContactModel& model,
+                                           const std::vector<std::string>& names,
+                                           const std::vector<double>& min_mass, bool walls,
+                                           double dt);
+
+} // namespace pyrobed::simulation

@@ -1,0 +1,418 @@
+#include "simulation/simulation.hpp"
+
+#include "base/error.hpp"
+#include "base/log.hpp"
+#include "particles/insertion.hpp"
+#include "particles/integrator.hpp"
+#include "particles/spatial_sort.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace pyrobed::simulation {
+
+namespace {
+std::string fmt_g(double v, int prec = 4) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*g", prec, v);
+    return b;
+}
+std::string fmt_vec(const Vec3& x) {
+    return "(" + fmt_g(x.x, 6) + ", " + fmt_g(x.y, 6) + ", " + fmt_g(x.z, 6) + ") m";
+}
+} // namespace
+
+Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
+    : m_case(c)
+    , m_comm(sim_comm) {
+    MPI_Comm_rank(m_comm, &m_rank);
+    MPI_Comm_size(m_comm, &m_size);
+    m_material_names = material_names(c);
+    m_model = contact::ContactModel::build(m_material_names, c.contact_pairs);
+    m_walls = contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic);
+    m_dt = c.time.dt_s;
+    m_skin = c.neighbor.skin_m;
+    t_integrate = m_timers.id("integrate");
+    t_neighbor = m_timers.id("neighbor");
+    t_comm = m_timers.id("comm");
+    t_pair = m_timers.id("pair");
+    t_wall = m_timers.id("wall");
+    t_guards = m_timers.id("guards");
+    t_output = m_timers.id("output");
+}
+
+// ---------------------------------------------------------------- set-up
+
+void Simulation::insert_particles() {
+    const std::vector<particles::NewParticle> all = generate_case_particles(m_case);
+    m_rmax = 0;
+    for (const auto& q : all) m_rmax = std::max(m_rmax, q.radius);
+    const auto& dom = m_case.domain;
+    for (const auto& q : all)
+        for (int d = 0; d < 3; ++d)
+            if (!dom.periodic[static_cast<std::size_t>(d)] &&
+                (q.x[d] - q.radius < dom.lo_m[d] || q.x[d] + q.radius > dom.hi_m[d]))
+                throw InputError(m_case.file + ": particle " + std::to_string(q.id) + " at " +
+                                 fmt_vec(q.x) + " with diameter " + fmt_g(2 * q.radius) +
+                                 " m does not fit inside the domain walls; move the insertion "
+                                 "region or the particles away from the walls");
+    m_range = 2 * m_rmax + m_skin;
+    m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
+    if (m_size > 1) {
+        // every rank holds the full list: a local histogram is the global one
+        decomposition::CostHistogram h;
+        h.bins = m_dec.bins();
+        std::vector<Vec3> xs(all.size());
+        for (std::size_t i = 0; i < all.size(); ++i) xs[i] = all[i].x;
+        h = m_dec.histogram(xs, xs.size(), /*reduce=*/false);
+        const auto& fixed = m_case.parallel.ranks_per_axis;
+        int prod = 1;
+        for (int d = 0; d < 3; ++d) {
+            if (fixed[static_cast<std::size_t>(d)] > m_dec.bins()[static_cast<std::size_t>(d)])
+                throw InputError("parallel.ranks_per_axis asks for " +
+                                 std::to_string(fixed[static_cast<std::size_t>(d)]) +
+                                 " blocks along axis " + "xyz"[d] + " but only " +
+                                 std::to_string(m_dec.bins()[static_cast<std::size_t>(d)]) +
+                                 " fit (each block must be at least 2 r_max + skin = " +
+                                 fmt_g(m_range) + " m wide)");
+            prod *= std::max(1, fixed[static_cast<std::size_t>(d)]);
+        }
+        if (fixed[0] > 0 && fixed[1] > 0 && fixed[2] > 0 && prod != m_size)
+            throw InputError("parallel.ranks_per_axis = [" + std::to_string(fixed[0]) + ", " +
+                             std::to_string(fixed[1]) + ", " + std::to_string(fixed[2]) +
+                             "] needs " + std::to_string(prod) + " simulation ranks, the job has " +
+                             std::to_string(m_size));
+        const auto bins = m_dec.bins();
+        if (bins[0] * bins[1] * bins[2] < m_size)
+            throw InputError("the domain is too small for " + std::to_string(m_size) +
+                             " simulation ranks: at most " +
+                             std::to_string(bins[0] * bins[1] * bins[2]) +
+                             " blocks of width >= 2 r_max + skin = " + fmt_g(m_range) + " m fit");
+        m_dec.set_cuts(m_dec.plan(h, fixed));
+    }
+    for (const auto& q : all)
+        if (m_dec.owner(m_dec.wrap(q.x)) == m_rank)
+            m_p.add(q.id, q.material, q.radius, q.mass, m_dec.wrap(q.x), q.v);
+}
+
+void Simulation::setup() {
+    insert_particles();
+    check_time_step();
+    m_need_rebuild = true;
+    task(t_neighbor, [&] { rebuild(); });
+    task(t_pair, [&] { compute_forces(); });
+    check_health();
+}
+
+// ---------------------------------------------------------------- the step
+
+void Simulation::step() {
+    const Vec3 g = m_case.domain.gravity_m_s2;
+    task(t_integrate, [&] {
+        particles::half_kick(m_p, m_dt, g);
+        m_need_rebuild = particles::drift(m_p, m_dt, 0.5 * m_skin);
+    });
+    task(t_comm, [&] {
+        if (m_size > 1) {
+            int flag = m_need_rebuild ? 1 : 0;
+            MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_LOR, m_comm);
+            m_need_rebuild = flag != 0;
+        }
+        if (!m_need_rebuild) m_ghosts.update(m_p);
+    });
+    if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });
+    task(t_pair, [&] { compute_forces(); });
+    task(t_integrate, [&] { particles::half_kick(m_p, m_dt, g); });
+    ++m_step;
+    m_time += m_dt;
+}
+
+void Simulation::compute_forces() {
+    std::fill(m_p.force.begin(), m_p.force.end(), Vec3{});
+    std::fill(m_p.torque.begin(), m_p.torque.end(), Vec3{});
+    m_stats = {};
+    contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats);
+    if (!m_walls.empty()) {
+        ScopedTimer t(m_timers, t_wall);
+        contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
+    }
+}
+
+void Simulation::rebuild() {
+    // 1. history of the old lists, keyed by id pair, with the destinations of its owners
+    std::vector<contact::HistoryRecord> records;
+    std::vector<std::array<std::int32_t, 2>> owners;
+    if (m_list.first.size() == m_p.n_local() + 1)
+        contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, records, owners);
+    m_p.clear_ghosts();
+
+    // 2. periodic wrap; rebalance when the imbalance exceeds the threshold
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_p.x[i] = m_dec.wrap(m_p.x[i]);
+    if (m_size > 1 && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
+        double n_local = static_cast<double>(m_p.n_owned()), n_max = 0, n_sum = 0;
+        MPI_Allreduce(&n_local, &n_max, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+        MPI_Allreduce(&n_local, &n_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm);
+        const double imb = n_sum > 0 ? n_max / (n_sum / m_size) : 1.0;
+        m_dec.set_imbalance(imb);
+        if (imb > m_case.parallel.rebalance_threshold) {
+            const auto h = m_dec.histogram(m_p.x, m_p.n_owned(), /*reduce=*/true);
+            auto cuts = m_dec.plan(h, m_case.parallel.ranks_per_axis);
+            if (cuts.imbalance < imb) {
+                m_dec.set_cuts(cuts);
+                log::info("rebalanced at step " + std::to_string(m_step) + ": imbalance " +
+                          fmt_g(imb, 3) + " -> " + fmt_g(cuts.imbalance, 3));
+            }
+        }
+    }
+
+    // 3. migrate particles and their contact history
+    std::vector<int> dest(m_p.n_owned());
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) dest[i] = m_dec.owner(m_p.x[i]);
+    if (m_size > 1) {
+        std::vector<contact::HistoryRecord> items;
+        std::vector<int> item_dest;
+        items.reserve(records.size());
+        item_dest.reserve(records.size());
+        for (std::size_t k = 0; k < records.size(); ++k) {
+            const auto [i, j] = owners[k];
+            const int di = i >= 0 ? dest[static_cast<std::size_t>(i)] : -1;
+            const int dj = j >= 0 ? dest[static_cast<std::size_t>(j)] : -1;
+            if (di >= 0) items.push_back(records[k]), item_dest.push_back(di);
+            if (dj >= 0 && dj != di) items.push_back(records[k]), item_dest.push_back(dj);
+        }
+        records = decomposition::exchange(m_comm, items, item_dest);
+        decomposition::migrate(m_p, dest, m_comm);
+    }
+    contact::HistoryTable table;
+    table.assign(records);
+
+    // 4. periodic spatial sort of the owned particles
+    const auto sort_every = m_case.neighbor.sort_every;
+    if (sort_every > 0 && m_rebuilds % sort_every == 0) {
+        const auto order = particles::spatial_order(m_p, m_dec.block_lo(), m_dec.block_hi(), m_range);
+        m_p.permute_owned(order);
+    }
+
+    // 5. ghosts, lists, history
+    m_ghosts.build(m_p, m_dec, m_range);
+    const Vec3 margin{m_range, m_range, m_range};
+    m_list.build(m_p, m_skin, m_dec.block_lo() - margin, m_dec.block_hi() + margin, m_range);
+    contact::restore_pair_history(m_p, m_list, table, m_shear);
+    contact::build_wall_contacts(m_p, m_walls, m_skin, table, m_wall_contacts);
+    std::copy(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(m_p.n_owned()),
+              m_p.x_at_build.begin());
+    ++m_rebuilds;
+    m_need_rebuild = false;
+}
+
+// ---------------------------------------------------------------- guards
+
+void Simulation::raise_if_any(const std::string& local) const {
+    int mine = local.empty() ? m_size : m_rank, first = m_size;
+    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, m_comm);
+    if (first == m_size) return;
+    std::string msg = local;
+    int len = static_cast<int>(msg.size());
+    MPI_Bcast(&len, 1, MPI_INT, first, m_comm);
+    msg.resize(static_cast<std::size_t>(len));
+    MPI_Bcast(msg.data(), len, MPI_CHAR, first, m_comm);
+    throw NumericalError(msg);
+}
+
+void Simulation::check_health() {
+    ScopedTimer timer(m_timers, t_guards);
+    std::string problem;
+    const auto& dom = m_case.domain;
+    const std::string at = " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    for (std::size_t i = 0; i < m_p.n_owned() && problem.empty(); ++i) {
+        const Vec3 &x = m_p.x[i], &v = m_p.v[i], &w = m_p.omega[i], &f = m_p.force[i];
+        const double s = x.x + x.y + x.z + v.x + v.y + v.z + w.x + w.y + w.z + f.x + f.y + f.z;
+        if (!std::isfinite(s)) {
+            problem = "particle " + std::to_string(m_p.id[i]) + " has a non-finite position, "
+                      "velocity, angular velocity or force" + at + ", last position " + fmt_vec(x) +
+                      ". Likely cause: an unstable time step or an extreme overlap; remedy: reduce "
+                      "time.dt_s (check t_c/dt with 'pyrobed check')";
+            break;
+        }
+        for (int d = 0; d < 3; ++d) {
+            if (dom.periodic[static_cast<std::size_t>(d)]) continue;
+            if (x[d] < dom.lo_m[d] || x[d] > dom.hi_m[d]) {
+                problem = "particle " + std::to_string(m_p.id[i]) + " escaped through the " +
+                          std::string(1, "xyz"[d]) + (x[d] < dom.lo_m[d] ? " low" : " high") +
+                          " wall" + at + ", position " + fmt_vec(x) + ", velocity " +
+                          fmt_g(norm(v)) + " m/s. Likely cause: the wall stiffness is too low "
+                          "for this speed or the time step too large; remedy: raise the wall "
+                          "law's stiffness_n_m or reduce time.dt_s";
+                break;
+            }
+        }
+    }
+    raise_if_any(problem);
+
+    // largest overlap: global max with the particle that has it
+    struct {
+        double v;
+        int rank;
+    } loc{m_stats.max_overlap_ratio, m_rank}, glob{};
+    MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE_INT, MPI_MAXLOC, m_comm);
+    const auto& st = m_case.stability;
+    if (glob.v > st.overlap_error) {
+        std::string msg;
+        if (glob.rank == m_rank)
+            msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " at " +
+                  fmt_vec(m_stats.max_overlap_x) + " is " + fmt_g(100 * glob.v, 3) +
+                  " % of the smaller diameter" + at + ", above stability.overlap_error = " +
+                  fmt_g(100 * st.overlap_error, 3) +
+                  " %. Likely cause: stiffness too low for the impact speeds or the bed weight; "
+                  "remedy: raise stiffness_n_m (and reduce time.dt_s to keep t_c/dt >= 20)";
+        raise_if_any(msg);
+    }
+    if (glob.v > st.overlap_warn && glob.v > 1.5 * m_overlap_warned) {
+        m_overlap_warned = glob.v;
+        log::warn("largest overlap is " + fmt_g(100 * glob.v, 3) +
+                  " % of the smaller diameter at step " + std::to_string(m_step) +
+                  " (stability.overlap_warn = " + fmt_g(100 * st.overlap_warn, 3) + " %)");
+    }
+}
+
+std::vector<CollisionTime> Simulation::collision_times() const {
+    const int nm = m_model.n_materials;
+    std::vector<double> mmin(static_cast<std::size_t>(nm), std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) {
+        auto& m = mmin[static_cast<std::size_t>(m_p.material[i])];
+        m = std::min(m, m_p.mass[i]);
+    }
+    MPI_Allreduce(MPI_IN_PLACE, mmin.data(), nm, MPI_DOUBLE, MPI_MIN, m_comm);
+    return simulation::collision_times(m_model, m_material_names, mmin, !m_walls.empty(), m_dt);
+}
+
+void Simulation::check_time_step() const {
+    const auto& st = m_case.stability;
+    for (const auto& ct : collision_times()) {
+        const std::string what = "t_c/dt = " + fmt_g(ct.ratio, 3) + " for " + ct.pair +
+                                 " contacts (t_c = " + fmt_g(ct.tc_s) + " s, time.dt_s = " +
+                                 fmt_g(m_dt) + " s)";
+        if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)
+            throw InputError(m_case.file + ": " + what + " is below stability.tc_ratio_error = " +
+                             fmt_g(st.tc_ratio_error) + ": the integration is unstable or "
+                             "inaccurate. Reduce time.dt_s to at most t_c/20 = " +
+                             fmt_g(ct.tc_s / 20) +
+                             " s, or set stability.allow_low_tc_ratio = true to run anyway");
+        if (ct.ratio < st.tc_ratio_warn)
+            log::warn(what + " is below stability.tc_ratio_warn = " + fmt_g(st.tc_ratio_warn) +
+                      "; restitution and contact times lose accuracy");
+    }
+}
+
+// ---------------------------------------------------------------- diagnostics and run
+
+std::int64_t Simulation::global_particles() const {
+    std::int64_t n = static_cast<std::int64_t>(m_p.n_owned()), total = 0;
+    MPI_Allreduce(&n, &total, 1, MPI_INT64_T, MPI_SUM, m_comm);
+    return total;
+}
+
+Thermo Simulation::thermo() {
+    Thermo t;
+    t.step = m_step;
+    t.time = m_time;
+    double local[4] = {0, m_stats.contacts, m_stats.wall_contacts, 0};
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        local[0] += 0.5 * m_p.mass[i] * dot(m_p.v[i], m_p.v[i]) +
+                    0.5 / m_p.inv_inertia[i] * dot(m_p.omega[i], m_p.omega[i]);
+    local[3] = static_cast<double>(m_p.n_owned());
+    double global[4];
+    MPI_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, m_comm);
+    double ovl = m_stats.max_overlap_ratio, nmax = local[3];
+    MPI_Allreduce(MPI_IN_PLACE, &ovl, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+    MPI_Allreduce(MPI_IN_PLACE, &nmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+    t.kinetic_energy = global[0];
+    t.contacts = global[1];
+    t.wall_contacts = global[2];
+    t.particles = static_cast<std::int64_t>(global[3]);
+    t.max_overlap_ratio = ovl;
+    t.rebuilds = m_rebuilds;
+    t.imbalance = global[3] > 0 ? nmax / (global[3] / m_size) : 1.0;
+    return t;
+}
+
+GatheredState Simulation::gather() const {
+    const int n = static_cast<int>(m_p.n_owned());
+    std::vector<int> counts(static_cast<std::size_t>(m_size)), displs(counts.size() + 1, 0);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, m_comm);
+    for (std::size_t r = 0; r < counts.size(); ++r) displs[r + 1] = displs[r] + counts[r];
+    GatheredState g;
+    const auto total = static_cast<std::size_t>(displs.back());
+    std::vector<std::uint64_t> ids(m_rank == 0 ? total : 0);
+    std::vector<double> buf(m_rank == 0 ? 9 * total : 0);
+    MPI_Gatherv(m_p.id.data(), n, MPI_UINT64_T, ids.data(), counts.data(), displs.data(),
+                MPI_UINT64_T, 0, m_comm);
+    std::vector<double> mine(9 * static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+        for (int d = 0; d < 3; ++d) {
+            mine[9 * i + static_cast<std::size_t>(d)] = m_p.x[i][d];
+            mine[9 * i + 3 + static_cast<std::size_t>(d)] = m_p.v[i][d];
+            mine[9 * i + 6 + static_cast<std::size_t>(d)] = m_p.omega[i][d];
+        }
+    std::vector<int> c9(counts.size()), d9(counts.size());
+    for (std::size_t r = 0; r < counts.size(); ++r) c9[r] = 9 * counts[r], d9[r] = 9 * displs[r];
+    MPI_Gatherv(mine.data(), 9 * n, MPI_DOUBLE, buf.data(), c9.data(), d9.data(), MPI_DOUBLE, 0,
+                m_comm);
+    if (m_rank != 0) return g;
+    std::vector<std::size_t> order(total);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+    for (std::size_t k : order) {
+        g.id.push_back(ids[k]);
+        g.x.push_back({buf[9 * k], buf[9 * k + 1], buf[9 * k + 2]});
+        g.v.push_back({buf[9 * k + 3], buf[9 * k + 4], buf[9 * k + 5]});
+        g.omega.push_back({buf[9 * k + 6], buf[9 * k + 7], buf[9 * k + 8]});
+    }
+    return g;
+}
+
+std::string Simulation::timing_report(double loop_seconds) const {
+    return m_timers.report(m_comm, loop_seconds);
+}
+
+void Simulation::run(std::int64_t n) {
+    const auto& out = m_case.output;
+    const auto check_every = m_case.stability.check_every;
+    const std::int64_t np = global_particles();
+    char line[256];
+    auto print_header = [&] {
+        log::info("      step       time(s)   kinetic(J)   contacts  max_ovl(%)  rebuilds  imbal   "
+                  "p-steps/s");
+    };
+    auto print = [&](double pps) {
+        const Thermo t = thermo();
+        std::snprintf(line, sizeof line, "%10lld  %12.6g  %11.5g  %9.0f  %10.4f  %8lld  %5.3f  %10.4g",
+                      static_cast<long long>(t.step), t.time, t.kinetic_energy,
+                      t.contacts + t.wall_contacts, 100 * t.max_overlap_ratio,
+                      static_cast<long long>(t.rebuilds), t.imbalance, pps);
+        log::info(line);
+    };
+    print_header();
+    task(t_output, [&] { print(0.0); });
+    double t0 = MPI_Wtime(), t_last = t0;
+    std::int64_t last_step = m_step;
+    for (std::int64_t k = 0; k < n; ++k) {
+        step();
+        if (m_step % check_every == 0) check_health();
+        if (m_step % out.thermo_every == 0 || k + 1 == n) {
+            const double now = MPI_Wtime();
+            const double pps = static_cast<double>(np) * static_cast<double>(m_step - last_step) /
+                               std::max(now - t_last, 1e-12);
+            task(t_output, [&] { print(pps); });
+            t_last = MPI_Wtime();
+            last_step = m_step;
+        }
+    }
+    m_loop_seconds = MPI_Wtime() - t0;
+}
+
+} // namespace pyrobed::simulation

@@ -1,0 +1,107 @@
+#pragma once
+// Simulation: owns the state of one run on the simulation communicator and advances it.
+// The step (step()) is the pipeline of ARCHITECTURE.md §3, one timed task per line; a DEM-only
+// scene has only DEM tasks. Later issues add gas, heat and chemistry tasks to the same list.
+#include "base/timer.hpp"
+#include "contact/contact_forces.hpp"
+#include "decomposition/decomposition.hpp"
+#include "decomposition/particle_comm.hpp"
+#include "particles/neighbor_list.hpp"
+#include "particles/particle_store.hpp"
+#include "simulation/case.hpp"
+#include "simulation/scene.hpp"
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pyrobed::simulation {
+
+/// Global diagnostics (collective to compute).
+struct Thermo {
+    std::int64_t step = 0;
+    double time = 0;
+    double kinetic_energy = 0;    // J, translational + rotational
+    double contacts = 0;          // particle-particle contacts
+    double wall_contacts = 0;
+    double max_overlap_ratio = 0; // overlap / smaller diameter
+    std::int64_t rebuilds = 0;
+    std::int64_t particles = 0;
+    double imbalance = 1;
+};
+
+/// State of every particle gathered on rank 0 ordered by id (tests, comparisons).
+struct GatheredState {
+    std::vector<std::uint64_t> id;
+    std::vector<Vec3> x, v, omega;
+};
+
+class Simulation {
+public:
+    Simulation(const Case& c, MPI_Comm sim_comm);
+
+    /// Insert particles, decompose, build lists, first forces, stability checks.
+    void setup();
+    /// One velocity-Verlet DEM step.
+    void step();
+    /// Run n steps with thermo lines, guards and the final report on the log.
+    void run(std::int64_t n);
+
+    Thermo thermo();                 // collective
+    GatheredState gather() const;    // collective, result on rank 0
+    std::vector<CollisionTime> collision_times() const; // collective
+    std::string timing_report(double loop_seconds) const; // collective
+
+    const particles::ParticleStore& particles() const { return m_p; }
+    particles::ParticleStore& particles() { return m_p; }
+    const decomposition::Decomposition& decomposition() const { return m_dec; }
+    std::int64_t step_count() const { return m_step; }
+    double time() const { return m_time; }
+    std::int64_t global_particles() const;
+    double loop_seconds() const { return m_loop_seconds; }
+    std::int64_t rebuilds() const { return m_rebuilds; }
+    const TaskTimers& timers() const { return m_timers; }
+
+    /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
+    void check_health();
+
+private:
+    template <class F> void task(int id, F&& f) {
+        ScopedTimer t(m_timers, id);
+        f();
+    }
+    void insert_particles();
+    void rebuild();
+    void compute_forces();
+    void check_time_step() const;
+    void raise_if_any(const std::string& local_problem) const;
+
+    const Case& m_case;
+    MPI_Comm m_comm;
+    int m_rank = 0, m_size = 1;
+    std::vector<std::string> m_material_names;
+
+    particles::ParticleStore m_p;
+    particles::NeighborList m_list;
+    decomposition::Decomposition m_dec;
+    decomposition::GhostPlan m_ghosts;
+    contact::ContactModel m_model;
+    std::vector<contact::Wall> m_walls;
+    contact::WallContacts m_wall_contacts;
+    std::vector<Vec3> m_shear; // aligned with m_list.nbr
+    contact::ContactStats m_stats;
+
+    double m_dt = 0, m_skin = 0, m_range = 0, m_rmax = 0;
+    std::int64_t m_step = 0, m_rebuilds = 0;
+    double m_time = 0, m_loop_seconds = 0;
+    bool m_need_rebuild = false;
+    double m_overlap_warned = 0;
+
+    TaskTimers m_timers;
+    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output;
+};
+
+} // namespace pyrobed::simulation
