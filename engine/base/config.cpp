@@ -48,7 +48,9 @@ std::string join(const std::vector<std::string>& v, std::string_view sep, std::s
     return r;
 }
 
-std::string format_double(double v) {
+} // namespace
+
+std::string format_float(double v) {
     if (std::isnan(v)) return "nan";
     if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
     char buf[64];
@@ -58,6 +60,8 @@ std::string format_double(double v) {
     if (s.find_first_of(".e") == std::string::npos) s += ".0";
     return s;
 }
+
+namespace {
 
 std::string quote_string(std::string_view s) {
     std::string r = "\"";
@@ -103,6 +107,13 @@ double parse_bound(std::string_view text) {
     if (s.empty() || end != s.c_str() + s.size())
         throw InternalError("schema: bad range bound '" + s + "'");
     return v;
+}
+
+/// A value for "must be X, not <describe>": tables are not spelled out.
+std::string describe(const toml::node& n) {
+    if (n.is_table()) return "a table";
+    if (n.is_array_of_tables()) return "an array of tables";
+    return format_value(n);
 }
 
 bool is_number(const toml::node& n) {
@@ -204,11 +215,25 @@ std::string key_summary(const Key& k) {
         if (k.unit != "-") parts.push_back(k.unit);
     }
     if (k.range) parts.push_back("allowed " + k.range->text);
-    return "(" + join(parts, ", ", "") + ")";
+    // Appends rather than "(" + join(...): the latter trips GCC 12's false -Wrestrict.
+    std::string r = "(";
+    r += join(parts, ", ", "");
+    r += ')';
+    return r;
 }
 
 std::string unit_suffix(const Key& k) {
     return is_numeric_type(k.type) ? " (" + k.unit + ")" : std::string();
+}
+
+std::string cell(std::string s);
+
+std::string default_cell(const Key& k) {
+    if (!k.default_toml) return "required";
+    std::string r = "`";
+    r += cell(*k.default_toml);
+    r += '`';
+    return r;
 }
 
 std::string cell(std::string s) {
@@ -484,7 +509,7 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 std::string format_value(const toml::node& n) {
     if (auto s = n.as_string()) return quote_string(s->get());
     if (auto i = n.as_integer()) return std::to_string(i->get());
-    if (auto f = n.as_floating_point()) return format_double(f->get());
+    if (auto f = n.as_floating_point()) return format_float(f->get());
     if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
     if (auto a = n.as_array()) {
         std::string r = "[";
@@ -721,6 +746,7 @@ public:
                 if (last_component(s->name) == n) return s;
             return nullptr;
         };
+        std::vector<std::string> suggested; // names offered by did-you-mean
         auto child_path = [&](std::string_view n) {
             return path.empty() ? std::string(n) : path + "." + std::string(n);
         };
@@ -736,9 +762,25 @@ public:
             if (sec)
                 for (const Key& key : sec->keys) candidates.push_back(key.name);
             for (const Section* s : subs) candidates.push_back(last_component(s->name));
-            std::string msg = sec ? "unknown key '" + kname + "' in " + sec->header()
-                                  : "unknown section '" + kname + "'";
-            msg += did_you_mean(kname, candidates);
+            std::string msg;
+            if (sec) {
+                msg = "unknown key '" + kname + "' in " + sec->header();
+            } else if (v.is_table() || v.is_array_of_tables()) {
+                msg = "unknown section '" + kname + "'";
+            } else {
+                msg = "unknown key '" + kname + "' at the top level; keys belong in a section";
+                for (const Section& s : schema_.sections())
+                    if (s.find(kname)) {
+                        msg += "; did you mean '" + s.name + "." + kname + "'?";
+                        candidates.clear();
+                        break;
+                    }
+            }
+            const std::string hint = nearest(kname, candidates);
+            if (!hint.empty()) {
+                msg += "; did you mean '" + hint + "'?";
+                suggested.push_back(hint); // not also reported as missing
+            }
             const bool is_table = v.is_table() || v.is_array_of_tables();
             std::uint32_t line = is_table ? v.source().begin.line : k.source().begin.line;
             std::uint32_t col = is_table ? v.source().begin.column : k.source().begin.column;
@@ -752,11 +794,15 @@ public:
         }
 
         if (sec)
-            for (const Key& key : sec->keys) check_key(*sec, key, path, t, anchor);
+            for (const Key& key : sec->keys)
+                check_key(*sec, key, path, t, anchor,
+                          std::find(suggested.begin(), suggested.end(), key.name) !=
+                              suggested.end());
 
         for (const Section* sub : subs) {
             const std::string n = last_component(sub->name);
             if (t.contains(n)) continue;
+            if (std::find(suggested.begin(), suggested.end(), n) != suggested.end()) continue;
             if (sub->presence == Presence::required) {
                 std::string msg = "missing required section " + sub->header();
                 if (sub->kind == SectionKind::array)
@@ -778,8 +824,7 @@ private:
                  const toml::node* anchor) {
         if (sec.kind == SectionKind::table) {
             if (!v.is_table()) {
-                error(v,
-                      "'" + path + "' must be a table " + sec.header() + ", not " + format_value(v),
+                error(v, "'" + path + "' must be a table " + sec.header() + ", not " + describe(v),
                       anchor);
                 return;
             }
@@ -790,7 +835,7 @@ private:
         if (!arr || (!arr->empty() && !arr->is_array_of_tables())) {
             error(v,
                   "'" + path + "' must be an array of tables " + sec.header() + ", not " +
-                      format_value(v),
+                      describe(v),
                   anchor);
             return;
         }
@@ -806,7 +851,7 @@ private:
     }
 
     void check_key(const Section& sec, const Key& key, const std::string& path, toml::table& t,
-                   const toml::node* anchor) {
+                   const toml::node* anchor, bool misspelled) {
         const std::string full = path + "." + key.name;
         toml::node* v = t.get(key.name);
         bool applicable = true;
@@ -853,7 +898,7 @@ private:
             value(key, full, *v, anchor);
             return;
         }
-        if (!applicable) return;
+        if (!applicable || misspelled) return;
         if (key.default_toml) {
             toml::table d = toml::parse("v = " + *key.default_toml);
             t.insert(key.name, *d.get("v")); // a copy: no source position
@@ -879,6 +924,8 @@ private:
         case Type::floating:
             if (!is_number(v)) return wrong_type();
             if (key.range && !key.range->contains(number(v))) return out_of_range(full, v);
+            if (!key.range && !std::isfinite(number(v)))
+                return error(v, shown + " must be a finite number", anchor);
             break;
         case Type::integer:
             if (!v.is_integer()) return wrong_type();
@@ -916,6 +963,11 @@ private:
                 const bool ok =
                     et == toml::node_type::floating_point ? is_number(e) : e.type() == et;
                 if (!ok) return wrong_type();
+            }
+            if (key.type == Type::float3 && !key.range) {
+                for (std::size_t i = 0; i < a->size(); ++i)
+                    if (!std::isfinite(number(*a->get(i))))
+                        return error(v, shown + " must be finite", anchor);
             }
             if (key.range) {
                 for (std::size_t i = 0; i < a->size(); ++i) {
@@ -977,9 +1029,7 @@ std::string markdown_reference(const Schema& schema, std::string_view title,
                        "` = " + join(k.only_when->values, " or ", "`") + ".";
             }
             os << "| `" << k.name << "` | " << type_name(k.type) << " | " << cell(k.unit) << " | "
-               << cell(allowed) << " | "
-               << (k.default_toml ? "`" + cell(*k.default_toml) + "`" : std::string("required"))
-               << " | " << cell(doc) << " |\n";
+               << cell(allowed) << " | " << default_cell(k) << " | " << cell(doc) << " |\n";
         }
     }
     return os.str();

@@ -121,6 +121,8 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
 /// "; did you mean 'X'?" or "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
+/// Shortest round-trip text of a float, TOML style: 0.1, 2.0, 1e-05, inf.
+std::string format_float(double v);
 /// A value as it would be written in TOML, compactly: 1.5, "sand", [true, false, false].
 std::string format_value(const toml::node& n);
 

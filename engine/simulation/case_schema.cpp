@@ -158,10 +158,7 @@ const char* axis_name(int d) {
 }
 
 std::string num(double v) {
-    std::ostringstream os;
-    os.precision(17);
-    os << v;
-    return os.str();
+    return config::format_float(v);
 }
 
 const toml::table& sub_table(const toml::table& t, std::string_view key) {
@@ -275,6 +272,7 @@ private:
                     ok = false;
                 }
             }
+            pairs_ok_ = pairs_ok_ && ok;
             if (ok) {
                 const auto key = std::minmax(names[0], names[1]);
                 auto it = pair_node_.find(key);
@@ -391,6 +389,7 @@ private:
     /// Every pair of used materials needs a law; every used material a wall law unless fully
     /// periodic. Reported at the insert that first uses the later material.
     void coverage(const Case& c) {
+        if (!pairs_ok_) return;        // a misnamed law would be reported again as missing
         std::vector<const Use*> first; // first use of each material, in insert order
         for (const Use& u : used_) {
             if (std::none_of(first.begin(), first.end(),
@@ -471,6 +470,7 @@ private:
     const toml::table& root_;
     config::ErrorList errors_;
     bool domain_ok_ = true;
+    bool pairs_ok_ = true;
     std::map<std::string, const toml::node*> material_node_;
     std::vector<std::string> material_names_;
     std::map<std::pair<std::string, std::string>, const toml::table*> pair_node_;

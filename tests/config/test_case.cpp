@@ -192,7 +192,8 @@ TEST_CASE("bad-input corpus: each file gives exactly its expected error", "[unit
         std::vector<std::string> sets;
         while (std::getline(in, line)) {
             if (line.rfind("# expect: ", 0) == 0) {
-                expected += (expected.empty() ? "" : "\n") + line.substr(10);
+                if (!expected.empty()) expected += '\n';
+                expected += line.substr(10);
             } else if (line.rfind("# set: ", 0) == 0) {
                 sets.push_back(line.substr(7));
             } else {

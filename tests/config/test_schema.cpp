@@ -141,14 +141,21 @@ TEST_CASE("validation errors name file:line:col, path, value, unit and range", "
           "'sphere': sphere radius");
     CHECK(validate_error(good + "[[items]]\nlabel = \"y\"\ncell = [0, 10, 0]\n") ==
           "toy.toml:9:12: items[1].cell[1] = 10 (-) is out of range; allowed [0, 9]");
+    CHECK(validate_error("[box]\nsize_m = 1\nshape = \"cube\"\norigin_m = [0, nan, 0]\n[[items]]\n"
+                         "label = \"x\"\n") ==
+          "toy.toml:4:12: box.origin_m = [0, nan, 0] (m) must be finite");
+    CHECK(validate_error("[box]\nsize_m = inf\nshape = \"cube\"\n[[items]]\nlabel = \"x\"\n") ==
+          "toy.toml:2:10: box.size_m = inf (m) is out of range; allowed (0, inf)");
     CHECK(validate_error(good + "[[items]]\nlabel = \"y\"\nflags = [true]\n") ==
           "toy.toml:9:9: items[1].flags = [true] has the wrong type; expected an array of 3 bools");
     CHECK(validate_error(good + "[[items]]\nlabel = \"y\"\npair = [\"a\", 1]\n") ==
           "toy.toml:9:8: items[1].pair = [\"a\", 1] has the wrong type; expected an array of 2 "
           "strings");
     CHECK(validate_error(good + "[[items]]\nlabl = \"y\"\n") ==
-          "toy.toml:7:1: missing required key 'items[1].label' (string): a label\n"
           "toy.toml:8:1: unknown key 'labl' in [[items]]; did you mean 'label'?");
+    CHECK(validate_error(good + "[[items]]\ntag = \"y\"\n") ==
+          "toy.toml:7:1: missing required key 'items[1].label' (string): a label\n"
+          "toy.toml:8:1: unknown key 'tag' in [[items]]");
     CHECK(validate_error("[box]\nsize_m = 1\nshape = \"cube\"\n") ==
           "toy.toml:1:1: missing required section [[items]] (at least 1): Things in the box.");
     CHECK(validate_error(good + "[boxx]\n") ==
