@@ -72,9 +72,9 @@ BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed
                 marginal[1][static_cast<std::size_t>(y)] += c;
                 marginal[2][static_cast<std::size_t>(z)] += c;
             }
-    BalancedCuts best;
-    double best_area = std::numeric_limits<double>::infinity();
-    bool found = false;
+    // all candidates, then: the smallest cut area among those within 2 % of the best imbalance
+    // (bin granularity makes exact ties rare; a thin axis must not win by a hair)
+    std::vector<std::pair<BalancedCuts, double>> candidates;
     for (int px = 1; px <= ranks; ++px) {
         if (ranks % px) continue;
         for (int py = 1; py <= ranks / px; ++py) {
@@ -82,28 +82,30 @@ BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed
             const int pz = ranks / px / py;
             const std::array<int, 3> dims{px, py, pz};
             bool ok = true;
-            for (int d = 0; d < 3; ++d) {
-                if (fixed[static_cast<std::size_t>(d)] > 0 && fixed[static_cast<std::size_t>(d)] != dims[static_cast<std::size_t>(d)]) ok = false;
-                if (dims[static_cast<std::size_t>(d)] > h.bins[d]) ok = false;
+            for (std::size_t d = 0; d < 3; ++d) {
+                if (fixed[d] > 0 && fixed[d] != dims[d]) ok = false;
+                if (dims[d] > h.bins[d]) ok = false;
             }
             if (!ok) continue;
             BalancedCuts c;
             c.dims = dims;
-            for (int d = 0; d < 3; ++d)
-                c.cut_bins[static_cast<std::size_t>(d)] = quantile_cuts(marginal[static_cast<std::size_t>(d)], dims[static_cast<std::size_t>(d)]);
+            for (std::size_t d = 0; d < 3; ++d) c.cut_bins[d] = quantile_cuts(marginal[d], dims[d]);
             c.imbalance = imbalance_of(h, c.cut_bins);
-            // internal cut area (communication volume proxy)
-            const double area = (px - 1) * extent[1] * extent[2] + (py - 1) * extent[0] * extent[2] +
-                                (pz - 1) * extent[0] * extent[1];
-            const bool better = !found || c.imbalance < best.imbalance - 1e-9 ||
-                                (c.imbalance < best.imbalance + 1e-9 && area < best_area);
-            if (better) {
-                best = c;
-                best_area = area;
-                found = true;
-            }
+            const double area = (px - 1) * extent[1] * extent[2] +
+                                (py - 1) * extent[0] * extent[2] + (pz - 1) * extent[0] * extent[1];
+            candidates.emplace_back(c, area);
         }
     }
+    const bool found = !candidates.empty();
+    double best_imbalance = std::numeric_limits<double>::infinity();
+    for (const auto& c : candidates) best_imbalance = std::min(best_imbalance, c.first.imbalance);
+    BalancedCuts best;
+    double best_area = std::numeric_limits<double>::infinity();
+    for (const auto& [c, area] : candidates)
+        if (c.imbalance <= best_imbalance * 1.02 + 1e-12 && area < best_area) {
+            best = c;
+            best_area = area;
+        }
     PYROBED_VERIFY(found, "no decomposition of " << ranks << " ranks fits the bin grid "
                                                   << h.bins[0] << "x" << h.bins[1] << "x" << h.bins[2]);
     return best;

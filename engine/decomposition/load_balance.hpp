@@ -29,7 +29,8 @@ struct BalancedCuts {
 std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts);
 
 /// The best balanced decomposition of `ranks` blocks; fixed_dims entries > 0 are imposed.
-/// Factorisations that give some axis more parts than bins are skipped.
+/// Factorisations that give some axis more parts than bins are skipped; among those within
+/// 2 % of the lowest imbalance the smallest internal cut area wins.
 BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed_dims,
                      const std::array<double, 3>& extent);
 

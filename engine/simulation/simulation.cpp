@@ -51,15 +51,22 @@ void Simulation::insert_particles() {
     const std::vector<particles::NewParticle> all = generate_case_particles(m_case);
     m_rmax = 0;
     for (const auto& q : all) m_rmax = std::max(m_rmax, q.radius);
+    // Particles may press into a wall as in a settled bed (overlap <= stability.overlap_warn of
+    // the diameter, like particle contacts); deeper is an input error.
     const auto& dom = m_case.domain;
+    const double tol = m_case.stability.overlap_warn;
     for (const auto& q : all)
-        for (int d = 0; d < 3; ++d)
-            if (!dom.periodic[static_cast<std::size_t>(d)] &&
-                (q.x[d] - q.radius < dom.lo_m[d] || q.x[d] + q.radius > dom.hi_m[d]))
+        for (int d = 0; d < 3; ++d) {
+            if (dom.periodic[static_cast<std::size_t>(d)]) continue;
+            const double ov = std::max(dom.lo_m[d] - (q.x[d] - q.radius), q.x[d] + q.radius - dom.hi_m[d]);
+            if (ov > tol * 2 * q.radius)
                 throw InputError(m_case.file + ": particle " + std::to_string(q.id) + " at " +
                                  fmt_vec(q.x) + " with diameter " + fmt_g(2 * q.radius) +
-                                 " m does not fit inside the domain walls; move the insertion "
-                                 "region or the particles away from the walls");
+                                 " m overlaps the " + std::string(1, "xyz"[d]) + " wall by " +
+                                 fmt_g(ov) + " m, more than stability.overlap_warn = " +
+                                 fmt_g(tol) + " of its diameter; move the insertion region or "
+                                 "the particles away from the walls");
+        }
     m_range = 2 * m_rmax + m_skin;
     m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
     if (m_size > 1) {
@@ -104,7 +111,7 @@ void Simulation::setup() {
     check_time_step();
     m_need_rebuild = true;
     task(t_neighbor, [&] { rebuild(); });
-    task(t_pair, [&] { compute_forces(); });
+    compute_forces();
     check_health();
 }
 
@@ -125,21 +132,23 @@ void Simulation::step() {
         if (!m_need_rebuild) m_ghosts.update(m_p);
     });
     if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });
-    task(t_pair, [&] { compute_forces(); });
+    compute_forces();
     task(t_integrate, [&] { particles::half_kick(m_p, m_dt, g); });
     ++m_step;
     m_time += m_dt;
 }
 
 void Simulation::compute_forces() {
-    std::fill(m_p.force.begin(), m_p.force.end(), Vec3{});
-    std::fill(m_p.torque.begin(), m_p.torque.end(), Vec3{});
-    m_stats = {};
-    contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats);
-    if (!m_walls.empty()) {
-        ScopedTimer t(m_timers, t_wall);
-        contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
-    }
+    task(t_pair, [&] {
+        std::fill(m_p.force.begin(), m_p.force.end(), Vec3{});
+        std::fill(m_p.torque.begin(), m_p.torque.end(), Vec3{});
+        m_stats = {};
+        contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats);
+    });
+    if (!m_walls.empty())
+        task(t_wall, [&] {
+            contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
+        });
 }
 
 void Simulation::rebuild() {
