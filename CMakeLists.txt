@@ -23,6 +23,11 @@ find_package(CLI11 CONFIG REQUIRED)
 add_library(pyrobed_warnings INTERFACE)
 target_compile_options(pyrobed_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   $<$<BOOL:${PYROBED_WERROR}>:-Werror>)
+# GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+ at -O2
+# (GCC bug 105329); keep the warning on other compilers.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(pyrobed_warnings INTERFACE -Wno-restrict)
+endif()
 add_library(pyrobed_opt INTERFACE)
 if(PYROBED_NATIVE)
   target_compile_options(pyrobed_opt INTERFACE $<$<CONFIG:Release>:-march=native>)

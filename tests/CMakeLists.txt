@@ -6,7 +6,9 @@ set(PYROBED_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;O
 add_executable(test_dem
   support/mpi_main.cpp
   dem/test_collisions.cpp
-  dem/test_granular_gas.cpp)
+  dem/test_granular_gas.cpp
+  dem/test_guards.cpp
+  dem/test_load_balance.cpp)
 target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_dem PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
 add_test(NAME dem_verification COMMAND test_dem "[verification]")

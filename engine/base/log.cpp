@@ -8,8 +8,12 @@ int g_rank = 0;
 std::ofstream g_file;
 } // namespace
 
-void set_rank(int rank) { g_rank = rank; }
-bool is_root() { return g_rank == 0; }
+void set_rank(int rank) {
+    g_rank = rank;
+}
+bool is_root() {
+    return g_rank == 0;
+}
 
 void open_file(const std::string& path) {
     if (g_rank != 0) return;
@@ -26,6 +30,8 @@ void info(const std::string& line) {
     if (g_file.is_open()) g_file << line << '\n' << std::flush;
 }
 
-void warn(const std::string& line) { info("warning: " + line); }
+void warn(const std::string& line) {
+    info("warning: " + line);
+}
 
 } // namespace pyrobed::log

@@ -6,11 +6,11 @@
 
 namespace pyrobed::log {
 
-void set_rank(int rank);              // only rank 0 prints
+void set_rank(int rank);                 // only rank 0 prints
 void open_file(const std::string& path); // also append to this file
 void close_file();
-void info(const std::string& line);   // a line, newline added
-void warn(const std::string& line);   // "warning: " + line
+void info(const std::string& line); // a line, newline added
+void warn(const std::string& line); // "warning: " + line
 bool is_root();
 
 } // namespace pyrobed::log

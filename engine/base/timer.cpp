@@ -18,7 +18,9 @@ double TaskTimers::seconds(const std::string& name) const {
     return it == m_names.end() ? 0.0 : m_seconds[static_cast<std::size_t>(it - m_names.begin())];
 }
 
-void TaskTimers::reset() { std::fill(m_seconds.begin(), m_seconds.end(), 0.0); }
+void TaskTimers::reset() {
+    std::fill(m_seconds.begin(), m_seconds.end(), 0.0);
+}
 
 std::string TaskTimers::report(MPI_Comm comm, double total_seconds) const {
     int size = 1;
@@ -42,13 +44,12 @@ std::string TaskTimers::report(MPI_Comm comm, double total_seconds) const {
         const double avg = sum[k] / size;
         accounted += avg;
         std::snprintf(line, sizeof line, "%-14s | %10.4g | %10.4g | %10.4g | %6.2f%%\n",
-                      m_names[k].c_str(), mn[k], avg, mx[k],
-                      total > 0 ? 100.0 * avg / total : 0.0);
+                      m_names[k].c_str(), mn[k], avg, mx[k], total > 0 ? 100.0 * avg / total : 0.0);
         out += line;
     }
     const double other = std::max(0.0, total - accounted);
-    std::snprintf(line, sizeof line, "%-14s | %10s | %10.4g | %10s | %6.2f%%\n", "other", "",
-                  other, "", total > 0 ? 100.0 * other / total : 0.0);
+    std::snprintf(line, sizeof line, "%-14s | %10s | %10.4g | %10s | %6.2f%%\n", "other", "", other,
+                  "", total > 0 ? 100.0 * other / total : 0.0);
     out += line;
     return out;
 }

@@ -25,7 +25,10 @@ private:
 
 class ScopedTimer {
 public:
-    ScopedTimer(TaskTimers& t, int id) : m_timers(t), m_id(id), m_start(MPI_Wtime()) {}
+    ScopedTimer(TaskTimers& t, int id)
+        : m_timers(t)
+        , m_id(id)
+        , m_start(MPI_Wtime()) {}
     ~ScopedTimer() { m_timers.add(m_id, MPI_Wtime() - m_start); }
     ScopedTimer(const ScopedTimer&) = delete;
     ScopedTimer& operator=(const ScopedTimer&) = delete;

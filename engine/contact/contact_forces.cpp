@@ -171,7 +171,8 @@ void restore_pair_history(const particles::ParticleStore& p, const particles::Ne
     for (std::size_t ii = 0; ii < n; ++ii) {
         const std::uint64_t a = p.id[ii];
         for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
-            const std::uint64_t b = p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
+            const std::uint64_t b =
+                p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
             const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
             if (s) shear[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
         }
@@ -188,7 +189,8 @@ void build_wall_contacts(const particles::ParticleStore& p, const std::vector<Wa
             if (walls[w].distance(p.x[i]) >= p.radius[i] + skin) continue;
             wc.particle.push_back(static_cast<std::int32_t>(i));
             wc.wall.push_back(static_cast<std::int8_t>(w));
-            const Vec3* s = table.size() ? table.find(p.id[i], wall_partner(walls[w].code())) : nullptr;
+            const Vec3* s =
+                table.size() ? table.find(p.id[i], wall_partner(walls[w].code())) : nullptr;
             wc.xi.push_back(s ? *s : Vec3{});
         }
     }

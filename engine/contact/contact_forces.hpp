@@ -37,9 +37,9 @@ struct WallContacts {
 
 /// Diagnostics gathered by the force loops (this rank only).
 struct ContactStats {
-    double contacts = 0;           // pairs in contact (cross-rank pairs count 1/2 on each rank)
+    double contacts = 0; // pairs in contact (cross-rank pairs count 1/2 on each rank)
     double wall_contacts = 0;
-    double max_overlap_ratio = 0;  // overlap / smaller diameter
+    double max_overlap_ratio = 0; // overlap / smaller diameter
     std::uint64_t max_overlap_id = 0;
     Vec3 max_overlap_x{};
 };

@@ -17,8 +17,8 @@ namespace pyrobed::contact {
 /// Per material pair, derived once from PairLaw.
 struct LawCoefficients {
     double kn = 0, kt = 0;
-    double cn = 0;      // η_n / sqrt(m_eff), kg^0.5 / s
-    double ct = 0;      // η_t / sqrt(m_eff)
+    double cn = 0; // η_n / sqrt(m_eff), kg^0.5 / s
+    double ct = 0; // η_t / sqrt(m_eff)
     double mu = 0;
 };
 
@@ -42,8 +42,8 @@ inline double collision_time(const LawCoefficients& c, double m_eff) {
 }
 
 struct ContactResult {
-    Vec3 force;       // on i (j receives -force)
-    Vec3 n_cross_ft;  // n × f_t; torque on i is -r_i (n × f_t), on j -r_j (n × f_t)
+    Vec3 force;      // on i (j receives -force)
+    Vec3 n_cross_ft; // n × f_t; torque on i is -r_i (n × f_t), on j -r_j (n × f_t)
 };
 
 /// One touching contact. d = x_i - x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0.

@@ -9,11 +9,13 @@
 namespace pyrobed::contact {
 
 struct Wall {
-    int axis = 0;       // 0, 1, 2
-    int side = 0;       // 0: low face (normal +axis), 1: high face (normal -axis)
+    int axis = 0;        // 0, 1, 2
+    int side = 0;        // 0: low face (normal +axis), 1: high face (normal -axis)
     double position = 0; // m
     /// Signed distance of a point from the wall, positive inside the domain.
-    double distance(const Vec3& x) const { return side == 0 ? x[axis] - position : position - x[axis]; }
+    double distance(const Vec3& x) const {
+        return side == 0 ? x[axis] - position : position - x[axis];
+    }
     Vec3 normal() const {
         Vec3 n{};
         n[axis] = side == 0 ? 1.0 : -1.0;
@@ -22,7 +24,8 @@ struct Wall {
     int code() const { return 2 * axis + side; } // 0..5, stable identifier for history keys
 };
 
-inline std::vector<Wall> box_walls(const Vec3& lo, const Vec3& hi, const std::array<bool, 3>& periodic) {
+inline std::vector<Wall> box_walls(const Vec3& lo, const Vec3& hi,
+                                   const std::array<bool, 3>& periodic) {
     std::vector<Wall> w;
     for (int d = 0; d < 3; ++d) {
         if (periodic[static_cast<std::size_t>(d)]) continue;

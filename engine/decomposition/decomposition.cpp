@@ -20,12 +20,14 @@ Decomposition::Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3>
             std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / bin_width)));
     if (m_size == 1) {
         BalancedCuts c; // one block; with more ranks set_cuts(plan(...)) comes first
-        for (int d = 0; d < 3; ++d) c.cut_bins[static_cast<std::size_t>(d)] = {0, m_bins[static_cast<std::size_t>(d)]};
+        for (int d = 0; d < 3; ++d)
+            c.cut_bins[static_cast<std::size_t>(d)] = {0, m_bins[static_cast<std::size_t>(d)]};
         set_cuts(c);
     }
 }
 
-CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n, bool reduce) const {
+CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n,
+                                       bool reduce) const {
     CostHistogram h;
     h.bins = m_bins;
     h.cost.assign(static_cast<std::size_t>(m_bins[0]) * m_bins[1] * m_bins[2], 0.0);
@@ -41,7 +43,7 @@ CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n
     }
     if (reduce)
         MPI_Allreduce(MPI_IN_PLACE, h.cost.data(), static_cast<int>(h.cost.size()), MPI_DOUBLE,
-                  MPI_SUM, m_comm);
+                      MPI_SUM, m_comm);
     return h;
 }
 
@@ -65,8 +67,10 @@ void Decomposition::set_cuts(const BalancedCuts& c) {
     const int r = m_rank;
     m_coords = {r % m_dims[0], (r / m_dims[0]) % m_dims[1], r / (m_dims[0] * m_dims[1])};
     for (int d = 0; d < 3; ++d) {
-        m_block_lo[d] = m_cuts[static_cast<std::size_t>(d)][static_cast<std::size_t>(m_coords[static_cast<std::size_t>(d)])];
-        m_block_hi[d] = m_cuts[static_cast<std::size_t>(d)][static_cast<std::size_t>(m_coords[static_cast<std::size_t>(d)] + 1)];
+        m_block_lo[d] = m_cuts[static_cast<std::size_t>(d)]
+                              [static_cast<std::size_t>(m_coords[static_cast<std::size_t>(d)])];
+        m_block_hi[d] = m_cuts[static_cast<std::size_t>(d)]
+                              [static_cast<std::size_t>(m_coords[static_cast<std::size_t>(d)] + 1)];
     }
     m_imbalance = c.imbalance;
 }

@@ -43,7 +43,8 @@ double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3
         const auto& c = cb[static_cast<std::size_t>(d)];
         for (std::size_t b = 0; b + 1 < c.size(); ++b)
             for (int i = c[b]; i < c[b + 1]; ++i)
-                owner[static_cast<std::size_t>(d)][static_cast<std::size_t>(i)] = static_cast<int>(b);
+                owner[static_cast<std::size_t>(d)][static_cast<std::size_t>(i)] =
+                    static_cast<int>(b);
     }
     double total = 0;
     for (int z = 0; z < h.bins[2]; ++z)
@@ -51,9 +52,10 @@ double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3
             for (int x = 0; x < h.bins[0]; ++x) {
                 const double c = h.at(x, y, z);
                 total += c;
-                block[static_cast<std::size_t>(
-                    (owner[2][static_cast<std::size_t>(z)] * py + owner[1][static_cast<std::size_t>(y)]) * px +
-                    owner[0][static_cast<std::size_t>(x)])] += c;
+                block[static_cast<std::size_t>((owner[2][static_cast<std::size_t>(z)] * py +
+                                                owner[1][static_cast<std::size_t>(y)]) *
+                                                   px +
+                                               owner[0][static_cast<std::size_t>(x)])] += c;
             }
     if (total <= 0) return 1.0;
     const double mean = total / static_cast<double>(block.size());
@@ -63,7 +65,8 @@ double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3
 BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed,
                      const std::array<double, 3>& extent) {
     std::array<std::vector<double>, 3> marginal;
-    for (int d = 0; d < 3; ++d) marginal[static_cast<std::size_t>(d)].assign(static_cast<std::size_t>(h.bins[d]), 0.0);
+    for (int d = 0; d < 3; ++d)
+        marginal[static_cast<std::size_t>(d)].assign(static_cast<std::size_t>(h.bins[d]), 0.0);
     for (int z = 0; z < h.bins[2]; ++z)
         for (int y = 0; y < h.bins[1]; ++y)
             for (int x = 0; x < h.bins[0]; ++x) {
@@ -107,7 +110,8 @@ BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed
             best_area = area;
         }
     PYROBED_VERIFY(found, "no decomposition of " << ranks << " ranks fits the bin grid "
-                                                  << h.bins[0] << "x" << h.bins[1] << "x" << h.bins[2]);
+                                                 << h.bins[0] << "x" << h.bins[1] << "x"
+                                                 << h.bins[2]);
     return best;
 }
 

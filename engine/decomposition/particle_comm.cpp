@@ -41,7 +41,8 @@ void migrate(ParticleStore& p, const std::vector<int>& dest, MPI_Comm comm) {
     p.compact_owned(keep);
     std::size_t first = p.n_owned();
     for (int r = 0; r < size; ++r) {
-        const std::size_t bytes = static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
+        const std::size_t bytes =
+            static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
         if (bytes == 0) continue;
         const std::size_t count = bytes / rec;
         p.resize(first + count);
@@ -91,8 +92,8 @@ void GhostPlan::build(ParticleStore& p, const Decomposition& dec, double range) 
                 nrecv = nsend;
             } else {
                 MPI_Sendrecv(&nsend, to >= 0 ? 1 : 0, MPI_INT, to >= 0 ? to : MPI_PROC_NULL, 11,
-                             &nrecv, from >= 0 ? 1 : 0, MPI_INT,
-                             from >= 0 ? from : MPI_PROC_NULL, 11, m_comm, MPI_STATUS_IGNORE);
+                             &nrecv, from >= 0 ? 1 : 0, MPI_INT, from >= 0 ? from : MPI_PROC_NULL,
+                             11, m_comm, MPI_STATUS_IGNORE);
             }
             s.recv_first = p.n_local();
             s.recv_count = static_cast<std::size_t>(from >= 0 ? nrecv : 0);
@@ -118,8 +119,7 @@ void GhostPlan::apply(ParticleStore& p, const Swap& s, bool every_step_only) con
         MPI_Sendrecv(sendbuf.data(), static_cast<int>(sendbuf.size()), MPI_BYTE,
                      s.send_to >= 0 ? s.send_to : MPI_PROC_NULL, 12, recvbuf.data(),
                      static_cast<int>(recvbuf.size()), MPI_BYTE,
-                     s.recv_from >= 0 ? s.recv_from : MPI_PROC_NULL, 12, m_comm,
-                     MPI_STATUS_IGNORE);
+                     s.recv_from >= 0 ? s.recv_from : MPI_PROC_NULL, 12, m_comm, MPI_STATUS_IGNORE);
     }
     p.unpack(sel, recvbuf.data(), s.recv_count, s.recv_first);
     if (s.recv_shift.x != 0 || s.recv_shift.y != 0 || s.recv_shift.z != 0)

@@ -20,7 +20,9 @@ std::uint64_t splitmix64(std::uint64_t z) {
     return z ^ (z >> 31);
 }
 
-double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+double sphere_mass(double r, double rho) {
+    return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
 
 std::string fmt(double v) {
     std::ostringstream os;
@@ -106,7 +108,9 @@ std::vector<NewParticle> generate(const InsertRegion& reg, int mat, double rho,
         for (const auto& e : existing) rmax = std::max(rmax, e.radius);
         const double cell = r0 + rmax; // any overlapping partner lies in the 27 neighbour cells
         auto key = [&](const Vec3& x) {
-            const auto c = [&](int d) { return static_cast<std::int64_t>(std::floor(x[d] / cell)); };
+            const auto c = [&](int d) {
+                return static_cast<std::int64_t>(std::floor(x[d] / cell));
+            };
             return (c(0) * 73856093) ^ (c(1) * 19349663) ^ (c(2) * 83492791);
         };
         std::unordered_multimap<std::int64_t, std::size_t> grid;
@@ -127,8 +131,9 @@ std::vector<NewParticle> generate(const InsertRegion& reg, int mat, double rho,
             }
             Vec3 x;
             for (int d = 0; d < 3; ++d)
-                x[d] = reg.lo_m[d] + (reg.hi_m[d] - reg.lo_m[d]) *
-                                         uniform01(reg.seed, 3 * attempt + static_cast<std::uint64_t>(d));
+                x[d] = reg.lo_m[d] +
+                       (reg.hi_m[d] - reg.lo_m[d]) *
+                           uniform01(reg.seed, 3 * attempt + static_cast<std::uint64_t>(d));
             ++attempt;
             bool ok = true;
             for (int dz = -1; dz <= 1 && ok; ++dz)
@@ -172,7 +177,8 @@ void assign_velocities(const VelocityInit& init, std::vector<NewParticle>& ps) {
         double mass = 0;
         for (auto& p : ps) {
             for (int d = 0; d < 3; ++d)
-                p.v[d] = init.sigma_m_s * standard_normal(init.seed, 3 * p.id + static_cast<std::uint64_t>(d));
+                p.v[d] = init.sigma_m_s *
+                         standard_normal(init.seed, 3 * p.id + static_cast<std::uint64_t>(d));
             momentum += p.mass * p.v;
             mass += p.mass;
         }

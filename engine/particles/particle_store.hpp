@@ -92,7 +92,9 @@ private:
 // ---- template implementations ----
 
 namespace detail {
-template <class T> std::size_t elem_size(const std::vector<T>*) { return sizeof(T); }
+template <class T> std::size_t elem_size(const std::vector<T>*) {
+    return sizeof(T);
+}
 } // namespace detail
 
 template <class Sel> std::size_t ParticleStore::record_bytes(Sel sel) const {
@@ -103,8 +105,7 @@ template <class Sel> std::size_t ParticleStore::record_bytes(Sel sel) const {
 }
 
 template <class Sel>
-void ParticleStore::pack(Sel sel, std::span<const std::int32_t> idx,
-                         std::vector<char>& buf) const {
+void ParticleStore::pack(Sel sel, std::span<const std::int32_t> idx, std::vector<char>& buf) const {
     for (const auto& f : m_fields) {
         if (!sel(f.info)) continue;
         std::visit(
@@ -138,8 +139,14 @@ void ParticleStore::unpack(Sel sel, const char* buf, std::size_t count, std::siz
 }
 
 /// Field selectors for communication.
-inline bool migrating(const FieldInfo& f) { return f.migrates; }
-inline bool ghost_at_build(const FieldInfo& f) { return f.ghost != GhostMode::none; }
-inline bool ghost_every_step(const FieldInfo& f) { return f.ghost == GhostMode::every_step; }
+inline bool migrating(const FieldInfo& f) {
+    return f.migrates;
+}
+inline bool ghost_at_build(const FieldInfo& f) {
+    return f.ghost != GhostMode::none;
+}
+inline bool ghost_every_step(const FieldInfo& f) {
+    return f.ghost == GhostMode::every_step;
+}
 
 } // namespace pyrobed::particles

@@ -25,10 +25,10 @@ struct TimeParams {
 };
 
 struct StabilityParams {
-    double tc_ratio_warn = 20.0;  // warn when t_c/Δt is below
-    double tc_ratio_error = 5.0;  // error when below, unless allow_low_tc_ratio
+    double tc_ratio_warn = 20.0; // warn when t_c/Δt is below
+    double tc_ratio_error = 5.0; // error when below, unless allow_low_tc_ratio
     bool allow_low_tc_ratio = false;
-    double overlap_warn = 0.05;   // largest overlap / smaller diameter
+    double overlap_warn = 0.05; // largest overlap / smaller diameter
     double overlap_error = 0.25;
     std::int64_t check_every = 100; // NaN / escape / overlap checks every N steps
 };

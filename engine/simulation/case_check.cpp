@@ -41,12 +41,14 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
 
     // memory: the field table (~16 doubles), list (~8 neighbours x (4 + 24) bytes), ghosts ~15 %
     const double bytes_per_particle = 16 * 8 + 8 * 28;
-    std::snprintf(line, sizeof line, "\nmemory estimate  %.3g MB in total, %.3g MB per rank at %d ranks\n",
+    std::snprintf(line, sizeof line,
+                  "\nmemory estimate  %.3g MB in total, %.3g MB per rank at %d ranks\n",
                   bytes_per_particle * 1.15 * static_cast<double>(ps.size()) / 1e6,
                   bytes_per_particle * 1.15 * static_cast<double>(ps.size()) / ranks / 1e6, ranks);
     out << line;
 
-    out << "\ncollision times (smallest of each pair present), time.dt_s = " << c.time.dt_s << " s\n";
+    out << "\ncollision times (smallest of each pair present), time.dt_s = " << c.time.dt_s
+        << " s\n";
     for (const auto& ct : collision_times(model, names, min_mass, walls, c.time.dt_s)) {
         const char* verdict = "ok";
         if (ct.ratio < c.stability.tc_ratio_error) {
@@ -65,13 +67,15 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     const double range = 2 * rmax + c.neighbor.skin_m;
     decomposition::CostHistogram h;
     for (int d = 0; d < 3; ++d)
-        h.bins[static_cast<std::size_t>(d)] = std::max(1, static_cast<int>(std::floor(L[d] / range)));
+        h.bins[static_cast<std::size_t>(d)] =
+            std::max(1, static_cast<int>(std::floor(L[d] / range)));
     h.cost.assign(static_cast<std::size_t>(h.bins[0]) * h.bins[1] * h.bins[2], 0.0);
     for (const auto& p : ps) {
         int b[3];
         for (int d = 0; d < 3; ++d)
-            b[d] = std::clamp(static_cast<int>((p.x[d] - c.domain.lo_m[d]) / L[d] * h.bins[static_cast<std::size_t>(d)]), 0,
-                              h.bins[static_cast<std::size_t>(d)] - 1);
+            b[d] = std::clamp(static_cast<int>((p.x[d] - c.domain.lo_m[d]) / L[d] *
+                                               h.bins[static_cast<std::size_t>(d)]),
+                              0, h.bins[static_cast<std::size_t>(d)] - 1);
         h.cost[static_cast<std::size_t>((b[2] * h.bins[1] + b[1]) * h.bins[0] + b[0])] += 1;
     }
     out << "\ndecomposition for " << ranks << " simulation rank(s)\n";
@@ -81,12 +85,14 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
         return 2;
     }
     const auto bc = decomposition::balance(h, ranks, c.parallel.ranks_per_axis, {L.x, L.y, L.z});
-    std::snprintf(line, sizeof line, "  blocks %d x %d x %d, load imbalance (max/mean particles) %.3f\n",
-                  bc.dims[0], bc.dims[1], bc.dims[2], bc.imbalance);
+    std::snprintf(line, sizeof line,
+                  "  blocks %d x %d x %d, load imbalance (max/mean particles) %.3f\n", bc.dims[0],
+                  bc.dims[1], bc.dims[2], bc.imbalance);
     out << line;
     for (int d = 0; d < 3; ++d) {
         if (bc.dims[static_cast<std::size_t>(d)] == 1) continue;
-        out << "  cuts along " << "xyz"[d] << " (m):";
+        out << "  cuts along "
+            << "xyz"[d] << " (m):";
         for (int cb : bc.cut_bins[static_cast<std::size_t>(d)])
             out << " " << c.domain.lo_m[d] + L[d] * cb / h.bins[static_cast<std::size_t>(d)];
         out << "\n";

@@ -58,13 +58,15 @@ void Simulation::insert_particles() {
     for (const auto& q : all)
         for (int d = 0; d < 3; ++d) {
             if (dom.periodic[static_cast<std::size_t>(d)]) continue;
-            const double ov = std::max(dom.lo_m[d] - (q.x[d] - q.radius), q.x[d] + q.radius - dom.hi_m[d]);
+            const double ov =
+                std::max(dom.lo_m[d] - (q.x[d] - q.radius), q.x[d] + q.radius - dom.hi_m[d]);
             if (ov > tol * 2 * q.radius)
                 throw InputError(m_case.file + ": particle " + std::to_string(q.id) + " at " +
                                  fmt_vec(q.x) + " with diameter " + fmt_g(2 * q.radius) +
                                  " m overlaps the " + std::string(1, "xyz"[d]) + " wall by " +
-                                 fmt_g(ov) + " m, more than stability.overlap_warn = " +
-                                 fmt_g(tol) + " of its diameter; move the insertion region or "
+                                 fmt_g(ov) +
+                                 " m, more than stability.overlap_warn = " + fmt_g(tol) +
+                                 " of its diameter; move the insertion region or "
                                  "the particles away from the walls");
         }
     m_range = 2 * m_rmax + m_skin;
@@ -202,7 +204,8 @@ void Simulation::rebuild() {
     // 4. periodic spatial sort of the owned particles
     const auto sort_every = m_case.neighbor.sort_every;
     if (sort_every > 0 && m_rebuilds % sort_every == 0) {
-        const auto order = particles::spatial_order(m_p, m_dec.block_lo(), m_dec.block_hi(), m_range);
+        const auto order =
+            particles::spatial_order(m_p, m_dec.block_lo(), m_dec.block_hi(), m_range);
         m_p.permute_owned(order);
     }
 
@@ -236,13 +239,16 @@ void Simulation::check_health() {
     ScopedTimer timer(m_timers, t_guards);
     std::string problem;
     const auto& dom = m_case.domain;
-    const std::string at = " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    const std::string at =
+        " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
     for (std::size_t i = 0; i < m_p.n_owned() && problem.empty(); ++i) {
         const Vec3 &x = m_p.x[i], &v = m_p.v[i], &w = m_p.omega[i], &f = m_p.force[i];
         const double s = x.x + x.y + x.z + v.x + v.y + v.z + w.x + w.y + w.z + f.x + f.y + f.z;
         if (!std::isfinite(s)) {
-            problem = "particle " + std::to_string(m_p.id[i]) + " has a non-finite position, "
-                      "velocity, angular velocity or force" + at + ", last position " + fmt_vec(x) +
+            problem = "particle " + std::to_string(m_p.id[i]) +
+                      " has a non-finite position, "
+                      "velocity, angular velocity or force" +
+                      at + ", last position " + fmt_vec(x) +
                       ". Likely cause: an unstable time step or an extreme overlap; remedy: reduce "
                       "time.dt_s (check t_c/dt with 'pyrobed check')";
             break;
@@ -253,7 +259,8 @@ void Simulation::check_health() {
                 problem = "particle " + std::to_string(m_p.id[i]) + " escaped through the " +
                           std::string(1, "xyz"[d]) + (x[d] < dom.lo_m[d] ? " low" : " high") +
                           " wall" + at + ", position " + fmt_vec(x) + ", velocity " +
-                          fmt_g(norm(v)) + " m/s. Likely cause: the wall stiffness is too low "
+                          fmt_g(norm(v)) +
+                          " m/s. Likely cause: the wall stiffness is too low "
                           "for this speed or the time step too large; remedy: raise the wall "
                           "law's stiffness_n_m or reduce time.dt_s";
                 break;
@@ -274,8 +281,8 @@ void Simulation::check_health() {
         if (glob.rank == m_rank)
             msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " at " +
                   fmt_vec(m_stats.max_overlap_x) + " is " + fmt_g(100 * glob.v, 3) +
-                  " % of the smaller diameter" + at + ", above stability.overlap_error = " +
-                  fmt_g(100 * st.overlap_error, 3) +
+                  " % of the smaller diameter" + at +
+                  ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
                   " %. Likely cause: stiffness too low for the impact speeds or the bed weight; "
                   "remedy: raise stiffness_n_m (and reduce time.dt_s to keep t_c/dt >= 20)";
         raise_if_any(msg);
@@ -303,11 +310,12 @@ void Simulation::check_time_step() const {
     const auto& st = m_case.stability;
     for (const auto& ct : collision_times()) {
         const std::string what = "t_c/dt = " + fmt_g(ct.ratio, 3) + " for " + ct.pair +
-                                 " contacts (t_c = " + fmt_g(ct.tc_s) + " s, time.dt_s = " +
-                                 fmt_g(m_dt) + " s)";
+                                 " contacts (t_c = " + fmt_g(ct.tc_s) +
+                                 " s, time.dt_s = " + fmt_g(m_dt) + " s)";
         if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)
-            throw InputError(m_case.file + ": " + what + " is below stability.tc_ratio_error = " +
-                             fmt_g(st.tc_ratio_error) + ": the integration is unstable or "
+            throw InputError(m_case.file + ": " + what +
+                             " is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) +
+                             ": the integration is unstable or "
                              "inaccurate. Reduce time.dt_s to at most t_c/20 = " +
                              fmt_g(ct.tc_s / 20) +
                              " s, or set stability.allow_low_tc_ratio = true to run anyway");
@@ -374,7 +382,8 @@ GatheredState Simulation::gather() const {
     if (m_rank != 0) return g;
     std::vector<std::size_t> order(total);
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
     for (std::size_t k : order) {
         g.id.push_back(ids[k]);
         g.x.push_back({buf[9 * k], buf[9 * k + 1], buf[9 * k + 2]});
@@ -399,10 +408,10 @@ void Simulation::run(std::int64_t n) {
     };
     auto print = [&](double pps) {
         const Thermo t = thermo();
-        std::snprintf(line, sizeof line, "%10lld  %12.6g  %11.5g  %9.0f  %10.4f  %8lld  %5.3f  %10.4g",
-                      static_cast<long long>(t.step), t.time, t.kinetic_energy,
-                      t.contacts + t.wall_contacts, 100 * t.max_overlap_ratio,
-                      static_cast<long long>(t.rebuilds), t.imbalance, pps);
+        std::snprintf(
+            line, sizeof line, "%10lld  %12.6g  %11.5g  %9.0f  %10.4f  %8lld  %5.3f  %10.4g",
+            static_cast<long long>(t.step), t.time, t.kinetic_energy, t.contacts + t.wall_contacts,
+            100 * t.max_overlap_ratio, static_cast<long long>(t.rebuilds), t.imbalance, pps);
         log::info(line);
     };
     print_header();

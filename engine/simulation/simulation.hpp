@@ -24,8 +24,8 @@ namespace pyrobed::simulation {
 struct Thermo {
     std::int64_t step = 0;
     double time = 0;
-    double kinetic_energy = 0;    // J, translational + rotational
-    double contacts = 0;          // particle-particle contacts
+    double kinetic_energy = 0; // J, translational + rotational
+    double contacts = 0;       // particle-particle contacts
     double wall_contacts = 0;
     double max_overlap_ratio = 0; // overlap / smaller diameter
     std::int64_t rebuilds = 0;
@@ -50,9 +50,9 @@ public:
     /// Run n steps with thermo lines, guards and the final report on the log.
     void run(std::int64_t n);
 
-    Thermo thermo();                 // collective
-    GatheredState gather() const;    // collective, result on rank 0
-    std::vector<CollisionTime> collision_times() const; // collective
+    Thermo thermo();                                      // collective
+    GatheredState gather() const;                         // collective, result on rank 0
+    std::vector<CollisionTime> collision_times() const;   // collective
     std::string timing_report(double loop_seconds) const; // collective
 
     const particles::ParticleStore& particles() const { return m_p; }
@@ -79,7 +79,7 @@ private:
     void check_time_step() const;
     void raise_if_any(const std::string& local_problem) const;
 
-    const Case& m_case;
+    const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;
     int m_rank = 0, m_size = 1;
     std::vector<std::string> m_material_names;

@@ -156,8 +156,8 @@ TEST_CASE("head-on wall impact: restitution and contact time", "[verification]")
     for (double e : {0.95, 0.7}) {
         double tc = 0;
         const ImpactResult r = wall_impact(e, 0.0, 0.1, 0.0, 50, &tc);
-        INFO("e_n = " << e << ": measured e = " << r.v_after.z / 0.1 << ", t_c = "
-                      << r.contact_time << " (exact " << tc << ")");
+        INFO("e_n = " << e << ": measured e = " << r.v_after.z / 0.1 << ", t_c = " << r.contact_time
+                      << " (exact " << tc << ")");
         CHECK(r.v_after.z / 0.1 == Approx(e).epsilon(0.005));
         CHECK(r.contact_time == Approx(tc).epsilon(0.01));
     }
@@ -172,7 +172,8 @@ TEST_CASE("restitution error converges with the time step", "[verification]") {
         const double err = std::abs(head_on_pair(e, n).e_measured - e);
         if (prev > 0) {
             const double order = std::log2(prev / err);
-            WARN("restitution error at dt = t_c/" << n << ": " << err << ", observed order " << order);
+            WARN("restitution error at dt = t_c/" << n << ": " << err << ", observed order "
+                                                  << order);
             CHECK(order > 0.8);
         } else {
             WARN("restitution error at dt = t_c/" << n << ": " << err);

@@ -71,7 +71,8 @@ TEST_CASE("the same scene on 1..4 ranks gives the same particle states", "[mpi]"
     simulation::GatheredState ref;
     for (int ranks = 1; ranks <= world_size(); ++ranks) {
         MPI_Comm sub = MPI_COMM_NULL;
-        MPI_Comm_split(MPI_COMM_WORLD, world_rank() < ranks ? 0 : MPI_UNDEFINED, world_rank(), &sub);
+        MPI_Comm_split(MPI_COMM_WORLD, world_rank() < ranks ? 0 : MPI_UNDEFINED, world_rank(),
+                       &sub);
         simulation::GatheredState g;
         long rebuilds = 0;
         if (sub != MPI_COMM_NULL) {
@@ -93,8 +94,10 @@ TEST_CASE("the same scene on 1..4 ranks gives the same particle states", "[mpi]"
             CHECK(rebuilds > 5);
             continue;
         }
-        const double ex = max_rel(ref.x, g.x), ev = max_rel(ref.v, g.v), ew = max_rel(ref.omega, g.omega);
-        WARN(ranks << " ranks vs 1: relative difference x " << ex << ", v " << ev << ", omega " << ew);
+        const double ex = max_rel(ref.x, g.x), ev = max_rel(ref.v, g.v),
+                     ew = max_rel(ref.omega, g.omega);
+        WARN(ranks << " ranks vs 1: relative difference x " << ex << ", v " << ev << ", omega "
+                   << ew);
         CHECK(ex < 1e-10);
         CHECK(ev < 1e-10);
         CHECK(ew < 1e-10);
@@ -120,7 +123,7 @@ TEST_CASE("ghosts: every particle within range of an owned one is present locall
         for (std::size_t j = 0; j < n; ++j) {
             if (j + 1 == p.id[i]) continue;
             Vec3 dx = g.x[j] - p.x[i]; // global positions (wrapped) vs current local position
-            dx.x -= L * std::round(dx.x / L); // minimum image along periodic x
+            dx.x -= L * std::round(dx.x / L);               // minimum image along periodic x
             if (norm(dx) >= range - 0.5 * s.skin) continue; // within the list range
             ++checked;
             const Vec3 want = p.x[i] + dx;
