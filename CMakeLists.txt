@@ -32,6 +32,9 @@ add_library(pyrobed_opt INTERFACE)
 if(PYROBED_NATIVE)
   target_compile_options(pyrobed_opt INTERFACE $<$<CONFIG:Release>:-march=native>)
 endif()
+# Let the pair-force loop vectorise without changing IEEE results: sqrt without errno, no FP
+# traps assumed (branches become selects), '#pragma omp simd' honoured (no OpenMP runtime).
+target_compile_options(pyrobed_opt INTERFACE -fno-math-errno -fno-trapping-math -fopenmp-simd)
 
 add_subdirectory(engine/base)
 add_subdirectory(engine/particles)

@@ -40,9 +40,14 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
     return m;
 }
 
-void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
-                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
-                     ContactStats& stats) {
+namespace {
+
+/// The pair loop. Uniform = every local particle has the same mass and material (monodisperse
+/// single-material scenes): sqrt(m_eff) and the law are loop constants.
+template <bool Uniform>
+void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
+               const ContactModel& model, std::vector<Vec3>& shear, double dt,
+               ContactStats& stats) {
     const std::size_t n = p.n_local();
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
     const Vec3* x = p.x.data();
@@ -55,8 +60,8 @@ void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList&
     Vec3* t = p.torque.data();
     const std::int32_t* nbr = list.nbr.data();
     Vec3* xi = shear.data();
-    const bool single_material = model.n_materials == 1;
-    const LawCoefficients& law0 = model.pair[0];
+    const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
+    const LawCoefficients& law_uniform = n > 0 ? model.law(mat[0], mat[0]) : model.pair[0];
 
     double contacts = 0, max_ratio = stats.max_overlap_ratio;
     std::int32_t max_i = -1;
@@ -73,24 +78,24 @@ void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList&
             const double rsum = ri + r[j];
             const double d2 = dot(d, d);
             if (d2 >= rsum * rsum) {
-                xi[k] = Vec3{};
+                if (xi[k].x != 0 || xi[k].y != 0 || xi[k].z != 0) xi[k] = Vec3{};
                 continue;
             }
             const double dist = std::sqrt(d2);
             const double overlap = rsum - dist;
-            const double m_eff = m[ii] * m[j] / (m[ii] + m[j]);
+            double sqm = sqm_uniform;
+            if constexpr (!Uniform) sqm = std::sqrt(m[ii] * m[j] / (m[ii] + m[j]));
+            const LawCoefficients& c = Uniform ? law_uniform : model.law(mat[ii], mat[j]);
             const Vec3 vr = v[ii] - v[j];
             const Vec3 wr = ri * w[ii] + r[j] * w[j];
-            const LawCoefficients& c = single_material ? law0 : model.law(mat[ii], mat[j]);
-            const ContactResult res = spring_dashpot(c, d, dist, overlap, vr, wr, m_eff, dt, xi[k]);
+            const ContactResult res = spring_dashpot(c, d, dist, overlap, vr, wr, sqm, dt, xi[k]);
             fi += res.force;
             ti -= ri * res.n_cross_ft;
             f[j] -= res.force;
             t[j] -= r[j] * res.n_cross_ft;
             contacts += (i < n_owned && j < n_owned) ? 1.0 : 0.5;
-            const double ratio = overlap / (2.0 * std::min(ri, r[j]));
-            if (ratio > max_ratio) {
-                max_ratio = ratio;
+            if (overlap > max_ratio * 2.0 * std::min(ri, r[j])) {
+                max_ratio = overlap / (2.0 * std::min(ri, r[j]));
                 max_i = i < n_owned ? i : j;
             }
         }
@@ -103,6 +108,25 @@ void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList&
         stats.max_overlap_id = p.id[static_cast<std::size_t>(max_i)];
         stats.max_overlap_x = p.x[static_cast<std::size_t>(max_i)];
     }
+}
+
+bool uniform_particles(const particles::ParticleStore& p) {
+    const std::size_t n = p.n_local();
+    for (std::size_t i = 1; i < n; ++i)
+        if (p.mass[i] != p.mass[0] || p.material[i] != p.material[0]) return false;
+    return true;
+}
+
+} // namespace
+
+void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
+                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
+                     ContactStats& stats) {
+    // dispatch once per loop, not per pair
+    if (uniform_particles(p))
+        pair_loop<true>(p, list, model, shear, dt, stats);
+    else
+        pair_loop<false>(p, list, model, shear, dt, stats);
 }
 
 void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,
@@ -120,8 +144,9 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
         const double dist = std::max(s, 1e-3 * p.radius[i]); // centre behind the wall: keep n
         const Vec3 d = dist * nw;
         const LawCoefficients& c = model.wall[static_cast<std::size_t>(p.material[i])];
-        const ContactResult res = spring_dashpot(c, d, dist, overlap, p.v[i],
-                                                 p.radius[i] * p.omega[i], p.mass[i], dt, wc.xi[k]);
+        const ContactResult res =
+            spring_dashpot(c, d, dist, overlap, p.v[i], p.radius[i] * p.omega[i],
+                           std::sqrt(p.mass[i]), dt, wc.xi[k]);
         p.force[i] += res.force;
         p.torque[i] -= p.radius[i] * res.n_cross_ft;
         stats.wall_contacts += 1;

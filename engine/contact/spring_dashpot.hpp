@@ -46,24 +46,32 @@ struct ContactResult {
     Vec3 n_cross_ft; // n × f_t; torque on i is -r_i (n × f_t), on j -r_j (n × f_t)
 };
 
-/// One touching contact. d = x_i - x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0.
+/// One touching contact. d = x_i - x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0,
+/// sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j)) (m_i for a wall).
 /// xi: tangential spring displacement (history), updated in place.
 inline ContactResult spring_dashpot(const LawCoefficients& c, const Vec3& d, double dist,
-                                    double overlap, const Vec3& vr, const Vec3& wr, double m_eff,
-                                    double dt, Vec3& xi) {
+                                    double overlap, const Vec3& vr, const Vec3& wr,
+                                    double sqrt_m_eff, double dt, Vec3& xi) {
     const double inv = 1.0 / dist;
     const Vec3 n = d * inv;
     const double vnn = dot(vr, n);
     const Vec3 vt = vr - vnn * n;
     const Vec3 vtr = vt - cross(wr, n);
-    const double sqm = std::sqrt(m_eff);
+    const double sqm = sqrt_m_eff;
     const double fn = c.kn * overlap - c.cn * sqm * vnn;
 
-    // rotate the spring into the current tangent plane, keeping its length
+    // Rotate the spring into the current tangent plane, keeping its length. The length lost by
+    // the projection is (ξ·n)²/|ξ|² (the squared rotation angle of the normal); below 1e-14 it
+    // is round-off and the rescale (a division and a square root) is skipped.
     const double mag0 = dot(xi, xi);
-    xi -= dot(xi, n) * n;
-    const double mag1 = dot(xi, xi);
-    if (mag1 > 0) xi *= std::sqrt(mag0 / mag1);
+    const double along = dot(xi, n);
+    if (along * along > 1e-14 * mag0) {
+        xi -= along * n;
+        const double mag1 = dot(xi, xi);
+        if (mag1 > 0) xi *= std::sqrt(mag0 / mag1);
+    } else {
+        xi -= along * n;
+    }
     xi += dt * vtr;
 
     const double eta_t = c.ct * sqm;
