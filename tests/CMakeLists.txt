@@ -23,3 +23,25 @@ foreach(np 1 2 3 4)
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:test_mpi>)
   set_tests_properties(mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
 endforeach()
+
+# Command-line tests: the pyrobed binary on the demo case.
+set(PYROBED_DEMO ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml)
+add_test(NAME cli_check COMMAND pyrobed check ${PYROBED_DEMO} --ranks 4)
+set_tests_properties(cli_check PROPERTIES
+  PASS_REGULAR_EXPRESSION "total +13608.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]")
+add_test(NAME cli_check_low_tc COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
+set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
+add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
+set_tests_properties(cli_check_low_tc_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
+add_test(NAME cli_bad_override COMMAND pyrobed run ${PYROBED_DEMO} --set time.step=5)
+set_tests_properties(cli_bad_override PROPERTIES
+  PASS_REGULAR_EXPRESSION "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?")
+add_test(NAME cli_run_demo_short COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=300
+  --set output.thermo_every=100 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
+set_tests_properties(cli_run_demo_short PROPERTIES
+  PASS_REGULAR_EXPRESSION "       300 .*per-core|output: .*runs/demo1 \\(log.txt")
+add_test(NAME cli_run_demo_mpi COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+  run ${PYROBED_DEMO} --set time.steps=300 --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo2)
+set_tests_properties(cli_run_demo_mpi PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  PASS_REGULAR_EXPRESSION "on 2 simulation rank\\(s\\), 1 analysis rank\\(s\\).*output: ")
