@@ -43,11 +43,10 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
 namespace {
 
 /// The pair loop. Uniform = every local particle has the same mass and material (monodisperse
-/// single-material scenes): sqrt(m_eff) and the law are loop constants.
+/// single-material scenes): r_i + r_j, sqrt(m_eff) and the law are loop constants.
 template <bool Uniform>
 void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
-               const ContactModel& model, std::vector<Vec3>& shear, double dt,
-               ContactStats& stats) {
+               const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats) {
     const std::size_t n = p.n_local();
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
     const Vec3* x = p.x.data();
@@ -59,8 +58,10 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     Vec3* f = p.force.data();
     Vec3* t = p.torque.data();
     const std::int32_t* nbr = list.nbr.data();
-    Vec3* xi = shear.data();
+    Vec3* xi = shear.xi.data();
+    std::uint8_t* touching = shear.touching.data();
     const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
+    const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
     const LawCoefficients& law_uniform = n > 0 ? model.law(mat[0], mat[0]) : model.pair[0];
 
     double contacts = 0, max_ratio = stats.max_overlap_ratio;
@@ -72,15 +73,18 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         const Vec3 xi_pos = x[ii];
         const double ri = r[ii];
         Vec3 fi{}, ti{};
+        bool any = false; // idle homes leave f, t untouched (saves memory traffic)
         for (std::int32_t k = k0; k < k1; ++k) {
             const std::int32_t j = nbr[k];
             const Vec3 d = xi_pos - x[j];
-            const double rsum = ri + r[j];
+            const double rsum = Uniform ? rsum_uniform : ri + r[j];
             const double d2 = dot(d, d);
             if (d2 >= rsum * rsum) {
-                if (xi[k].x != 0 || xi[k].y != 0 || xi[k].z != 0) xi[k] = Vec3{};
+                if (touching[k]) xi[k] = Vec3{}, touching[k] = 0;
                 continue;
             }
+            touching[k] = 1;
+            any = true;
             const double dist = std::sqrt(d2);
             const double overlap = rsum - dist;
             double sqm = sqm_uniform;
@@ -99,6 +103,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
                 max_i = i < n_owned ? i : j;
             }
         }
+        if (!any) continue;
         f[ii] += fi;
         t[ii] += ti;
     }
@@ -113,14 +118,15 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
 bool uniform_particles(const particles::ParticleStore& p) {
     const std::size_t n = p.n_local();
     for (std::size_t i = 1; i < n; ++i)
-        if (p.mass[i] != p.mass[0] || p.material[i] != p.material[0]) return false;
+        if (p.mass[i] != p.mass[0] || p.radius[i] != p.radius[0] || p.material[i] != p.material[0])
+            return false;
     return true;
 }
 
 } // namespace
 
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
-                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
+                     const ContactModel& model, PairHistory& shear, double dt,
                      ContactStats& stats) {
     // dispatch once per loop, not per pair
     if (uniform_particles(p))
@@ -160,7 +166,7 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
 }
 
 void collect_history(const particles::ParticleStore& p, const particles::NeighborList& list,
-                     const std::vector<Vec3>& shear, const std::vector<Wall>& walls,
+                     const PairHistory& shear, const std::vector<Wall>& walls,
                      const WallContacts& wc, std::vector<HistoryRecord>& out,
                      std::vector<std::array<std::int32_t, 2>>& owner_index) {
     out.clear();
@@ -169,7 +175,7 @@ void collect_history(const particles::ParticleStore& p, const particles::Neighbo
     const std::size_t n = p.n_local();
     for (std::size_t ii = 0; ii + 1 <= n && ii < list.first.size() - 1; ++ii) {
         for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
-            const Vec3& s = shear[static_cast<std::size_t>(k)];
+            const Vec3& s = shear.xi[static_cast<std::size_t>(k)];
             if (s.x == 0 && s.y == 0 && s.z == 0) continue;
             const auto i = static_cast<std::int32_t>(ii);
             const std::int32_t j = list.nbr[static_cast<std::size_t>(k)];
@@ -189,8 +195,9 @@ void collect_history(const particles::ParticleStore& p, const particles::Neighbo
 }
 
 void restore_pair_history(const particles::ParticleStore& p, const particles::NeighborList& list,
-                          const HistoryTable& table, std::vector<Vec3>& shear) {
-    shear.assign(list.nbr.size(), Vec3{});
+                          const HistoryTable& table, PairHistory& shear) {
+    shear.xi.assign(list.nbr.size(), Vec3{});
+    shear.touching.assign(list.nbr.size(), 0);
     if (table.size() == 0) return;
     const std::size_t n = p.n_local();
     for (std::size_t ii = 0; ii < n; ++ii) {
@@ -199,7 +206,9 @@ void restore_pair_history(const particles::ParticleStore& p, const particles::Ne
             const std::uint64_t b =
                 p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
             const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
-            if (s) shear[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
+            if (!s) continue;
+            shear.xi[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
+            shear.touching[static_cast<std::size_t>(k)] = 1;
         }
     }
 }

@@ -28,6 +28,13 @@ struct ContactModel {
     }
 };
 
+/// Tangential history aligned with the neighbour list: xi[k] for pair k, and a one-byte flag
+/// (pair k touched at the last step) so that the loop streams 1 byte, not 24, per idle pair.
+struct PairHistory {
+    std::vector<Vec3> xi;
+    std::vector<std::uint8_t> touching;
+};
+
 /// Particles near walls at the last build, with their tangential history.
 struct WallContacts {
     std::vector<std::int32_t> particle;
@@ -47,8 +54,7 @@ struct ContactStats {
 /// Pair forces and torques on all local particles (ghost entries are scratch). shear is aligned
 /// with list.nbr. Forces and torques are accumulated (zero them first).
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
-                     const ContactModel& model, std::vector<Vec3>& shear, double dt,
-                     ContactStats& stats);
+                     const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats);
 
 /// Wall forces on owned particles listed in wc.
 void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,
@@ -57,13 +63,13 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
 /// Records of every touching pair / wall contact with an owned particle (ξ != 0).
 /// owner_index receives, per record, the local indices of its owned endpoints (-1 if not owned).
 void collect_history(const particles::ParticleStore& p, const particles::NeighborList& list,
-                     const std::vector<Vec3>& shear, const std::vector<Wall>& walls,
+                     const PairHistory& shear, const std::vector<Wall>& walls,
                      const WallContacts& wc, std::vector<HistoryRecord>& out,
                      std::vector<std::array<std::int32_t, 2>>& owner_index);
 
 /// History for a freshly built list from the table (zero where absent).
 void restore_pair_history(const particles::ParticleStore& p, const particles::NeighborList& list,
-                          const HistoryTable& table, std::vector<Vec3>& shear);
+                          const HistoryTable& table, PairHistory& shear);
 
 /// Rebuild the wall-contact list (owned particles within r + skin of a wall) and its history.
 void build_wall_contacts(const particles::ParticleStore& p, const std::vector<Wall>& walls,

@@ -1,33 +1,58 @@
 #pragma once
-// Velocity Verlet for translation and rotation (PHYSICS.md §3): half kick, drift, forces, half
-// kick. Gravity enters as an acceleration in the kicks.
+// Velocity Verlet for translation and rotation (PHYSICS.md §3): half kick + drift, forces, half
+// kick. Gravity enters as an acceleration in the kicks. The loops are memory bound, so the first
+// kick, the drift, the skin check and the clearing of the force accumulators share one pass,
+// and monodisperse single-material scenes (Uniform) use constant 1/m and 1/I.
 #include "base/vec3.hpp"
 #include "particles/particle_store.hpp"
 
 namespace pyrobed::particles {
 
-/// v += dt/2 (F/m + g), ω += dt/2 T/I for owned particles.
-inline void half_kick(ParticleStore& p, double dt, const Vec3& g) {
+/// v += dt/2 (F/m + g), ω += dt/2 T/I, then F = T = 0 (consumed), x += dt v, for owned
+/// particles. Returns true when some particle has moved more than max_disp since the last
+/// neighbour-list build.
+template <bool Uniform>
+bool kick_drift(ParticleStore& p, double dt, const Vec3& g, double max_disp) {
     const double h = 0.5 * dt;
     const std::size_t n = p.n_owned();
-    for (std::size_t i = 0; i < n; ++i) {
-        p.v[i] += h * (p.inv_mass[i] * p.force[i] + g);
-        p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
-    }
-}
-
-/// x += dt v for owned particles. Returns true when some particle has moved more than
-/// max_disp from its position at the last neighbour-list build.
-inline bool drift(ParticleStore& p, double dt, double max_disp) {
-    const std::size_t n = p.n_owned();
     const double lim2 = max_disp * max_disp;
+    const double im0 = n > 0 ? p.inv_mass[0] : 0.0, ii0 = n > 0 ? p.inv_inertia[0] : 0.0;
+    Vec3 *v = p.v.data(), *w = p.omega.data(), *f = p.force.data(), *t = p.torque.data();
+    Vec3* x = p.x.data();
+    const Vec3* xb = p.x_at_build.data();
     bool exceeded = false;
     for (std::size_t i = 0; i < n; ++i) {
-        p.x[i] += dt * p.v[i];
-        const Vec3 d = p.x[i] - p.x_at_build[i];
+        const double im = Uniform ? im0 : p.inv_mass[i];
+        const double ii = Uniform ? ii0 : p.inv_inertia[i];
+        v[i] += h * (im * f[i] + g);
+        w[i] += (h * ii) * t[i];
+        f[i] = Vec3{};
+        t[i] = Vec3{};
+        x[i] += dt * v[i];
+        const Vec3 d = x[i] - xb[i];
         exceeded |= dot(d, d) > lim2;
     }
     return exceeded;
+}
+
+/// v += dt/2 (F/m + g), ω += dt/2 T/I for owned particles.
+template <bool Uniform> void half_kick(ParticleStore& p, double dt, const Vec3& g) {
+    const double h = 0.5 * dt;
+    const std::size_t n = p.n_owned();
+    const double im0 = n > 0 ? p.inv_mass[0] : 0.0, ii0 = n > 0 ? p.inv_inertia[0] : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double im = Uniform ? im0 : p.inv_mass[i];
+        const double ii = Uniform ? ii0 : p.inv_inertia[i];
+        p.v[i] += h * (im * p.force[i] + g);
+        p.omega[i] += (h * ii) * p.torque[i];
+    }
+}
+
+/// True when all owned particles share mass and inertia (the Uniform fast path applies).
+inline bool uniform_inertia(const ParticleStore& p) {
+    for (std::size_t i = 1; i < p.n_owned(); ++i)
+        if (p.inv_mass[i] != p.inv_mass[0] || p.inv_inertia[i] != p.inv_inertia[0]) return false;
+    return true;
 }
 
 } // namespace pyrobed::particles

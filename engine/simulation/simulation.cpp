@@ -122,8 +122,8 @@ void Simulation::setup() {
 void Simulation::step() {
     const Vec3 g = m_case.domain.gravity_m_s2;
     task(t_integrate, [&] {
-        particles::half_kick(m_p, m_dt, g);
-        m_need_rebuild = particles::drift(m_p, m_dt, 0.5 * m_skin);
+        m_need_rebuild = m_uniform ? particles::kick_drift<true>(m_p, m_dt, g, 0.5 * m_skin)
+                                   : particles::kick_drift<false>(m_p, m_dt, g, 0.5 * m_skin);
     });
     task(t_comm, [&] {
         if (m_size > 1) {
@@ -135,15 +135,20 @@ void Simulation::step() {
     });
     if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });
     compute_forces();
-    task(t_integrate, [&] { particles::half_kick(m_p, m_dt, g); });
+    task(t_integrate, [&] {
+        m_uniform ? particles::half_kick<true>(m_p, m_dt, g)
+                  : particles::half_kick<false>(m_p, m_dt, g);
+    });
     ++m_step;
     m_time += m_dt;
 }
 
 void Simulation::compute_forces() {
     task(t_pair, [&] {
-        std::fill(m_p.force.begin(), m_p.force.end(), Vec3{});
-        std::fill(m_p.torque.begin(), m_p.torque.end(), Vec3{});
+        // owned accumulators were cleared by kick_drift (fresh after set-up); ghosts are scratch
+        const auto ghosts = static_cast<std::ptrdiff_t>(m_p.n_owned());
+        std::fill(m_p.force.begin() + ghosts, m_p.force.end(), Vec3{});
+        std::fill(m_p.torque.begin() + ghosts, m_p.torque.end(), Vec3{});
         m_stats = {};
         contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats);
     });
@@ -219,6 +224,7 @@ void Simulation::rebuild() {
               m_p.x_at_build.begin());
     ++m_rebuilds;
     m_need_rebuild = false;
+    m_uniform = particles::uniform_inertia(m_p);
 }
 
 // ---------------------------------------------------------------- guards

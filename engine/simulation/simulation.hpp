@@ -91,13 +91,14 @@ private:
     contact::ContactModel m_model;
     std::vector<contact::Wall> m_walls;
     contact::WallContacts m_wall_contacts;
-    std::vector<Vec3> m_shear; // aligned with m_list.nbr
+    contact::PairHistory m_shear; // aligned with m_list.nbr
     contact::ContactStats m_stats;
 
     double m_dt = 0, m_skin = 0, m_range = 0, m_rmax = 0;
     std::int64_t m_step = 0, m_rebuilds = 0;
     double m_time = 0, m_loop_seconds = 0;
     bool m_need_rebuild = false;
+    bool m_uniform = false; // all owned particles share mass and inertia (fast kicks)
     double m_overlap_warned = 0;
 
     TaskTimers m_timers;
