@@ -49,17 +49,19 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
                const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats) {
     const std::size_t n = p.n_local();
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
-    const Vec3* x = p.x.data();
-    const Vec3* v = p.v.data();
-    const Vec3* w = p.omega.data();
-    const double* r = p.radius.data();
-    const double* m = p.mass.data();
-    const std::int32_t* mat = p.material.data();
-    Vec3* f = p.force.data();
-    Vec3* t = p.torque.data();
+    // no aliasing between inputs, accumulators and history: lets the compiler keep loads in
+    // registers across the scattered force updates
+    const Vec3* __restrict x = p.x.data();
+    const Vec3* __restrict v = p.v.data();
+    const Vec3* __restrict w = p.omega.data();
+    const double* __restrict r = p.radius.data();
+    const double* __restrict m = p.mass.data();
+    const std::int32_t* __restrict mat = p.material.data();
+    Vec3* __restrict f = p.force.data();
+    Vec3* __restrict t = p.torque.data();
     const std::int32_t* nbr = list.nbr.data();
-    Vec3* xi = shear.xi.data();
-    std::uint8_t* touching = shear.touching.data();
+    Vec3* __restrict xi = shear.xi.data();
+    std::uint8_t* __restrict touching = shear.touching.data();
     const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
     const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
     const LawCoefficients& law_uniform = n > 0 ? model.law(mat[0], mat[0]) : model.pair[0];

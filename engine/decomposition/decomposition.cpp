@@ -26,8 +26,8 @@ Decomposition::Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3>
     }
 }
 
-CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n,
-                                       bool reduce) const {
+CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n, bool reduce,
+                                       const std::vector<double>* weights) const {
     CostHistogram h;
     h.bins = m_bins;
     h.cost.assign(static_cast<std::size_t>(m_bins[0]) * m_bins[1] * m_bins[2], 0.0);
@@ -39,7 +39,8 @@ CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n
                 std::clamp(static_cast<int>(f * m_bins[static_cast<std::size_t>(d)]), 0,
                            m_bins[static_cast<std::size_t>(d)] - 1);
         }
-        h.cost[static_cast<std::size_t>((b[2] * m_bins[1] + b[1]) * m_bins[0] + b[0])] += 1.0;
+        h.cost[static_cast<std::size_t>((b[2] * m_bins[1] + b[1]) * m_bins[0] + b[0])] +=
+            weights ? (*weights)[i] : 1.0;
     }
     if (reduce)
         MPI_Allreduce(MPI_IN_PLACE, h.cost.data(), static_cast<int>(h.cost.size()), MPI_DOUBLE,

@@ -19,9 +19,10 @@ public:
     Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic, double bin_width,
                   MPI_Comm comm);
 
-    /// Bin-grid histogram of particle counts of x[0, n); with reduce, summed over all ranks
-    /// (collective).
-    CostHistogram histogram(const std::vector<Vec3>& x, std::size_t n, bool reduce) const;
+    /// Bin-grid histogram of the cost of x[0, n) (weights[i], or 1 per particle); with reduce,
+    /// summed over all ranks (collective).
+    CostHistogram histogram(const std::vector<Vec3>& x, std::size_t n, bool reduce,
+                            const std::vector<double>* weights = nullptr) const;
     /// Set cuts from a balance result.
     void set_cuts(const BalancedCuts& cuts);
     /// Balance for `ranks` blocks on a global histogram (no communication).

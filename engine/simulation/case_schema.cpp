@@ -134,8 +134,9 @@ config::Schema build_schema() {
     auto& parallel =
         s.add_section("parallel", "Domain decomposition.", SectionKind::table, Presence::optional);
     parallel.add(Key::floating("rebalance_threshold", "-", "[1, inf)",
-                               "recompute cut planes when max/mean particles per rank exceeds it")
-                     .with_default("1.2"));
+                               "recompute cut planes when the max/mean cost per rank exceeds "
+                               "it (cost: 1 per particle + 1.25 per contact end)")
+                     .with_default("1.1"));
     parallel.add(Key::integer("rebalance_check_every", "[1, 1e9]",
                               "neighbour rebuilds between load-balance checks")
                      .with_default("10"));

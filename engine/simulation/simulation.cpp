@@ -162,24 +162,37 @@ void Simulation::rebuild() {
     // 1. history of the old lists, keyed by id pair, with the destinations of its owners
     std::vector<contact::HistoryRecord> records;
     std::vector<std::array<std::int32_t, 2>> owners;
-    if (m_list.first.size() == m_p.n_local() + 1)
+    // load-balance cost of each owned particle: 1 (integration, lists) + 1.25 per contact it
+    // takes part in (a contact costs ~2.5 particle integrations in the pair loop, measured on
+    // the dense reference bed; each contact is shared by its two particles)
+    std::vector<double> cost(m_p.n_owned(), 1.0);
+    if (m_list.first.size() == m_p.n_local() + 1) {
         contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, records, owners);
+        const std::size_t n_owned = m_p.n_owned();
+        for (std::size_t ii = 0; ii < m_p.n_local(); ++ii)
+            for (std::int32_t k = m_list.first[ii]; k < m_list.first[ii + 1]; ++k) {
+                if (!m_shear.touching[static_cast<std::size_t>(k)]) continue;
+                const auto j = static_cast<std::size_t>(m_list.nbr[static_cast<std::size_t>(k)]);
+                if (ii < n_owned) cost[ii] += 1.25;
+                if (j < n_owned) cost[j] += 1.25;
+            }
+    }
     m_p.clear_ghosts();
 
     // 2. periodic wrap; rebalance when the imbalance exceeds the threshold
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_p.x[i] = m_dec.wrap(m_p.x[i]);
     if (m_size > 1 && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
-        double n_local = static_cast<double>(m_p.n_owned()), n_max = 0, n_sum = 0;
-        MPI_Allreduce(&n_local, &n_max, 1, MPI_DOUBLE, MPI_MAX, m_comm);
-        MPI_Allreduce(&n_local, &n_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm);
-        const double imb = n_sum > 0 ? n_max / (n_sum / m_size) : 1.0;
+        double c_local = std::accumulate(cost.begin(), cost.end(), 0.0), c_max = 0, c_sum = 0;
+        MPI_Allreduce(&c_local, &c_max, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+        MPI_Allreduce(&c_local, &c_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm);
+        const double imb = c_sum > 0 ? c_max / (c_sum / m_size) : 1.0;
         m_dec.set_imbalance(imb);
         if (imb > m_case.parallel.rebalance_threshold) {
-            const auto h = m_dec.histogram(m_p.x, m_p.n_owned(), /*reduce=*/true);
+            const auto h = m_dec.histogram(m_p.x, m_p.n_owned(), /*reduce=*/true, &cost);
             auto cuts = m_dec.plan(h, m_case.parallel.ranks_per_axis);
             if (cuts.imbalance < imb) {
                 m_dec.set_cuts(cuts);
-                log::info("rebalanced at step " + std::to_string(m_step) + ": imbalance " +
+                log::info("rebalanced at step " + std::to_string(m_step) + ": cost imbalance " +
                           fmt_g(imb, 3) + " -> " + fmt_g(cuts.imbalance, 3));
             }
         }

@@ -99,7 +99,7 @@ TEST_CASE("the good case is read field by field", "[unit]") {
     CHECK(c.stability.overlap_warn == 0.05);
     CHECK(c.stability.overlap_error == 0.25);
     CHECK(c.stability.check_every == 50);
-    CHECK(c.parallel.rebalance_threshold == 1.2);
+    CHECK(c.parallel.rebalance_threshold == 1.1);
     CHECK(c.parallel.rebalance_check_every == 10);
     CHECK(c.parallel.ranks_per_axis == std::array<int, 3>{2, 1, 0});
     CHECK(c.output.thermo_every == 1000);
