@@ -308,82 +308,47 @@ bool Range::contains(std::int64_t v) const {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+Key make_key(std::string name, Type type, std::string unit, std::string_view range,
+             std::string doc) {
+    Key k;
+    k.name = std::move(name);
+    k.type = type;
+    k.unit = std::move(unit);
+    if (!range.empty()) k.range = Range::parse(range);
+    k.doc = std::move(doc);
+    return k;
+}
+} // namespace
+
 Key Key::floating(std::string name, std::string unit, std::string_view range, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::floating;
-    k.unit = std::move(unit);
-    k.range = Range::parse(range);
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::floating, std::move(unit), range, std::move(doc));
 }
-
 Key Key::integer(std::string name, std::string_view range, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::integer;
-    k.range = Range::parse(range);
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::integer, "-", range, std::move(doc));
 }
-
 Key Key::boolean(std::string name, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::boolean;
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::boolean, "-", "", std::move(doc));
 }
-
 Key Key::string(std::string name, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::string;
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::string, "-", "", std::move(doc));
 }
-
 Key Key::enumeration(std::string name, std::vector<std::string> values, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::enumeration;
+    Key k = make_key(std::move(name), Type::enumeration, "-", "", std::move(doc));
     k.enum_values = std::move(values);
-    k.doc = std::move(doc);
     return k;
 }
-
 Key Key::float3(std::string name, std::string unit, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::float3;
-    k.unit = std::move(unit);
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::float3, std::move(unit), "", std::move(doc));
 }
-
 Key Key::int3(std::string name, std::string_view range, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::int3;
-    k.range = Range::parse(range);
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::int3, "-", range, std::move(doc));
 }
-
 Key Key::bool3(std::string name, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::bool3;
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::bool3, "-", "", std::move(doc));
 }
-
 Key Key::string2(std::string name, std::string doc) {
-    Key k;
-    k.name = std::move(name);
-    k.type = Type::string2;
-    k.doc = std::move(doc);
-    return k;
+    return make_key(std::move(name), Type::string2, "-", "", std::move(doc));
 }
 
 Key&& Key::with_default(std::string toml_literal) && {

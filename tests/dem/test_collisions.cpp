@@ -30,15 +30,14 @@ double contact_time(double kn, double e, double meff) {
 }
 
 struct ImpactResult {
-    double restitution;
     double contact_time;
-    Vec3 v_after, omega_after;
+    Vec3 v_after, omega_after; // particle 1
+    Vec3 v2_after;             // particle 2 (pair impacts)
 };
 
 // Gap of particle 0 to its partner (particle 1 or the wall z = 0) and the step loop with the
 // contact start/end found by linear interpolation of the gap between steps.
-template <class GapFn>
-ImpactResult run_impact(const simulation::Case& c, double v_in_normal, GapFn gap) {
+template <class GapFn> ImpactResult run_impact(const simulation::Case& c, GapFn gap) {
     simulation::Simulation sim(c, MPI_COMM_SELF);
     sim.setup();
     const auto& p = sim.particles();
@@ -65,8 +64,7 @@ ImpactResult run_impact(const simulation::Case& c, double v_in_normal, GapFn gap
     r.v_after = p.v[i0];
     r.omega_after = p.omega[i0];
     r.contact_time = t_end - t_start;
-    r.restitution = 0; // set by the caller (needs the partner)
-    (void)v_in_normal;
+    if (p.n_owned() > 1) r.v2_after = p.v[index_of(2)];
     return r;
 }
 
@@ -91,22 +89,12 @@ HeadOn head_on_pair(double e, double steps_per_tc) {
     const double v1[3] = {v, 0, 0}, v2[3] = {-v, 0, 0};
     s.inserts = testing::one_particle(c1, d, v1) + testing::one_particle(c2, d, v2);
     const auto c = testing::make_case(s);
-    simulation::Simulation sim(c, MPI_COMM_SELF);
-    sim.setup();
-    const auto& p = sim.particles();
-    auto gap = [&] { return norm(p.x[0] - p.x[1]) - d; };
-    double g_prev = gap(), t_start = -1, t_end = -1;
-    for (long k = 0; k < s.steps && t_end < 0; ++k) {
-        sim.step();
-        const double g = gap(), t = sim.time();
-        if (t_start < 0 && g_prev > 0 && g <= 0) t_start = t - s.dt * g / (g - g_prev);
-        if (t_start >= 0 && g_prev <= 0 && g > 0) t_end = t - s.dt * g / (g - g_prev);
-        g_prev = g;
-    }
-    REQUIRE(t_end > t_start);
-    REQUIRE(t_start >= 0);
-    const double v_rel_out = (p.id[0] == 1 ? 1 : -1) * (p.v[1].x - p.v[0].x);
-    return {v_rel_out / (2 * v), t_end - t_start, tc};
+    auto gap = [&](const particles::ParticleStore& p, auto index_of) {
+        return norm(p.x[index_of(1)] - p.x[index_of(2)]) - d;
+    };
+    const ImpactResult r = run_impact(c, gap);
+    const double v_rel_out = r.v2_after.x - r.v_after.x;
+    return {v_rel_out / (2 * v), r.contact_time, tc};
 }
 
 // One sphere hitting the wall z = 0 with velocity (vt, 0, -vn).
@@ -131,7 +119,7 @@ ImpactResult wall_impact(double e, double mu, double vn, double vt, double steps
     s.inserts = testing::one_particle(c1, d, v1, d + 1e-5);
     const auto c = testing::make_case(s);
     auto gap = [&](const particles::ParticleStore& p, auto) { return p.x[0].z - d / 2; };
-    return run_impact(c, vn, gap);
+    return run_impact(c, gap);
 }
 
 } // namespace
