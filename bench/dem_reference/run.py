@@ -147,11 +147,11 @@ def tail(path, n=20):
     return "\n".join("    " + l for l in lines[-n:])
 
 
-def pyrobed_timing_table(log_text):
-    """The per-task table at the end of pyrobed's log.txt (from the 'task' header to a blank)."""
+def table_after(log_text, is_header):
+    """The block of lines from the first header line (is_header(line)) to the next blank line."""
     lines = log_text.splitlines()
     for i, l in enumerate(lines):
-        if l.startswith("task ") and "%total" in l:
+        if is_header(l):
             out = []
             for t in lines[i:]:
                 if not t.strip():
@@ -159,19 +159,16 @@ def pyrobed_timing_table(log_text):
                 out.append(t)
             return "\n".join(out)
     return None
+
+
+def pyrobed_timing_table(log_text):
+    """The per-task table at the end of pyrobed's log.txt."""
+    return table_after(log_text, lambda l: l.startswith("task ") and "%total" in l)
 
 
 def lammps_timing_table(log_text):
-    lines = log_text.splitlines()
-    for i, l in enumerate(lines):
-        if l.startswith("Section |"):
-            out = []
-            for t in lines[i:]:
-                if not t.strip():
-                    break
-                out.append(t)
-            return "\n".join(out)
-    return None
+    """LAMMPS's MPI task timing breakdown."""
+    return table_after(log_text, lambda l: l.startswith("Section |"))
 
 
 BED_D = 5.2e-4      # settled_bed.csv.gz has x,y,z only; d and rho as in the LAMMPS data file
