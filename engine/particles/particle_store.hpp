@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 #include <variant>
@@ -111,11 +112,14 @@ void ParticleStore::pack(Sel sel, std::span<const std::int32_t> idx, std::vector
         std::visit(
             [&](auto* vec) {
                 using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                // byte buffer: fields of different sizes follow each other, so elements are
+                // copied with memcpy (no misaligned typed access)
                 const std::size_t off = buf.size();
                 buf.resize(off + idx.size() * sizeof(T));
-                T* out = reinterpret_cast<T*>(buf.data() + off);
+                char* out = buf.data() + off;
                 const T* in = vec->data();
-                for (std::size_t k = 0; k < idx.size(); ++k) out[k] = in[idx[k]];
+                for (std::size_t k = 0; k < idx.size(); ++k)
+                    std::memcpy(out + k * sizeof(T), &in[idx[k]], sizeof(T));
             },
             f.data);
     }
@@ -129,9 +133,9 @@ void ParticleStore::unpack(Sel sel, const char* buf, std::size_t count, std::siz
         std::visit(
             [&](auto* vec) {
                 using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
-                const T* in = reinterpret_cast<const T*>(buf + off);
-                T* out = vec->data() + first;
-                for (std::size_t k = 0; k < count; ++k) out[k] = in[k];
+                if (count > 0)
+                    std::memcpy(static_cast<void*>(vec->data() + first), buf + off,
+                                count * sizeof(T));
                 off += count * sizeof(T);
             },
             f.data);
