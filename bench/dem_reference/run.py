@@ -147,6 +147,16 @@ def tail(path, n=20):
     return "\n".join("    " + l for l in lines[-n:])
 
 
+def gunzip_to(src, dst, commands):
+    """Decompress src into dst, recording the equivalent shell command."""
+    if not src.is_file():
+        raise SystemExit(f"error: {src} not found (set --shared)")
+    with gzip.open(src, "rb") as fi, open(dst, "wb") as fo:
+        shutil.copyfileobj(fi, fo)
+    commands.append(f"gunzip -c {shlex.quote(str(src))} > {shlex.quote(str(dst))}")
+    return dst
+
+
 def table_after(log_text, is_header):
     """The block of lines from the first header line (is_header(line)) to the next blank line."""
     lines = log_text.splitlines()
@@ -310,22 +320,10 @@ def main():
         tmp = Path(tmp)
         bed_csv = bed_data = None
         if any(SCENES[s][2] for s in args.scenes):
-            src = shared / "settled_bed.csv.gz"
-            if not src.is_file():
-                raise SystemExit(f"error: {src} not found (set --shared)")
-            bed_csv = tmp / "settled_bed.csv"
-            with gzip.open(src, "rb") as fi, open(bed_csv, "wb") as fo:
-                shutil.copyfileobj(fi, fo)
-            commands.append(f"gunzip -c {shlex.quote(str(src))} > {shlex.quote(str(bed_csv))}")
+            bed_csv = gunzip_to(shared / "settled_bed.csv.gz", tmp / "settled_bed.csv", commands)
             if lmp and not args.clamp_bed:
-                src = shared / "settled_bed.data.gz"
-                if not src.is_file():
-                    raise SystemExit(f"error: {src} not found (set --shared)")
-                bed_data = tmp / "settled_bed.data"
-                with gzip.open(src, "rb") as fi, open(bed_data, "wb") as fo:
-                    shutil.copyfileobj(fi, fo)
-                commands.append(
-                    f"gunzip -c {shlex.quote(str(src))} > {shlex.quote(str(bed_data))}")
+                bed_data = gunzip_to(shared / "settled_bed.data.gz", tmp / "settled_bed.data",
+                                     commands)
             if args.clamp_bed:
                 raw = bed_csv
                 bed_csv, bed_data = tmp / "settled_bed_clamped.csv", tmp / "settled_bed_clamped.data"

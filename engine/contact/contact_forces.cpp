@@ -117,21 +117,13 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     }
 }
 
-bool uniform_particles(const particles::ParticleStore& p) {
-    const std::size_t n = p.n_local();
-    for (std::size_t i = 1; i < n; ++i)
-        if (p.mass[i] != p.mass[0] || p.radius[i] != p.radius[0] || p.material[i] != p.material[0])
-            return false;
-    return true;
-}
-
 } // namespace
 
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
-                     const ContactModel& model, PairHistory& shear, double dt,
-                     ContactStats& stats) {
+                     const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats,
+                     bool uniform) {
     // dispatch once per loop, not per pair
-    if (uniform_particles(p))
+    if (uniform)
         pair_loop<true>(p, list, model, shear, dt, stats);
     else
         pair_loop<false>(p, list, model, shear, dt, stats);

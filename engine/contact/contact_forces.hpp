@@ -52,9 +52,11 @@ struct ContactStats {
 };
 
 /// Pair forces and torques on all local particles (ghost entries are scratch). shear is aligned
-/// with list.nbr. Forces and torques are accumulated (zero them first).
+/// with list.nbr. Forces and torques are accumulated (zero them first). uniform: every local
+/// particle has the same material, radius and mass (particles::uniform_particles).
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
-                     const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats);
+                     const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats,
+                     bool uniform);
 
 /// Wall forces on owned particles listed in wc.
 void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,

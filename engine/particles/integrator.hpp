@@ -48,10 +48,12 @@ template <bool Uniform> void half_kick(ParticleStore& p, double dt, const Vec3& 
     }
 }
 
-/// True when all owned particles share mass and inertia (the Uniform fast path applies).
-inline bool uniform_inertia(const ParticleStore& p) {
-    for (std::size_t i = 1; i < p.n_owned(); ++i)
-        if (p.inv_mass[i] != p.inv_mass[0] || p.inv_inertia[i] != p.inv_inertia[0]) return false;
+/// True when all local particles (owned and ghosts) share material, radius and mass: the
+/// Uniform fast paths of the kicks and the pair loop apply.
+inline bool uniform_particles(const ParticleStore& p) {
+    for (std::size_t i = 1; i < p.n_local(); ++i)
+        if (p.mass[i] != p.mass[0] || p.radius[i] != p.radius[0] || p.material[i] != p.material[0])
+            return false;
     return true;
 }
 

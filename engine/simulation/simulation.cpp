@@ -150,7 +150,7 @@ void Simulation::compute_forces() {
         std::fill(m_p.force.begin() + ghosts, m_p.force.end(), Vec3{});
         std::fill(m_p.torque.begin() + ghosts, m_p.torque.end(), Vec3{});
         m_stats = {};
-        contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats);
+        contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats, m_uniform);
     });
     if (!m_walls.empty())
         task(t_wall, [&] {
@@ -237,7 +237,10 @@ void Simulation::rebuild() {
               m_p.x_at_build.begin());
     ++m_rebuilds;
     m_need_rebuild = false;
-    m_uniform = particles::uniform_inertia(m_p);
+    // the same kernel variant on every rank, so both ranks of a cross-rank pair agree bitwise
+    int uniform = particles::uniform_particles(m_p) ? 1 : 0;
+    if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &uniform, 1, MPI_INT, MPI_LAND, m_comm);
+    m_uniform = uniform != 0;
 }
 
 // ---------------------------------------------------------------- guards

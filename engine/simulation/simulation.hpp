@@ -98,7 +98,7 @@ private:
     std::int64_t m_step = 0, m_rebuilds = 0;
     double m_time = 0, m_loop_seconds = 0;
     bool m_need_rebuild = false;
-    bool m_uniform = false; // all owned particles share mass and inertia (fast kicks)
+    bool m_uniform = false; // all particles share material, radius, mass (fast paths)
     double m_overlap_warned = 0;
 
     TaskTimers m_timers;
