@@ -41,6 +41,12 @@ add_subdirectory(engine/particles)
 add_subdirectory(engine/contact)
 add_subdirectory(engine/decomposition)
 add_subdirectory(engine/simulation)
+# run service (issue 3): each module is optional until it exists
+foreach(module checkpoint vtkio insitu monitor)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 add_subdirectory(app)
 
 if(PYROBED_TESTS)

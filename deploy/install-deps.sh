@@ -11,7 +11,7 @@ packages=(
   # I/O: parallel HDF5 (MPI flavour only) and VTK 9
   libhdf5-openmpi-dev libvtk9-dev
   # case files, command line, tests
-  libtomlplusplus-dev libcli11-dev catch2
+  libtomlplusplus-dev libcli11-dev catch2 nlohmann-json3-dev
   # plotting helpers (run with /usr/bin/python3)
   python3-matplotlib python3-h5py
 )

@@ -1,5 +1,10 @@
 # Test executables by tag: [unit], [verification], [mpi]; MPI tests run at 1, 2, 3, 4 ranks.
 add_subdirectory(config)
+foreach(module checkpoint vtkio insitu monitor)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 
 set(PYROBED_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
 
