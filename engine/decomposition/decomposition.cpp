@@ -53,6 +53,7 @@ BalancedCuts Decomposition::plan(const CostHistogram& h, std::array<int, 3> fixe
 }
 
 void Decomposition::set_cuts(const BalancedCuts& c) {
+    m_balanced = c;
     for (int d = 0; d < 3; ++d) {
         const auto& cb = c.cut_bins[static_cast<std::size_t>(d)];
         m_dims[static_cast<std::size_t>(d)] = static_cast<int>(cb.size()) - 1;

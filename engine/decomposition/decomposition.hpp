@@ -44,6 +44,8 @@ public:
     int neighbor(int axis, int dir) const;
     std::array<int, 3> bins() const { return m_bins; }
     const std::array<std::vector<double>, 3>& cuts() const { return m_cuts; }
+    /// The cuts as last set (bin indices; checkpoints store them for exact continuation).
+    const BalancedCuts& balanced_cuts() const { return m_balanced; }
     double imbalance() const { return m_imbalance; }
     void set_imbalance(double v) { m_imbalance = v; }
 
@@ -58,6 +60,7 @@ private:
     std::array<std::vector<double>, 3> m_cuts; // dims+1 coordinates per axis
     Vec3 m_block_lo{}, m_block_hi{};
     double m_imbalance = 1.0;
+    BalancedCuts m_balanced;
 };
 
 } // namespace pyrobed::decomposition

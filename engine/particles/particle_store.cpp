@@ -21,7 +21,7 @@ ParticleStore::ParticleStore() {
         {{"angular_velocity", "rad/s", true, G::every_step, true, true}, &omega},
         {{"force", "N", true, G::none, true, false}, &force},
         {{"torque", "N m", true, G::none, true, false}, &torque},
-        {{"x_at_build", "m", false, G::none, false, false}, &x_at_build},
+        {{"x_at_build", "m", false, G::none, true, false}, &x_at_build},
     };
 }
 
@@ -45,13 +45,19 @@ void ParticleStore::add(std::uint64_t pid, int mat, double r, double m, const Ve
     material[i] = mat;
     radius[i] = r;
     mass[i] = m;
-    inv_mass[i] = 1.0 / m;
-    inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+    derive(i, i + 1);
     x[i] = pos;
     x_at_build[i] = pos;
     v[i] = vel;
     omega[i] = w;
     m_owned = i + 1;
+}
+
+void ParticleStore::derive(std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+        inv_mass[i] = 1.0 / mass[i];
+        inv_inertia[i] = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]); // solid sphere
+    }
 }
 
 void ParticleStore::compact_owned(const std::vector<char>& keep) {

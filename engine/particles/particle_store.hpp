@@ -65,6 +65,9 @@ public:
     /// Append one owned particle (must be called before ghosts exist).
     void add(std::uint64_t pid, int mat, double r, double m, const Vec3& pos, const Vec3& vel,
              const Vec3& w = {});
+    /// Recompute the derived fields (1/m, 1/I) of [first, last) from mass and radius (after
+    /// loading the checkpointed fields).
+    void derive(std::size_t first, std::size_t last);
     /// Drop all ghosts.
     void clear_ghosts() { resize(m_owned); }
     /// Resize every field; new entries are zero.

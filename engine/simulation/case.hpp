@@ -35,6 +35,23 @@ struct StabilityParams {
 
 struct OutputParams {
     std::int64_t thermo_every = 1000; // steps between thermo lines
+    std::int64_t vtk_every = 0;       // steps between VTK particle files; 0 = none
+    double status_every_s = 5;        // wall seconds between live/status.json updates
+};
+
+struct CheckpointParams {
+    std::int64_t every_steps = 0; // 0 = no step trigger
+    double every_hours = 1.0;     // wall-clock trigger; 0 = none
+    int keep = 3;                 // newest checkpoints kept
+};
+
+struct AnalysisParams {
+    std::int64_t sample_every = 100;   // steps between particle samples
+    std::int64_t window_steps = 10000; // averaging window, a multiple of sample_every
+    int height_bins = 40;              // profiles vs height over the domain height
+    int speed_bins = 40;               // speed histogram
+    double speed_max_m_s = 1.0;        // histogram range (overflow counted apart)
+    int max_in_flight = 4;             // record batches in flight per simulation rank
 };
 
 struct Case {
@@ -49,6 +66,8 @@ struct Case {
     StabilityParams stability;
     decomposition::ParallelParams parallel;
     OutputParams output;
+    CheckpointParams checkpoint;
+    AnalysisParams analysis;
 };
 
 } // namespace pyrobed::simulation

@@ -146,6 +146,43 @@ config::Schema build_schema() {
     auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
     output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
                    .with_default("1000"));
+    output.add(Key::integer("vtk_every", "[0, 1e15]",
+                            "steps between VTK particle files (vtk/particles.pvd); 0 = none")
+                   .with_default("0"));
+    output.add(Key::floating("status_every_s", "s", "(0, inf)",
+                             "wall-clock seconds between live/status.json updates")
+                   .with_default("5.0"));
+
+    auto& ckpt = s.add_section("checkpoint", "Checkpoints (RUN/checkpoints/, HDF5).",
+                               SectionKind::table, Presence::optional);
+    ckpt.add(Key::integer("every_steps", "[0, 1e15]", "steps between checkpoints; 0 = none")
+                 .with_default("0"));
+    ckpt.add(Key::floating("every_hours", "h", "[0, inf)",
+                           "wall-clock hours between checkpoints; 0 = none")
+                 .with_default("1.0"));
+    ckpt.add(Key::integer("keep", "[1, 1000]", "newest checkpoints kept").with_default("3"));
+
+    auto& an = s.add_section("analysis", "In-situ analysis (RUN/analysis/).", SectionKind::table,
+                             Presence::optional);
+    an.add(Key::integer("sample_every", "[1, 1e9]", "steps between particle samples")
+               .with_default("100"));
+    an.add(Key::integer("window_steps", "[1, 1e15]",
+                        "averaging window of profiles and histograms, a multiple of "
+                        "sample_every")
+               .with_default("10000"));
+    an.add(Key::integer("height_bins", "[1, 100000]",
+                        "bins of the profiles vs height (over the domain height)")
+               .with_default("40"));
+    an.add(Key::integer("speed_bins", "[1, 100000]", "bins of the particle speed histogram")
+               .with_default("40"));
+    an.add(Key::floating("speed_max_m_s", "m/s", "(0, inf)",
+                         "upper end of the speed histogram (faster particles are counted as "
+                         "overflow)")
+               .with_default("1.0"));
+    an.add(Key::integer("max_in_flight", "[1, 1000]",
+                        "record batches a simulation rank may have in flight to its analysis "
+                        "rank before it waits")
+               .with_default("4"));
 
     return s;
 }
@@ -459,6 +496,28 @@ private:
 
         const toml::table& o = sub_table(root_, "output");
         c.output.thermo_every = config::get_int(o, "thermo_every");
+        c.output.vtk_every = config::get_int(o, "vtk_every");
+        c.output.status_every_s = config::get_float(o, "status_every_s");
+
+        const toml::table& ck = sub_table(root_, "checkpoint");
+        c.checkpoint.every_steps = config::get_int(ck, "every_steps");
+        c.checkpoint.every_hours = config::get_float(ck, "every_hours");
+        c.checkpoint.keep = static_cast<int>(config::get_int(ck, "keep"));
+
+        const toml::table& an = sub_table(root_, "analysis");
+        auto& a = c.analysis;
+        a.sample_every = config::get_int(an, "sample_every");
+        a.window_steps = config::get_int(an, "window_steps");
+        a.height_bins = static_cast<int>(config::get_int(an, "height_bins"));
+        a.speed_bins = static_cast<int>(config::get_int(an, "speed_bins"));
+        a.speed_max_m_s = config::get_float(an, "speed_max_m_s");
+        a.max_in_flight = static_cast<int>(config::get_int(an, "max_in_flight"));
+        if (a.window_steps % a.sample_every != 0)
+            error(*an.get("window_steps"),
+                  "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +
+                      " must be a multiple of analysis.sample_every = " +
+                      config::format_value(*an.get("sample_every")),
+                  an.get("sample_every"));
     }
 
     struct Use {

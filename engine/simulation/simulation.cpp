@@ -227,7 +227,11 @@ void Simulation::rebuild() {
         m_p.permute_owned(order);
     }
 
-    // 5. ghosts, lists, history
+    build_lists(table);
+    ++m_rebuilds;
+}
+
+void Simulation::build_lists(const contact::HistoryTable& table) {
     m_ghosts.build(m_p, m_dec, m_range);
     const Vec3 margin{m_range, m_range, m_range};
     m_list.build(m_p, m_skin, m_dec.block_lo() - margin, m_dec.block_hi() + margin, m_range);
@@ -235,12 +239,69 @@ void Simulation::rebuild() {
     contact::build_wall_contacts(m_p, m_walls, m_skin, table, m_wall_contacts);
     std::copy(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(m_p.n_owned()),
               m_p.x_at_build.begin());
-    ++m_rebuilds;
     m_need_rebuild = false;
     // the same kernel variant on every rank, so both ranks of a cross-rank pair agree bitwise
     int uniform = particles::uniform_particles(m_p) ? 1 : 0;
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &uniform, 1, MPI_INT, MPI_LAND, m_comm);
     m_uniform = uniform != 0;
+}
+
+// ---------------------------------------------------------------- checkpoints
+
+ResumeState Simulation::resume_state() const {
+    ResumeState r;
+    r.step = m_step;
+    r.rebuilds = m_rebuilds;
+    r.time = m_time;
+    r.overlap_warned = m_overlap_warned;
+    std::vector<std::array<std::int32_t, 2>> owners;
+    contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, r.history, owners);
+    r.cuts = m_dec.balanced_cuts();
+    r.imbalance = m_dec.imbalance();
+    return r;
+}
+
+void Simulation::resume(const ResumeState& r) {
+    m_step = r.step;
+    m_time = r.time;
+    m_rebuilds = r.rebuilds;
+    m_overlap_warned = r.overlap_warned;
+    m_p.set_owned(m_p.n_local());
+    m_rmax = 0;
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_rmax = std::max(m_rmax, m_p.radius[i]);
+    MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+    m_range = 2 * m_rmax + m_skin;
+    const auto& dom = m_case.domain;
+    m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
+    check_time_step();
+    contact::HistoryTable table;
+    table.assign(r.history);
+    if (r.cuts) {
+        // exact continuation: rebuild the lists from the positions of the last build (every
+        // particle is still on the rank that built them), then restore the current positions
+        if (m_size > 1) m_dec.set_cuts(*r.cuts);
+        m_dec.set_imbalance(r.imbalance);
+        const std::size_t n = m_p.n_owned();
+        std::vector<Vec3> x_now(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(n));
+        std::copy(m_p.x_at_build.begin(), m_p.x_at_build.begin() + static_cast<std::ptrdiff_t>(n),
+                  m_p.x.begin());
+        task(t_neighbor, [&] { build_lists(table); });
+        std::copy(x_now.begin(), x_now.end(), m_p.x.begin());
+        m_ghosts.update(m_p);
+    } else {
+        // another rank count: balance the particle count, move particles to their owners and
+        // build fresh lists (the skin check restarts from the current positions)
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_p.x[i] = m_dec.wrap(m_p.x[i]);
+        if (m_size > 1) {
+            const auto h = m_dec.histogram(m_p.x, m_p.n_owned(), /*reduce=*/true);
+            m_dec.set_cuts(m_dec.plan(h, m_case.parallel.ranks_per_axis));
+            std::vector<int> dest(m_p.n_owned());
+            for (std::size_t i = 0; i < m_p.n_owned(); ++i) dest[i] = m_dec.owner(m_p.x[i]);
+            decomposition::migrate(m_p, dest, m_comm);
+        }
+        task(t_neighbor, [&] { build_lists(table); });
+    }
+    check_health();
 }
 
 // ---------------------------------------------------------------- guards

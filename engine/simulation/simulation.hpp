@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,19 @@ struct GatheredState {
     std::vector<Vec3> x, v, omega;
 };
 
+/// What a checkpoint holds besides the particle fields (ParticleStore::fields(), checkpointed).
+struct ResumeState {
+    std::int64_t step = 0, rebuilds = 0;
+    double time = 0, overlap_warned = 0;
+    /// Contact history: any superset of the records of this rank's pairs.
+    std::vector<contact::HistoryRecord> history;
+    /// Present when resuming on the simulation-rank count that wrote the checkpoint, each rank
+    /// holding the particles it wrote in the order it wrote them: the run then continues bitwise
+    /// as if uninterrupted (same cuts, same lists).
+    std::optional<decomposition::BalancedCuts> cuts;
+    double imbalance = 1;
+};
+
 class Simulation {
 public:
     Simulation(const Case& c, MPI_Comm sim_comm);
@@ -49,6 +63,12 @@ public:
     void step();
     /// Run n steps with thermo lines, guards and the final report on the log.
     void run(std::int64_t n);
+
+    /// This rank's part of the checkpoint state (besides the particle fields).
+    ResumeState resume_state() const;
+    /// Instead of setup(): continue from a checkpoint. particles() holds owned particles with
+    /// their checkpointed fields (this rank's slice); see ResumeState::cuts for exactness.
+    void resume(const ResumeState& r);
 
     Thermo thermo();                                      // collective
     GatheredState gather() const;                         // collective, result on rank 0
@@ -75,6 +95,8 @@ private:
     }
     void insert_particles();
     void rebuild();
+    /// Ghosts, neighbour and wall lists and their history for the current owned particles.
+    void build_lists(const contact::HistoryTable& table);
     void compute_forces();
     void check_time_step() const;
     void raise_if_any(const std::string& local_problem) const;

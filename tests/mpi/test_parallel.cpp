@@ -156,3 +156,94 @@ TEST_CASE("migration keeps every particle exactly once and balances the load", "
     const auto t = sim.thermo();
     if (world_size() > 1) CHECK(t.imbalance < 1.3);
 }
+
+namespace {
+
+/// A simulation continued from another one's checkpoint data, kept in memory (the HDF5 layer is
+/// tested on its own): the checkpointed fields of every owned particle and the resume state.
+void copy_checkpoint(const simulation::Simulation& from, simulation::Simulation& to,
+                     bool same_layout) {
+    auto sel = [](const particles::FieldInfo& f) { return f.checkpointed; };
+    const auto& src = from.particles();
+    std::vector<std::int32_t> idx(src.n_owned());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::int32_t>(i);
+    std::vector<char> buf;
+    src.pack(sel, idx, buf);
+    auto& dst = to.particles();
+    dst.resize(idx.size());
+    dst.unpack(sel, buf.data(), idx.size(), 0);
+    dst.set_owned(idx.size());
+    dst.derive(0, idx.size());
+    auto state = from.resume_state();
+    if (!same_layout) {
+        // another layout: every rank reads the whole history (as the checkpoint reader does)
+        state.cuts.reset();
+        const int bytes = static_cast<int>(state.history.size() * sizeof(contact::HistoryRecord));
+        std::vector<int> counts(static_cast<std::size_t>(world_size())), displs(counts.size(), 0);
+        MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+        std::vector<contact::HistoryRecord> all(
+            static_cast<std::size_t>(displs.back() + counts.back()) /
+            sizeof(contact::HistoryRecord));
+        MPI_Allgatherv(state.history.data(), bytes, MPI_BYTE, all.data(), counts.data(),
+                       displs.data(), MPI_BYTE, MPI_COMM_WORLD);
+        state.history = std::move(all);
+    }
+    to.resume(state);
+}
+
+} // namespace
+
+TEST_CASE("resume from checkpoint data continues bitwise on the same rank count", "[mpi]") {
+    // N steps in one go against k steps, checkpoint data into a fresh Simulation, N - k more:
+    // positions, velocities and angular velocities must agree bitwise (same cuts, particle
+    // order, lists and history; the rebuild schedule continues from x_at_build).
+    auto s = mixing_scene(600);
+    const auto c = testing::make_case(s);
+    simulation::Simulation whole(c, MPI_COMM_WORLD);
+    whole.setup();
+    for (int k = 0; k < 600; ++k) whole.step();
+    const auto ref = whole.gather();
+
+    simulation::Simulation first(c, MPI_COMM_WORLD);
+    first.setup();
+    for (int k = 0; k < 250; ++k) first.step();
+    simulation::Simulation second(c, MPI_COMM_WORLD);
+    copy_checkpoint(first, second, /*same_layout=*/true);
+    for (int k = 0; k < 350; ++k) second.step();
+    const auto got = second.gather();
+    CHECK(second.step_count() == 600);
+    CHECK(second.rebuilds() == whole.rebuilds());
+    if (world_rank() == 0) {
+        CHECK(got.id == ref.id);
+        CHECK(max_rel(ref.x, got.x) == 0.0);
+        CHECK(max_rel(ref.v, got.v) == 0.0);
+        CHECK(max_rel(ref.omega, got.omega) == 0.0);
+    }
+}
+
+TEST_CASE("resume on another rank count stays within round-off", "[mpi]") {
+    // The checkpoint written by all ranks is resumed by one rank (fresh decomposition and lists):
+    // after 100 more steps the state agrees with the uninterrupted run to 1e-10 relative.
+    auto s = mixing_scene(350);
+    const auto c = testing::make_case(s);
+    simulation::Simulation whole(c, MPI_COMM_WORLD);
+    whole.setup();
+    for (int k = 0; k < 350; ++k) whole.step();
+    const auto ref = whole.gather();
+
+    simulation::Simulation first(c, MPI_COMM_WORLD);
+    first.setup();
+    for (int k = 0; k < 250; ++k) first.step();
+    simulation::Simulation second(c, MPI_COMM_WORLD);
+    copy_checkpoint(first, second, /*same_layout=*/false);
+    for (int k = 0; k < 100; ++k) second.step();
+    const auto got = second.gather();
+    if (world_rank() == 0) {
+        CHECK(got.id == ref.id);
+        const double ex = max_rel(ref.x, got.x), ev = max_rel(ref.v, got.v);
+        WARN("resume with fresh layout: relative difference x " << ex << ", v " << ev);
+        CHECK(ex < 1e-10);
+        CHECK(ev < 1e-10);
+    }
+}
