@@ -1,0 +1,32 @@
+# checkpoint/ tests: [unit] and [mpi] cases in one executable run at 1-4 ranks; the crash test
+# ([.crash], hidden by default) runs once at 1 rank and kills a helper writer at random moments.
+add_executable(checkpoint_crash_helper crash_helper.cpp)
+target_link_libraries(checkpoint_crash_helper PRIVATE pyrobed::checkpoint pyrobed_warnings)
+
+add_executable(test_checkpoint
+  ../support/mpi_main.cpp
+  test_h5_file.cpp
+  test_corruption.cpp
+  test_rotation.cpp
+  test_failed_write.cpp
+  test_crash.cpp
+  ckpt_test_support.cpp)
+target_include_directories(test_checkpoint PRIVATE ${PROJECT_SOURCE_DIR}/tests
+  ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_checkpoint PRIVATE
+  PYROBED_CRASH_HELPER="$<TARGET_FILE:checkpoint_crash_helper>")
+target_link_libraries(test_checkpoint PRIVATE pyrobed::checkpoint pyrobed_hdf5 Catch2::Catch2
+  pyrobed_warnings)
+add_dependencies(test_checkpoint checkpoint_crash_helper)
+
+foreach(np 1 2 3 4)
+  add_test(NAME checkpoint_np${np}
+    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+      $<TARGET_FILE:test_checkpoint>)
+  set_tests_properties(checkpoint_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS "mpi;checkpoint" TIMEOUT 120)
+endforeach()
+add_test(NAME checkpoint_crash COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1
+  $<TARGET_FILE:test_checkpoint> "[.crash]")
+set_tests_properties(checkpoint_crash PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  LABELS checkpoint TIMEOUT 60)
