@@ -1,0 +1,80 @@
+#include "insitu/analysis_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "base/config.hpp"
+#include "base/error.hpp"
+#include "insitu/window_tasks.hpp"
+
+namespace pyrobed::insitu {
+
+namespace {
+
+template <class T>
+[[noreturn]] void bad(const std::string& key, const T& value, const std::string& why) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "analysis." << key << " = " << value << ": " << why;
+    throw InputError(os.str());
+}
+
+template <class T> void in_range(const std::string& key, T value, T lo, T hi, const char* text) {
+    if (!(value >= lo && value <= hi)) bad(key, value, std::string("allowed ") + text);
+}
+
+void finite(const std::string& key, double value) {
+    if (!std::isfinite(value)) bad(key, value, "must be finite");
+}
+
+} // namespace
+
+void validate(const AnalysisConfig& c) {
+    constexpr std::int64_t big = std::int64_t{1} << 40;
+    in_range<std::int64_t>("sample_every", c.sample_every, 1, big, "[1, 2^40]");
+    in_range<std::int64_t>("window_steps", c.window_steps, 1, big, "[1, 2^40]");
+    if (c.window_steps % c.sample_every != 0)
+        bad("window_steps", c.window_steps,
+            "must be a multiple of analysis.sample_every = " + std::to_string(c.sample_every));
+    if (c.window_steps / c.sample_every > 1000000)
+        bad("window_steps", c.window_steps,
+            "more than 10^6 samples per window (window_steps / sample_every), allowed [1, 1e6]");
+    const auto names = window_task_names();
+    for (const std::string& t : c.tasks)
+        if (std::find(names.begin(), names.end(), t) == names.end()) {
+            std::string allowed;
+            for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+            bad("tasks", "\"" + t + "\"",
+                "unknown task" + config::did_you_mean(t, names) + "; allowed: " + allowed);
+        }
+    in_range("material_count", c.material_count, 1, 4096, "[1, 4096]");
+    in_range("height_bins", c.height_bins, 1, 1000000, "[1, 1e6]");
+    finite("z_min", c.z_min);
+    finite("z_max", c.z_max);
+    if (!(c.z_max > c.z_min))
+        bad("z_max", c.z_max,
+            "must be greater than analysis.z_min = " + config::format_float(c.z_min) +
+                ", allowed (z_min, inf)");
+    if (!(c.cross_section_area > 0.0) || !std::isfinite(c.cross_section_area))
+        bad("cross_section_area", c.cross_section_area, "allowed (0, inf) m^2");
+    in_range("speed_bins", c.speed_bins, 1, 1000000, "[1, 1e6]");
+    if (!(c.speed_max > 0.0) || !std::isfinite(c.speed_max))
+        bad("speed_max", c.speed_max, "allowed (0, inf) m/s");
+    in_range<std::int64_t>("vtk_every", c.vtk_every, 0, big, "[0, 2^40] (0 = never)");
+    in_range("max_in_flight", c.max_in_flight, 1, 1024, "[1, 1024]");
+}
+
+std::string fingerprint(const AnalysisConfig& c) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "sample_every=" << c.sample_every << " window_steps=" << c.window_steps << " tasks=";
+    for (const auto& t : c.tasks) os << t << ",";
+    os << " material_count=" << c.material_count << " height_bins=" << c.height_bins
+       << " z_min=" << c.z_min << " z_max=" << c.z_max
+       << " cross_section_area=" << c.cross_section_area << " speed_bins=" << c.speed_bins
+       << " speed_max=" << c.speed_max;
+    return os.str();
+}
+
+} // namespace pyrobed::insitu

@@ -1,0 +1,51 @@
+#pragma once
+// AnalysisConfig: the plain parameters of in-situ analysis, filled by the integrator from the
+// case file (section [analysis]); validate() names the key, the value and the allowed range.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pyrobed::insitu {
+
+struct AnalysisConfig {
+    // Sampling: particle_sample records at steps with step % sample_every == 0; windows are
+    // [w * window_steps, (w + 1) * window_steps), window_steps a multiple of sample_every.
+    std::int64_t sample_every = 10;
+    std::int64_t window_steps = 1000;
+
+    /// Windowed tasks to run, by name (all by default): particle_count, height_profile,
+    /// speed_histogram.
+    std::vector<std::string> tasks = {"particle_count", "height_profile", "speed_histogram"};
+
+    // particle_count: materials 0 .. material_count-1; other ids are counted as "other".
+    int material_count = 1;
+
+    // height_profile: bins of equal height between z_min and z_max (m); the solid fraction
+    // divides by cross_section_area (m^2) x bin height.
+    int height_bins = 50;
+    double z_min = 0.0;
+    double z_max = 1.0;
+    double cross_section_area = 1.0;
+
+    // speed_histogram: speed_bins bins on [0, speed_max) m/s, plus an overflow count.
+    int speed_bins = 50;
+    double speed_max = 1.0;
+
+    /// particle_snapshot records (for VTK) every vtk_every steps; 0 = never.
+    std::int64_t vtk_every = 0;
+
+    /// Outstanding MPI_Isend per simulation rank before send() blocks (back-pressure "block").
+    int max_in_flight = 4;
+
+    /// Directory for analysis.h5 and <task>.csv (usually RUN/analysis); "" = keep results in
+    /// memory only.
+    std::string output_dir;
+};
+
+/// Throws InputError "analysis.<key> = <value>: <reason>, allowed <range>" for the first bad key.
+void validate(const AnalysisConfig& c);
+
+/// The keys that fix the meaning of accumulators (a restored state must match them).
+std::string fingerprint(const AnalysisConfig& c);
+
+} // namespace pyrobed::insitu

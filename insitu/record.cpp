@@ -1,0 +1,197 @@
+#include "insitu/record.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "base/error.hpp"
+
+namespace pyrobed::insitu {
+
+std::size_t field_type_size(FieldType t) {
+    switch (t) {
+    case FieldType::f64:
+        return sizeof(double);
+    case FieldType::i32:
+        return sizeof(std::int32_t);
+    case FieldType::i64:
+        return sizeof(std::int64_t);
+    case FieldType::u64:
+        return sizeof(std::uint64_t);
+    }
+    throw InternalError("unknown field type");
+}
+
+std::string_view field_type_name(FieldType t) {
+    switch (t) {
+    case FieldType::f64:
+        return "f64";
+    case FieldType::i32:
+        return "i32";
+    case FieldType::i64:
+        return "i64";
+    case FieldType::u64:
+        return "u64";
+    }
+    throw InternalError("unknown field type");
+}
+
+namespace {
+
+using enum FieldType;
+
+// The kinds, one line per field. Keep the index constants in record.hpp in step.
+std::vector<RecordKind> make_kinds() {
+    std::vector<RecordKind> k(kind_count);
+    k[0] = {KindId::particle_sample,
+            "particle_sample",
+            {{"id", u64, 1, "-"},
+             {"material", i32, 1, "-"},
+             {"diameter", f64, 1, "m"},
+             {"x", f64, 3, "m"},
+             {"v", f64, 3, "m/s"}},
+            true};
+    k[1] = {KindId::particle_snapshot,
+            "particle_snapshot",
+            {{"id", u64, 1, "-"},
+             {"material", i32, 1, "-"},
+             {"diameter", f64, 1, "m"},
+             {"x", f64, 3, "m"},
+             {"v", f64, 3, "m/s"},
+             {"omega", f64, 3, "rad/s"}},
+            true};
+    // One row from simulation rank 0. Add health indicators here (one line each).
+    k[2] = {KindId::status,
+            "status",
+            {{"step", i64, 1, "-"},
+             {"time", f64, 1, "s"},
+             {"wall_s", f64, 1, "s"},
+             {"particle_steps_per_s", f64, 1, "1/s"},
+             {"particles", i64, 1, "-"},
+             {"imbalance", f64, 1, "-"},
+             {"max_overlap_ratio", f64, 1, "-"}},
+            false};
+    return k;
+}
+
+const std::vector<RecordKind>& kinds() {
+    static const std::vector<RecordKind> k = make_kinds();
+    return k;
+}
+
+Column make_column(FieldType t) {
+    switch (t) {
+    case f64:
+        return std::vector<double>{};
+    case i32:
+        return std::vector<std::int32_t>{};
+    case i64:
+        return std::vector<std::int64_t>{};
+    case u64:
+        return std::vector<std::uint64_t>{};
+    }
+    throw InternalError("unknown field type");
+}
+
+} // namespace
+
+int RecordKind::find(std::string_view field) const {
+    for (std::size_t i = 0; i < fields.size(); ++i)
+        if (fields[i].name == field) return static_cast<int>(i);
+    return -1;
+}
+
+int RecordKind::index(std::string_view field) const {
+    const int i = find(field);
+    PYROBED_VERIFY(i >= 0, "record kind '" << name << "' has no field '" << field << "'");
+    return i;
+}
+
+std::uint64_t RecordKind::layout_hash() const {
+    std::uint64_t h = 14695981039346656037ull;
+    auto mix = [&h](std::uint64_t byte) {
+        h ^= byte;
+        h *= 1099511628211ull;
+    };
+    for (const FieldSpec& f : fields) {
+        for (char c : f.name) mix(static_cast<unsigned char>(c));
+        mix(0xffu);
+        mix(static_cast<std::uint64_t>(f.type));
+        mix(static_cast<std::uint64_t>(f.components));
+    }
+    return h;
+}
+
+const RecordKind& record_kind(KindId id) {
+    const auto i = static_cast<std::size_t>(id);
+    PYROBED_VERIFY(i < kinds().size(), "unknown record kind id " << i);
+    return kinds()[i];
+}
+
+std::span<const RecordKind> record_kinds() {
+    return kinds();
+}
+
+RecordBatch::RecordBatch(KindId kind, std::int64_t step, double time, int source, std::size_t rows)
+    : m_kind(kind)
+    , m_step(step)
+    , m_time(time)
+    , m_source(source) {
+    for (const FieldSpec& f : record_kind(kind).fields) m_columns.push_back(make_column(f.type));
+    resize(rows);
+}
+
+void RecordBatch::resize(std::size_t rows) {
+    const auto& fields = kind().fields;
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+        const auto n = rows * static_cast<std::size_t>(fields[f].components);
+        std::visit([n](auto& v) { v.resize(n); }, m_columns[f]);
+    }
+    m_rows = rows;
+}
+
+void RecordBatch::append_row(const RecordBatch& other, std::size_t row) {
+    PYROBED_VERIFY(other.m_kind == m_kind, "append_row across kinds");
+    const auto& fields = kind().fields;
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+        const auto c = static_cast<std::size_t>(fields[f].components);
+        std::visit(
+            [&](auto& dst) {
+                using V = std::decay_t<decltype(dst)>;
+                const auto& src = std::get<V>(other.m_columns[f]);
+                dst.insert(dst.end(), src.begin() + static_cast<std::ptrdiff_t>(row * c),
+                           src.begin() + static_cast<std::ptrdiff_t>((row + 1) * c));
+            },
+            m_columns[f]);
+    }
+    ++m_rows;
+}
+
+void RecordBatch::type_mismatch(int field) const {
+    const auto& f = kind().fields.at(static_cast<std::size_t>(field));
+    throw InternalError("record field " + kind().name + "." + f.name + " is " +
+                        std::string(field_type_name(f.type)) + ", accessed with another type");
+}
+
+RecordBatch merge_sorted_by_id(std::span<const RecordBatch> parts, int id_field, int source) {
+    PYROBED_VERIFY(!parts.empty(), "merge of no batches");
+    const RecordBatch& first = parts.front();
+    struct Ref {
+        std::uint64_t id;
+        std::size_t part, row;
+    };
+    std::vector<Ref> refs;
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+        PYROBED_VERIFY(parts[p].kind_id() == first.kind_id() && parts[p].step() == first.step(),
+                       "merging batches of different kinds or steps");
+        auto ids = parts[p].column<std::uint64_t>(id_field);
+        for (std::size_t i = 0; i < parts[p].size(); ++i) refs.push_back({ids[i], p, i});
+    }
+    std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
+        return a.id != b.id ? a.id < b.id : (a.part != b.part ? a.part < b.part : a.row < b.row);
+    });
+    RecordBatch out(first.kind_id(), first.step(), first.time(), source);
+    for (const Ref& r : refs) out.append_row(parts[r.part], r.row);
+    return out;
+}
+
+} // namespace pyrobed::insitu

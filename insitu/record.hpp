@@ -1,0 +1,129 @@
+#pragma once
+// Records: the plain data the simulation hands to in-situ analysis. A record kind declares its
+// fields once (name, type, components, unit); a RecordBatch holds the rows of one kind, from one
+// source (simulation) rank, at one step, as structure-of-arrays columns. Batches serialize to a
+// byte buffer with memcpy only (wire.hpp), so no typed access is ever misaligned.
+//
+// Adding a column to a kind is one line in the kind's table in record.cpp (e.g. a new health
+// indicator in `status`); both sides of the transport build the kinds from the same code, and a
+// layout hash in every message catches a mismatch.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace pyrobed::insitu {
+
+enum class FieldType : std::uint8_t { f64, i32, i64, u64 };
+
+std::size_t field_type_size(FieldType t);
+std::string_view field_type_name(FieldType t); // "f64", "i32", ...
+
+struct FieldSpec {
+    std::string name;
+    FieldType type = FieldType::f64;
+    int components = 1;
+    std::string unit = "-";
+};
+
+/// The built-in kinds; the id travels in every message.
+enum class KindId : std::int32_t { particle_sample = 0, particle_snapshot = 1, status = 2 };
+inline constexpr int kind_count = 3;
+
+struct RecordKind {
+    KindId id = KindId::particle_sample;
+    std::string name;
+    std::vector<FieldSpec> fields;
+    /// true: every simulation rank sends one batch (possibly empty) at every due step, and window
+    /// bookkeeping waits for all of them; false: only simulation rank 0 sends (status).
+    bool every_rank = true;
+
+    /// Index of a field, or -1.
+    int find(std::string_view field) const;
+    /// Index of a field; InternalError if absent.
+    int index(std::string_view field) const;
+    /// FNV-1a over names, types and component counts: detects sender/receiver mismatches.
+    std::uint64_t layout_hash() const;
+};
+
+const RecordKind& record_kind(KindId id);
+/// All kinds, indexed by id.
+std::span<const RecordKind> record_kinds();
+
+/// Field indices of the built-in kinds (checked against the tables by a unit test).
+namespace sample_field {
+inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4;
+}
+namespace snapshot_field {
+inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5;
+}
+namespace status_field {
+inline constexpr int step = 0, time = 1, wall_s = 2, particle_steps_per_s = 3, particles = 4,
+                     imbalance = 5, max_overlap_ratio = 6;
+}
+
+using Column = std::variant<std::vector<double>, std::vector<std::int32_t>,
+                            std::vector<std::int64_t>, std::vector<std::uint64_t>>;
+
+/// The rows of one kind from one source rank at one step. Column f has size() * components values
+/// (row-major: component c of row i at [i * components + c]).
+class RecordBatch {
+public:
+    RecordBatch() = default;
+    RecordBatch(KindId kind, std::int64_t step, double time, int source, std::size_t rows = 0);
+
+    KindId kind_id() const { return m_kind; }
+    const RecordKind& kind() const { return record_kind(m_kind); }
+    std::int64_t step() const { return m_step; }
+    double time() const { return m_time; }
+    int source() const { return m_source; }
+    std::size_t size() const { return m_rows; }
+    bool empty() const { return m_rows == 0; }
+
+    /// Rows are value-initialised (zeros).
+    void resize(std::size_t rows);
+
+    /// Typed column access; InternalError if T does not match the field's type.
+    template <class T> std::span<T> column(int field) {
+        auto* v = std::get_if<std::vector<T>>(&m_columns.at(static_cast<std::size_t>(field)));
+        if (v == nullptr) type_mismatch(field);
+        return {v->data(), v->size()};
+    }
+    template <class T> std::span<const T> column(int field) const {
+        const auto* v = std::get_if<std::vector<T>>(&m_columns.at(static_cast<std::size_t>(field)));
+        if (v == nullptr) type_mismatch(field);
+        return {v->data(), v->size()};
+    }
+    template <class T> std::span<T> column(std::string_view field) {
+        return column<T>(kind().index(field));
+    }
+    template <class T> std::span<const T> column(std::string_view field) const {
+        return column<T>(kind().index(field));
+    }
+
+    const std::vector<Column>& columns() const { return m_columns; }
+    std::vector<Column>& columns() { return m_columns; }
+
+    /// Appends row `row` of `other` (same kind).
+    void append_row(const RecordBatch& other, std::size_t row);
+
+private:
+    [[noreturn]] void type_mismatch(int field) const;
+
+    KindId m_kind = KindId::particle_sample;
+    std::int64_t m_step = 0;
+    double m_time = 0.0;
+    int m_source = 0;
+    std::size_t m_rows = 0;
+    std::vector<Column> m_columns;
+};
+
+/// All rows of `parts` (same kind and step) in ascending order of the u64 field `id_field`; the
+/// result has source `source`. Used by the VTK snapshot so that a piece does not depend on the
+/// order in which the parts arrived.
+RecordBatch merge_sorted_by_id(std::span<const RecordBatch> parts, int id_field, int source);
+
+} // namespace pyrobed::insitu

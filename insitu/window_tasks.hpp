@@ -1,0 +1,52 @@
+#pragma once
+// Windowed analysis tasks. A task declares the record kind it consumes and the size of its
+// accumulator (a flat vector of exact integers per window); accumulate() adds one batch of one
+// sample step into it. Reduction, checkpointing and history are generic (window.hpp); from the
+// closed windows a task builds its HDF5 group, its CSV text and a short status summary.
+//
+// Adding a task: a class here (or in its own file), one line in the registry table in
+// window_tasks.cpp, a section in docs/insitu.md.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "insitu/analysis_config.hpp"
+#include "insitu/record.hpp"
+#include "insitu/result_file.hpp"
+#include "insitu/window.hpp"
+
+namespace pyrobed::insitu {
+
+/// For the live status: a few scalars (as text) and one profile for a text plot.
+struct TaskSummary {
+    std::string name;
+    std::vector<std::pair<std::string, std::string>> scalars;
+    std::string plot_x_label, plot_y_label;
+    std::vector<double> plot_x, plot_y;
+};
+
+class WindowTask {
+public:
+    virtual ~WindowTask() = default;
+    virtual std::string name() const = 0;
+    virtual KindId consumes() const = 0;
+    virtual std::size_t accumulator_size() const = 0;
+    /// Adds one batch; slot = index of the batch's sample step inside its window.
+    virtual void accumulate(const RecordBatch& b, std::int64_t slot,
+                            std::span<Exact> acc) const = 0;
+    /// The task's HDF5 group from the closed windows; `task` is this task's index in Window::acc.
+    virtual ResultGroup results(std::span<const Window> windows, std::size_t task) const = 0;
+    virtual std::string csv(std::span<const Window> windows, std::size_t task) const = 0;
+    /// Summary of the latest closed window (windows may be empty).
+    virtual TaskSummary summary(std::span<const Window> windows, std::size_t task) const = 0;
+};
+
+/// The registry's names, in order.
+std::vector<std::string> window_task_names();
+/// The tasks named in c.tasks, in registry order (the order of Window::acc).
+std::vector<std::unique_ptr<WindowTask>> make_window_tasks(const AnalysisConfig& c);
+
+} // namespace pyrobed::insitu
