@@ -1,0 +1,278 @@
+// Live status: JSON round trip, atomic rewrites under a concurrent reader, the dashboard frame,
+// and run_monitor on a run directory (once, and polling until the run finishes).
+#include "monitor/dashboard.hpp"
+#include "monitor/live_status.hpp"
+
+#include "base/error.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+using namespace pyrobed;
+using namespace pyrobed::monitor;
+namespace fs = std::filesystem;
+
+namespace {
+
+LiveStatus sample() {
+    LiveStatus s;
+    s.case_name = "demo";
+    s.state = "running";
+    s.step = 12000;
+    s.time = 0.12;
+    s.end_time = 0.5;
+    s.wall_seconds = 754.0;
+    s.particle_steps_per_s = 1.234e6;
+    s.eta_seconds = 3723.0; // 1h 02m 03s
+    s.particles = {13608, {{"biomass", 608}, {"sand", 13000}}};
+    s.imbalance = 1.083;
+    s.max_overlap_ratio = 0.0081;
+    s.analysis_waits = 3;
+    s.analysis_wait_seconds = 0.52;
+    s.latest_checkpoint = {"checkpoints/ckpt_000000010000.h5", 10000};
+    s.simulation_ranks = 2;
+    s.analysis_ranks = 1;
+    Profile rtd{"residence time [s]", "pdf [1/s]", {}, {}};
+    for (int i = 0; i < 40; ++i) {
+        rtd.x.push_back(0.05 * (i + 0.5));
+        rtd.y.push_back(std::exp(-0.05 * (i + 0.5)));
+    }
+    s.tasks.push_back({"rtd", {{"mean residence", "1.23 s"}, {"exited", "42"}}, rtd});
+    s.tasks.push_back({"yields", {{"tar", "0.61 kg/kg"}}, std::nullopt});
+    s.tasks.push_back(
+        {"height", {}, Profile{"z [m]", "solid fraction [-]", {0.0, 0.1, 0.2}, {0.55, 0.3, 0.0}}});
+    return s;
+}
+
+fs::path fresh(const std::string& name) {
+    const fs::path dir = fs::path("monitor_out") / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+}
+
+} // namespace
+
+TEST_CASE("live status JSON round trip", "[unit]") {
+    const LiveStatus s = sample();
+    const nlohmann::json j = s;
+    CHECK(j.at("version") == status_format_version);
+    CHECK(j.at("particles").at("by_material").at("sand") == 13000);
+    CHECK(j.at("tasks").at(1).at("profile").is_null());
+    CHECK(j.get<LiveStatus>() == s);
+    CHECK(parse_status(to_json_text(s), "x") == s);
+
+    // Unknown ETA and checkpoint: null in JSON, and back.
+    LiveStatus u = s;
+    u.eta_seconds.reset();
+    u.latest_checkpoint = {};
+    const nlohmann::json ju = u;
+    CHECK(ju.at("eta_seconds").is_null());
+    CHECK(ju.at("latest_checkpoint").is_null());
+    CHECK(ju.get<LiveStatus>() == u);
+
+    // Non-finite values are valid JSON (null) and read back as NaN.
+    u.imbalance = std::nan("");
+    const LiveStatus back = parse_status(to_json_text(u), "x");
+    CHECK(std::isnan(back.imbalance));
+
+    // Old or minimal writers: only version and state are required.
+    const LiveStatus minimal = parse_status(R"({"version": 1, "state": "finished"})", "m");
+    CHECK(minimal.state == "finished");
+    CHECK(minimal.step == 0);
+    CHECK_FALSE(minimal.eta_seconds);
+
+    CHECK(is_final_state("finished"));
+    CHECK(is_final_state("stopped for checkpoint"));
+    CHECK(is_final_state("failed: NaN in particle 12"));
+    CHECK_FALSE(is_final_state("running"));
+}
+
+TEST_CASE("malformed status files are errors naming the file", "[unit]") {
+    const fs::path dir = fresh("malformed");
+    const std::string path = (dir / "status.json").string();
+    CHECK_FALSE(read_status(path)); // missing: no status yet
+    CHECK_FALSE(read_status((dir / "nowhere" / "status.json").string()));
+
+    const auto bad = [&](const std::string& text, const std::string& message) {
+        std::ofstream(path) << text;
+        CHECK_THROWS_AS(read_status(path), InputError);
+        CHECK_THROWS_WITH(read_status(path), Catch::Contains(path + ": malformed live status") &&
+                                                 Catch::Contains(message));
+    };
+    bad("", "parse error");
+    bad("{\"version\": 1, \"state\": \"running\"", "parse error");
+    bad("[1, 2]", "not a JSON object");
+    bad(R"({"state": "running"})", "not a pyrobed status file");
+    bad(R"({"version": 99, "state": "running"})", "newer than this pyrobed reads");
+    bad(R"({"version": 1})", "state");
+    bad(R"({"version": 1, "state": "running", "step": "many"})", "type_error");
+    bad(R"({"version": 1, "state": "running", "tasks": [{"name": "rtd", "profile":
+        {"x": [1, 2], "y": [1]}}]})",
+        "task 'rtd': profile has 2 x and 1 y values");
+}
+
+TEST_CASE("atomic status writes: a concurrent reader always sees a whole file", "[unit]") {
+    const fs::path dir = fresh("atomic");
+    const std::string path = (dir / "live" / "status.json").string(); // parent created
+    write_status_atomic(path, sample());
+    CHECK(read_status(path) == sample());
+    CHECK_FALSE(fs::exists(path + ".tmp"));
+
+    // The writer alternates a small and a large (~100 kB) status; the step says which, and
+    // the reader checks the rest of the file agrees with it (step 12000: the first file).
+    std::atomic<bool> stop{false};
+    std::atomic<int> writes{0};
+    std::thread writer([&] {
+        LiveStatus s = sample();
+        for (int i = 0; !stop; ++i) {
+            s.step = i;
+            s.tasks[0].profile->x.assign(i % 2 ? 4000 : 3, 0.125 * i);
+            s.tasks[0].profile->y = s.tasks[0].profile->x;
+            write_status_atomic(path, s);
+            ++writes;
+        }
+    });
+    int reads = 0, mismatches = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
+    while (std::chrono::steady_clock::now() < until || writes < 20) {
+        const auto s = read_status(path); // throws on a torn file
+        REQUIRE(s);
+        const auto& x = s->tasks.at(0).profile->x;
+        if (s->step != 12000 && (x.size() != (s->step % 2 ? 4000u : 3u) || x[0] != 0.125 * s->step))
+            ++mismatches;
+        ++reads;
+    }
+    stop = true;
+    writer.join();
+    CHECK(mismatches == 0);
+    CHECK(reads > 20);
+    CHECK(writes >= 20);
+}
+
+TEST_CASE("dashboard frame of a known status", "[unit]") {
+    const std::string frame = render_dashboard(sample(), 100, 3.0);
+    INFO(frame);
+    CHECK(contains(frame, "pyrobed  demo"));
+    CHECK(contains(frame, "running"));
+    CHECK(contains(frame, "step 12000   t = 0.12 / 0.5 s   wall 12m 34s   updated 3s ago"));
+    CHECK(contains(frame, "]   24.0 %  ETA 1h 02m"));
+    CHECK(contains(frame, "1.234e+06 particle-steps/s   on 2 simulation + 1 analysis rank(s)"));
+    CHECK(contains(frame, "particles    13608 (biomass 608, sand 13000)"));
+    CHECK(contains(frame, "imbalance 1.083"));
+    CHECK(contains(frame, "max 0.810 % of diameter"));
+    CHECK(contains(frame, "3 waits, 0.52 s waiting"));
+    CHECK(contains(frame, "checkpoints/ckpt_000000010000.h5 (step 10000)"));
+    CHECK(contains(frame, "-- rtd ---"));
+    CHECK(contains(frame, "  mean residence   1.23 s"));
+    CHECK(contains(frame, "pdf [1/s] vs residence time [s] (40 points, averaged in groups)"));
+    CHECK(contains(frame, "tar   0.61 kg/kg"));
+
+    std::istringstream lines(frame);
+    std::string line;
+    int bar_rows = 0, height_rows = 0;
+    std::size_t longest = 0;
+    while (std::getline(lines, line)) {
+        longest = std::max(longest, line.size());
+        if (contains(line, " |")) ++bar_rows;
+        // The height profile: the largest value fills the bar, zero leaves it empty.
+        if (contains(line, " |") && line.ends_with(" 0.55")) {
+            CHECK(line.find(std::string(50, '#')) != std::string::npos);
+            ++height_rows;
+        }
+        if (contains(line, "      0.2 |")) CHECK(line.find('#') == std::string::npos);
+    }
+    CHECK(longest <= 100);
+    CHECK(bar_rows == 16 + 3); // the 40-point RTD in 16 groups, the 3-point height profile
+    CHECK(height_rows == 1);
+
+    // The progress bar is 24 % full.
+    const auto open = frame.find('[');
+    const auto close = frame.find(']', open);
+    const std::string inside = frame.substr(open + 1, close - open - 1);
+    const auto filled = std::count(inside.begin(), inside.end(), '#');
+    CHECK(std::abs(static_cast<double>(filled) / static_cast<double>(inside.size()) - 0.24) < 0.02);
+
+    LiveStatus done = sample();
+    done.state = "finished";
+    done.time = 0.5;
+    const std::string end = render_dashboard(done, 60);
+    CHECK(contains(end, "100.0 %  done"));
+    LiveStatus stale = sample();
+    stale.eta_seconds.reset();
+    const std::string old = render_dashboard(stale, 200, 600.0);
+    CHECK(contains(old, "ETA --"));
+    CHECK(contains(old, "updated 10m 00s ago (STALE"));
+    CHECK(render_dashboard(sample(), 10).find("\n========================================\n") !=
+          std::string::npos); // clamped to 40 columns
+
+    CHECK(format_duration(45.2) == "45s");
+    CHECK(format_duration(125) == "2m 05s");
+    CHECK(format_duration(3723) == "1h 02m");
+    CHECK(format_duration(3 * 86400 + 4 * 3600 + 5) == "3d 04h");
+    CHECK(format_duration(-1) == "--");
+}
+
+TEST_CASE("run_monitor --once on a run directory", "[unit]") {
+    const fs::path run = fresh("run_once");
+    std::ostringstream none;
+    CHECK(run_monitor(run.string(), true, 2.0, none) == 1);
+    CHECK(none.str() == "no status yet: " + status_path(run.string()) + "\n");
+    std::ostringstream missing;
+    CHECK(run_monitor((run / "typo").string(), true, 2.0, missing) == 1);
+    CHECK(contains(missing.str(), "does not exist"));
+
+    write_status_atomic(status_path(run.string()), sample());
+    std::ostringstream out;
+    CHECK(run_monitor(run.string(), true, 2.0, out) == 0);
+    CHECK(contains(out.str(), "24.0 %  ETA 1h 02m"));
+    CHECK(contains(out.str(), "updated 0s ago"));
+    CHECK_FALSE(contains(out.str(), "\x1b[2J")); // a single frame is not a screen refresh
+
+    std::ofstream(status_path(run.string())) << "{";
+    std::ostringstream bad;
+    CHECK_THROWS_AS(run_monitor(run.string(), true, 2.0, bad), InputError);
+    CHECK_THROWS_AS(run_monitor(run.string(), true, 0.0, bad), InputError);
+}
+
+TEST_CASE("run_monitor polls until the run finishes", "[unit]") {
+    const fs::path run = fresh("run_loop");
+    const std::string path = status_path(run.string());
+    std::thread job([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100)); // monitor waits for the file
+        LiveStatus s = sample();
+        for (int i = 0; i < 3; ++i) {
+            s.step += 100;
+            write_status_atomic(path, s);
+            std::this_thread::sleep_for(std::chrono::milliseconds(60));
+        }
+        s.state = "stopped for checkpoint";
+        write_status_atomic(path, s);
+    });
+    std::ostringstream out;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = run_monitor(run.string(), false, 0.02, out);
+    job.join();
+    CHECK(rc == 0);
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
+    const std::string text = out.str();
+    CHECK(contains(text, "\x1b[2J\x1b[H"));
+    CHECK(contains(text, "waiting for " + path));
+    CHECK(contains(text, "step 12100"));
+    // The last frame shows the final state.
+    const std::string last = text.substr(text.rfind("\x1b[2J"));
+    CHECK(contains(last, "stopped for checkpoint"));
+    CHECK(contains(last, "step 12300"));
+}
