@@ -42,7 +42,7 @@ add_subdirectory(engine/contact)
 add_subdirectory(engine/decomposition)
 add_subdirectory(engine/simulation)
 # run service (issue 3): each module is optional until it exists
-foreach(module checkpoint vtkio insitu monitor)
+foreach(module checkpoint vtkio insitu monitor service)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -3,6 +3,7 @@ add_library(pyrobed_base
   config.cpp
   log.cpp
   mpi_env.cpp
+  signals.cpp
   timer.cpp)
 add_library(pyrobed::base ALIAS pyrobed_base)
 target_include_directories(pyrobed_base PUBLIC ${PROJECT_SOURCE_DIR}/engine)

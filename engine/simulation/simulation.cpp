@@ -126,11 +126,12 @@ void Simulation::step() {
                                    : particles::kick_drift<false>(m_p, m_dt, g, 0.5 * m_skin);
     });
     task(t_comm, [&] {
-        if (m_size > 1) {
-            int flag = m_need_rebuild ? 1 : 0;
-            MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_LOR, m_comm);
-            m_need_rebuild = flag != 0;
-        }
+        // one vote per step: bit 0 = some list needs a rebuild, higher bits = requests
+        int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
+        if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
+        m_need_rebuild = (flags & 1) != 0;
+        m_request_global = flags >> 1;
+        m_request_local = 0;
         if (!m_need_rebuild) m_ghosts.update(m_p);
     });
     if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });

@@ -64,6 +64,12 @@ public:
     /// Run n steps with thermo lines, guards and the final report on the log.
     void run(std::int64_t n);
 
+    /// Request bits (e.g. "checkpoint now" from a signal or a wall clock seen on one rank),
+    /// OR-reduced over the simulation ranks during the next step at no extra cost (they ride on
+    /// the step's rebuild vote); requests() returns the reduced bits after that step.
+    void request(int bits) { m_request_local |= bits; }
+    int requests() const { return m_request_global; }
+
     /// This rank's part of the checkpoint state (besides the particle fields).
     ResumeState resume_state() const;
     /// Instead of setup(): continue from a checkpoint. particles() holds owned particles with
@@ -120,6 +126,7 @@ private:
     std::int64_t m_step = 0, m_rebuilds = 0;
     double m_time = 0, m_loop_seconds = 0;
     bool m_need_rebuild = false;
+    int m_request_local = 0, m_request_global = 0;
     bool m_uniform = false; // all particles share material, radius, mass (fast paths)
     double m_overlap_warned = 0;
 

@@ -1,0 +1,11 @@
+# The run service (ARCHITECTURE.md §5-§7): the run loop around the Simulation with its triggers,
+# checkpoints of every module's state (one registry), the link to the analysis ranks, VTK and
+# live status. The engine modules below it know nothing of files or analysis ranks.
+add_library(pyrobed_service
+  checkpoints.cpp
+  simulation_state.cpp)
+add_library(pyrobed::service ALIAS pyrobed_service)
+target_include_directories(pyrobed_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pyrobed_service PUBLIC pyrobed::simulation pyrobed::checkpoint
+  PRIVATE pyrobed_warnings)
+target_compile_definitions(pyrobed_service PRIVATE PYROBED_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,153 @@
+#include "service/simulation_state.hpp"
+
+#include "base/error.hpp"
+
+#include <type_traits>
+#include <variant>
+
+namespace pyrobed::service {
+
+namespace {
+
+using checkpoint::Reader;
+using checkpoint::Writer;
+
+template <class T> std::span<const T> first_n(const std::vector<T>& v, std::size_t n) {
+    return std::span<const T>(v.data(), n);
+}
+std::span<const double> as_doubles(const std::vector<Vec3>& v, std::size_t n) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    return std::span<const double>(reinterpret_cast<const double*>(v.data()), 3 * n);
+}
+
+void save(simulation::Simulation& sim, Writer& w) {
+    const auto& p = sim.particles();
+    const std::size_t n = p.n_owned();
+    const simulation::ResumeState st = sim.resume_state();
+
+    w.attribute("/", "step", st.step);
+    w.attribute("/", "time", st.time);
+    w.attribute("/", "particles_total", sim.global_particles());
+    const std::int64_t counts[1] = {static_cast<std::int64_t>(n)};
+    w.write_global<std::int64_t>("particles/rank_rows", counts);
+    for (const auto& f : p.fields()) {
+        if (!f.info.checkpointed) continue;
+        const std::string name = "particles/" + f.info.name;
+        std::visit(
+            [&](auto* vec) {
+                using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                if constexpr (std::is_same_v<T, Vec3>)
+                    w.write_global<double>(name, as_doubles(*vec, n), 3);
+                else
+                    w.write_global<T>(name, first_n(*vec, n));
+                w.attribute(name, "unit", f.info.unit);
+            },
+            f.data);
+    }
+
+    std::vector<std::uint64_t> ids(2 * st.history.size());
+    std::vector<double> xi(3 * st.history.size());
+    for (std::size_t k = 0; k < st.history.size(); ++k) {
+        ids[2 * k] = st.history[k].a;
+        ids[2 * k + 1] = st.history[k].b;
+        for (int d = 0; d < 3; ++d) xi[3 * k + static_cast<std::size_t>(d)] = st.history[k].xi[d];
+    }
+    const std::int64_t hcounts[1] = {static_cast<std::int64_t>(st.history.size())};
+    w.write_global<std::int64_t>("contact/rank_rows", hcounts);
+    w.write_global<std::uint64_t>("contact/pair_ids", ids, 2);
+    w.write_global<double>("contact/xi", xi, 3);
+    w.attribute("contact/xi", "unit", "m");
+
+    w.attribute("simulation", "step", st.step);
+    w.attribute("simulation", "time", st.time);
+    w.attribute("simulation", "rebuilds", st.rebuilds);
+    w.attribute("simulation", "overlap_warned", st.overlap_warned);
+    w.attribute("decomposition", "imbalance", st.imbalance);
+    if (st.cuts)
+        for (int d = 0; d < 3; ++d) {
+            const auto& cb = st.cuts->cut_bins[static_cast<std::size_t>(d)];
+            w.write_replicated<std::int32_t>(std::string("decomposition/cut_bins_") + "xyz"[d], cb);
+        }
+}
+
+/// Rows of a per-rank dataset written with one count per writer rank in `rank_rows`: this
+/// rank's own rows for the same layout, else an even share (or everything with `all`).
+checkpoint::RowRange my_rows(Reader& r, const std::string& group, const LoadContext& ctx,
+                             bool all) {
+    const auto counts = r.read_replicated<std::int64_t>(group + "/rank_rows");
+    std::uint64_t total = 0;
+    for (auto c : counts) total += static_cast<std::uint64_t>(c);
+    if (all) return {0, total};
+    if (ctx.same_layout()) {
+        std::uint64_t first = 0;
+        for (int k = 0; k < ctx.sim_rank; ++k)
+            first += static_cast<std::uint64_t>(counts[static_cast<std::size_t>(k)]);
+        return {first, static_cast<std::uint64_t>(counts[static_cast<std::size_t>(ctx.sim_rank)])};
+    }
+    return checkpoint::even_share(total, ctx.sim_rank, ctx.sim_size);
+}
+
+void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
+    auto& p = sim.particles();
+    const auto rows = my_rows(r, "particles", ctx, false);
+    const std::size_t n = rows.count;
+    p.resize(n);
+    p.set_owned(n);
+    for (const auto& f : p.fields()) {
+        if (!f.info.checkpointed) continue;
+        const std::string name = "particles/" + f.info.name;
+        if (!r.exists(name))
+            throw checkpoint::CheckpointError(r.path() + ": dataset " + name +
+                                              " is missing (written by an older pyrobed?)");
+        std::visit(
+            [&](auto* vec) {
+                using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                if constexpr (std::is_same_v<T, Vec3>) {
+                    const auto v = r.read_rows<double>(name, rows.first, rows.count);
+                    for (std::size_t i = 0; i < n; ++i)
+                        (*vec)[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+                } else {
+                    const auto v = r.read_rows<T>(name, rows.first, rows.count);
+                    std::copy(v.begin(), v.end(), vec->begin());
+                }
+            },
+            f.data);
+    }
+    p.derive(0, n);
+
+    simulation::ResumeState st;
+    st.step = r.attribute_int64("simulation", "step");
+    st.time = r.attribute_double("simulation", "time");
+    st.rebuilds = r.attribute_int64("simulation", "rebuilds");
+    st.overlap_warned = r.attribute_double("simulation", "overlap_warned");
+    st.imbalance = r.attribute_double("decomposition", "imbalance");
+    // another layout: every rank takes the whole history (each keeps what its lists need)
+    const auto hrows = my_rows(r, "contact", ctx, !ctx.same_layout());
+    const auto ids = r.read_rows<std::uint64_t>("contact/pair_ids", hrows.first, hrows.count);
+    const auto xi = r.read_rows<double>("contact/xi", hrows.first, hrows.count);
+    st.history.resize(hrows.count);
+    for (std::size_t k = 0; k < hrows.count; ++k)
+        st.history[k] = {ids[2 * k], ids[2 * k + 1], {xi[3 * k], xi[3 * k + 1], xi[3 * k + 2]}};
+    if (ctx.same_layout()) {
+        decomposition::BalancedCuts cuts;
+        if (r.exists("decomposition/cut_bins_x"))
+            for (int d = 0; d < 3; ++d) {
+                const auto cb = r.read_replicated<std::int32_t>(
+                    std::string("decomposition/cut_bins_") + "xyz"[d]);
+                cuts.cut_bins[static_cast<std::size_t>(d)].assign(cb.begin(), cb.end());
+                cuts.dims[static_cast<std::size_t>(d)] = static_cast<int>(cb.size()) - 1;
+            }
+        cuts.imbalance = st.imbalance;
+        st.cuts = cuts;
+    }
+    sim.resume(st);
+}
+
+} // namespace
+
+StateSection simulation_section(simulation::Simulation& sim, MPI_Comm) {
+    return {"simulation", [&sim](Writer& w) { save(sim, w); },
+            [&sim](Reader& r, const LoadContext& ctx) { load(sim, r, ctx); }};
+}
+
+} // namespace pyrobed::service
