@@ -1,0 +1,17 @@
+# In-situ analysis tests: [unit] (records, config, fixed point; one process) and [mpi]
+# (transport, determinism across P and K, back-pressure, state round trip) at 1-4 ranks.
+add_executable(test_insitu
+  ../support/mpi_main.cpp
+  test_records.cpp
+  test_analysis.cpp)
+target_include_directories(test_insitu PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_insitu PRIVATE pyrobed::insitu Catch2::Catch2 pyrobed_warnings)
+add_test(NAME insitu_unit COMMAND test_insitu "[unit]")
+set_tests_properties(insitu_unit PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
+foreach(np 1 2 3 4)
+  add_test(NAME insitu_mpi_np${np}
+    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+      $<TARGET_FILE:test_insitu> "[mpi]")
+  set_tests_properties(insitu_mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS mpi WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
