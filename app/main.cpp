@@ -1,14 +1,22 @@
 // pyrobed: the command line (ARCHITECTURE.md §8).
-//   pyrobed run CASE.toml [--out DIR] [--set key=value ...] [--analysis-ranks K]
+//   pyrobed run CASE.toml [--out DIR] [--set key=value ...] [--analysis-ranks K] [--max-hours H]
+//   pyrobed resume RUN [--max-hours H] [--analysis-ranks K] [--set key=value ...]
 //   pyrobed check CASE.toml [--ranks P] [--set key=value ...]
+//   pyrobed inspect FILE.h5
+//   pyrobed export-vtk FILE.h5|RUN [--out DIR]
+//   pyrobed monitor RUN [--once] [--refresh S]
 //   pyrobed schema            (prints docs/case-reference.md)
 #include "app/exit_codes.hpp"
 #include "base/error.hpp"
 #include "base/log.hpp"
 #include "base/mpi_env.hpp"
+#include "checkpoint/h5_file.hpp"
+#include "checkpoint/rotation.hpp"
+#include "monitor/dashboard.hpp"
+#include "service/run_service.hpp"
+#include "service/vtk_output.hpp"
 #include "simulation/case_check.hpp"
 #include "simulation/case_schema.hpp"
-#include "simulation/simulation.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -44,58 +52,137 @@ simulation::Case read_case_collective(const std::string& path,
     return simulation::parse_case(text, path, overrides);
 }
 
-int cmd_run(const std::string& case_path, std::string out_dir,
-            const std::vector<std::string>& overrides, int analysis_ranks) {
-    Comms comms = split_world(analysis_ranks);
-    const auto c = read_case_collective(case_path, overrides);
-    if (out_dir.empty()) out_dir = "runs/" + fs::path(case_path).stem().string();
-    int rc = app::exit_ok;
-    if (comms.is_simulation()) {
-        log::set_rank(comms.sim_rank);
-        if (comms.sim_rank == 0) {
-            fs::create_directories(out_dir);
-            std::ofstream(out_dir + "/case.toml") << c.resolved_toml;
-            std::ofstream(out_dir + "/log.txt", std::ios::trunc);
-            log::open_file(out_dir + "/log.txt");
-        }
-        log::info("pyrobed " PYROBED_VERSION ": " + c.file + " on " +
-                  std::to_string(comms.sim_size) + " simulation rank(s), " +
-                  std::to_string(comms.analysis_ranks) + " analysis rank(s)");
-        simulation::Simulation sim(c, comms.sim);
-        sim.setup();
-        const auto& dims = sim.decomposition().dims();
-        log::info("particles " + std::to_string(sim.global_particles()) + ", blocks " +
-                  std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                  std::to_string(dims[2]));
-        for (const auto& ct : sim.collision_times())
-            log::info("collision time " + ct.pair + ": t_c = " + std::to_string(ct.tc_s) +
-                      " s, t_c/dt = " + std::to_string(ct.ratio));
-        sim.run(c.time.steps - sim.step_count());
-        const double loop = sim.loop_seconds();
-        const auto np = sim.global_particles();
-        const double pps = static_cast<double>(np) * static_cast<double>(c.time.steps) / loop;
-        const std::string table = sim.timing_report(loop);
-        char line[256];
-        std::snprintf(line, sizeof line,
-                      "loop time %.4g s on %d rank(s) for %lld steps with %lld particles: "
-                      "%.4g particle-steps/s, %.4g per core",
-                      loop, comms.sim_size, static_cast<long long>(c.time.steps),
-                      static_cast<long long>(np), pps, pps / comms.sim_size);
-        log::info(line);
-        log::info("\n" + table);
-        if (comms.sim_rank == 0) {
-            std::ofstream js(out_dir + "/summary.json");
-            js << "{\"case\": \"" << c.file << "\", \"ranks\": " << comms.sim_size
-               << ", \"steps\": " << c.time.steps << ", \"particles\": " << np
-               << ", \"loop_seconds\": " << loop << ", \"pps\": " << pps
-               << ", \"rebuilds\": " << sim.rebuilds() << "}\n";
-        }
-        log::info("output: " + fs::absolute(out_dir).lexically_normal().string() +
-                  " (log.txt, case.toml, summary.json)");
-        log::close_file();
+/// Reads a text file on rank 0 and broadcasts it (ok = false if unreadable).
+std::string read_text_collective(const std::string& path, bool& ok) {
+    std::string text;
+    int good = 1;
+    if (comm_rank(MPI_COMM_WORLD) == 0) {
+        std::ifstream in(path);
+        good = in ? 1 : 0;
+        std::ostringstream os;
+        os << in.rdbuf();
+        text = os.str();
     }
+    MPI_Bcast(&good, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    ok = good != 0;
+    int len = static_cast<int>(text.size());
+    MPI_Bcast(&len, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    text.resize(static_cast<std::size_t>(len));
+    MPI_Bcast(text.data(), len, MPI_CHAR, 0, MPI_COMM_WORLD);
+    return text;
+}
+
+struct RunRequest {
+    std::string case_path, out_dir;
+    std::vector<std::string> overrides;
+    int analysis_ranks = 0;
+    double max_hours = 0;
+    bool resume = false;
+};
+
+int cmd_run(RunRequest q) {
+    Comms comms = split_world(q.analysis_ranks);
+    simulation::Case c;
+    if (q.resume) {
+        // the run directory's resolved case (edit it, or --set, to extend a run)
+        const std::string path = q.out_dir + "/case.toml";
+        bool ok = false;
+        const std::string text = read_text_collective(path, ok);
+        if (!ok) throw InputError(q.out_dir + ": not a run directory (cannot read " + path + ")");
+        c = simulation::parse_case(text, path, q.overrides);
+    } else {
+        c = read_case_collective(q.case_path, q.overrides);
+        if (q.out_dir.empty()) q.out_dir = "runs/" + fs::path(q.case_path).stem().string();
+    }
+    log::set_rank(comms.is_simulation() ? comms.sim_rank : comms.world_rank);
+    if (comms.world_rank == 0) {
+        fs::create_directories(q.out_dir);
+        std::ofstream(q.out_dir + "/case.toml") << c.resolved_toml;
+        if (!q.resume) std::ofstream(q.out_dir + "/log.txt", std::ios::trunc);
+        log::open_file(q.out_dir + "/log.txt");
+    }
+    log::info(std::string("pyrobed " PYROBED_VERSION ": ") + (q.resume ? "resume " : "") + c.file +
+              " on " + std::to_string(comms.world_size - comms.analysis_ranks) +
+              " simulation rank(s), " + std::to_string(comms.analysis_ranks) + " analysis rank(s)");
+    service::RunOptions o;
+    o.run_dir = q.out_dir;
+    o.max_hours = q.max_hours;
+    o.resume = q.resume;
+    const auto end = service::run_case(c, comms, o);
+    int rc = end == service::RunEnd::finished ? app::exit_ok : app::exit_checkpointed;
+    MPI_Allreduce(MPI_IN_PLACE, &rc, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rc == app::exit_checkpointed)
+        log::info("stopped with a checkpoint: continue with 'pyrobed resume " + q.out_dir +
+                  "' (exit code 5)");
+    log::info("output: " + fs::absolute(q.out_dir).lexically_normal().string() +
+              " (log.txt, case.toml, summary.json, checkpoints/, analysis/, vtk/, live/)");
+    log::close_file();
     free_comms(comms);
     return rc;
+}
+
+int cmd_inspect(const std::string& file) {
+    checkpoint::Reader r(file, MPI_COMM_WORLD);
+    const auto problems = r.verify();
+    if (comm_rank(MPI_COMM_WORLD) != 0)
+        return problems.empty() ? app::exit_ok : app::exit_input_error;
+    auto attr_i = [&](const char* n) {
+        return r.has_attribute("/", n) ? std::to_string(r.attribute_int64("/", n)) : "-";
+    };
+    auto attr_s = [&](const char* n) {
+        return r.has_attribute("/", n) ? r.attribute_string("/", n) : std::string("-");
+    };
+    std::cout << file << "\n";
+    std::cout << "  step            " << attr_i("step") << "\n";
+    if (r.has_attribute("/", "time"))
+        std::cout << "  time            " << r.attribute_double("/", "time") << " s\n";
+    std::cout << "  particles       " << attr_i("particles_total") << "\n";
+    std::cout << "  written by      " << attr_i("sim_ranks") << " simulation rank(s)\n";
+    std::cout << "  code version    " << attr_s("code_version") << "\n";
+    std::cout << "  format version  " << attr_i("format_version") << "\n";
+    std::cout << "  sections        " << attr_s("sections") << "\n";
+    std::cout << "  datasets:\n";
+    for (const auto& d : r.datasets())
+        std::cout << "    " << d << "  [" << r.global_rows(d) << " x " << r.components(d) << "]\n";
+    if (r.exists("case/toml")) {
+        const std::string text = r.read_text("case/toml");
+        std::cout << "  case (" << text.size() << " bytes, first lines):\n";
+        std::istringstream in(text);
+        std::string line;
+        for (int k = 0; k < 12 && std::getline(in, line); ++k) std::cout << "    " << line << "\n";
+    }
+    if (problems.empty()) {
+        std::cout << "  checksums       OK (every dataset read and verified)\n";
+        return app::exit_ok;
+    }
+    std::cout << "  checksums       FAILED:\n";
+    for (const auto& p : problems) std::cout << "    " << p << "\n";
+    return app::exit_input_error;
+}
+
+int cmd_export_vtk(const std::string& target, std::string out_dir) {
+    std::vector<fs::path> files;
+    if (fs::is_directory(target)) {
+        for (const auto& f : checkpoint::list_checkpoints(fs::path(target) / "checkpoints"))
+            files.insert(files.begin(), f.path); // oldest first
+        if (files.empty())
+            throw InputError(target + ": no checkpoints in " + target + "/checkpoints");
+        if (out_dir.empty()) out_dir = target + "/vtk_checkpoints";
+    } else {
+        files.push_back(target);
+        if (out_dir.empty()) {
+            const fs::path dir = fs::path(target).parent_path();
+            out_dir =
+                ((dir.filename() == "checkpoints" ? dir.parent_path() : dir) / "vtk_checkpoints")
+                    .string();
+        }
+    }
+    for (const auto& f : files) {
+        const auto pvtp = service::export_checkpoint_vtk(f.string(), out_dir, MPI_COMM_WORLD);
+        log::info(f.string() + " -> " + pvtp);
+    }
+    log::info("series: " + out_dir + "/particles.pvd (open it in ParaView)");
+    return app::exit_ok;
 }
 
 int cmd_check(const std::string& case_path, int ranks, const std::vector<std::string>& overrides) {
@@ -111,14 +198,16 @@ int cmd_check(const std::string& case_path, int ranks, const std::vector<std::st
 
 int main(int argc, char** argv) {
     MpiSession mpi(&argc, &argv);
-    CLI::App cli{"pyrobed: CFD-DEM for reactive dense gas-solid flows (DEM core).\n"
+    CLI::App cli{"pyrobed: CFD-DEM for reactive dense gas-solid flows.\n"
                  "Run under MPI as: mpirun -np P pyrobed run CASE.toml"};
     cli.require_subcommand(1);
     cli.set_version_flag("--version", PYROBED_VERSION);
 
-    std::string case_path, out_dir;
+    std::string case_path, out_dir, target;
     std::vector<std::string> overrides;
     int analysis_ranks = 0, ranks = 1;
+    double max_hours = 0, refresh = 2;
+    bool once = false;
 
     auto* run = cli.add_subcommand("run", "run a case");
     run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -126,15 +215,53 @@ int main(int argc, char** argv) {
     run->add_option("--set", overrides, "override a case key, e.g. --set time.steps=100")
         ->take_all();
     run->add_option("--analysis-ranks", analysis_ranks,
-                    "ranks reserved for in-situ analysis (default 0; they idle until the run "
-                    "service lands)")
+                    "ranks (the last K of the job) reserved for in-situ analysis, VTK and live "
+                    "status; 0 runs them in-line on the simulation ranks (default)")
         ->check(CLI::NonNegativeNumber);
+    run->add_option("--max-hours", max_hours,
+                    "wall-clock limit: at 0.99 x H write a checkpoint and exit with code 5")
+        ->check(CLI::NonNegativeNumber);
+
+    auto* resume = cli.add_subcommand(
+        "resume", "continue a run from its newest checkpoint that verifies (any rank count)");
+    resume->add_option("run_dir", out_dir, "run directory")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    resume->add_option("--max-hours", max_hours, "wall-clock limit, as for run")
+        ->check(CLI::NonNegativeNumber);
+    resume->add_option("--analysis-ranks", analysis_ranks, "as for run")
+        ->check(CLI::NonNegativeNumber);
+    resume
+        ->add_option("--set", overrides,
+                     "override a key of RUN/case.toml, e.g. --set time.steps=200000 to extend")
+        ->take_all();
 
     auto* check = cli.add_subcommand("check", "validate a case and print what it would do");
     check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     check->add_option("--ranks", ranks, "simulation ranks to plan the decomposition for")
         ->check(CLI::PositiveNumber);
     check->add_option("--set", overrides, "override a case key")->take_all();
+
+    auto* inspect = cli.add_subcommand(
+        "inspect", "summary and checksum verification of a checkpoint (exit 2 if damaged)");
+    inspect->add_option("file", target, "checkpoint file (.h5)")
+        ->required()
+        ->check(CLI::ExistingFile);
+
+    auto* export_vtk =
+        cli.add_subcommand("export-vtk", "VTK particle files (.pvtp/.vtp + .pvd) from a "
+                                         "checkpoint or every checkpoint of a run");
+    export_vtk->add_option("source", target, "checkpoint file or run directory")
+        ->required()
+        ->check(CLI::ExistingPath);
+    export_vtk->add_option("--out", out_dir, "output directory (default RUN/vtk_checkpoints)");
+
+    auto* monitor_cmd =
+        cli.add_subcommand("monitor", "live dashboard of a running job (RUN/live/status.json)");
+    monitor_cmd->add_option("run_dir", out_dir, "run directory")->required();
+    monitor_cmd->add_flag("--once", once, "print one frame and exit");
+    monitor_cmd->add_option("--refresh", refresh, "seconds between frames")
+        ->check(CLI::PositiveNumber);
 
     auto* schema = cli.add_subcommand("schema", "print the case-file reference (Markdown)");
 
@@ -147,7 +274,19 @@ int main(int argc, char** argv) {
 
     const bool root = comm_rank(MPI_COMM_WORLD) == 0;
     try {
-        if (*run) return cmd_run(case_path, out_dir, overrides, analysis_ranks);
+        if (*run || *resume) {
+            RunRequest q;
+            q.case_path = case_path;
+            q.out_dir = out_dir;
+            q.overrides = overrides;
+            q.analysis_ranks = analysis_ranks;
+            q.max_hours = max_hours;
+            q.resume = resume->parsed();
+            return cmd_run(q);
+        }
+        if (*inspect) return cmd_inspect(target);
+        if (*export_vtk) return cmd_export_vtk(target, out_dir);
+        if (*monitor_cmd) return root ? monitor::run_monitor(out_dir, once, refresh, std::cout) : 0;
         if (*check) return cmd_check(case_path, ranks, overrides);
         if (*schema) {
             if (root) std::cout << simulation::case_reference_markdown();
@@ -156,6 +295,9 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
         if (root) std::cerr << "error: " << e.what() << "\n";
         return app::exit_input_error;
+    } catch (const checkpoint::CheckpointError& e) {
+        if (root) std::cerr << "checkpoint error: " << e.what() << "\n";
+        return app::exit_checkpoint_failed;
     } catch (const NumericalError& e) {
         if (root) std::cerr << "numerical failure: " << e.what() << "\n";
         return app::exit_numerical;

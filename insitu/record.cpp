@@ -68,7 +68,13 @@ std::vector<RecordKind> make_kinds() {
              {"particle_steps_per_s", f64, 1, "1/s"},
              {"particles", i64, 1, "-"},
              {"imbalance", f64, 1, "-"},
-             {"max_overlap_ratio", f64, 1, "-"}},
+             {"max_overlap_ratio", f64, 1, "-"},
+             {"analysis_waits", i64, 1, "-"},
+             {"analysis_wait_s", f64, 1, "s"},
+             {"checkpoint_step", i64, 1, "-"},
+             {"steps_per_s", f64, 1, "1/s"},
+             {"dt", f64, 1, "s"},
+             {"state", i64, 1, "-"}},
             false};
     return k;
 }
@@ -189,8 +195,22 @@ RecordBatch merge_sorted_by_id(std::span<const RecordBatch> parts, int id_field,
     std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
         return a.id != b.id ? a.id < b.id : (a.part != b.part ? a.part < b.part : a.row < b.row);
     });
-    RecordBatch out(first.kind_id(), first.step(), first.time(), source);
-    for (const Ref& r : refs) out.append_row(parts[r.part], r.row);
+    // Gather column by column (one type dispatch per column, not per row).
+    RecordBatch out(first.kind_id(), first.step(), first.time(), source, refs.size());
+    const auto& fields = first.kind().fields;
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+        const auto c = static_cast<std::size_t>(fields[f].components);
+        std::visit(
+            [&](auto& dst) {
+                using V = std::decay_t<decltype(dst)>;
+                for (std::size_t k = 0; k < refs.size(); ++k) {
+                    const auto& src = std::get<V>(parts[refs[k].part].columns()[f]);
+                    std::copy_n(src.begin() + static_cast<std::ptrdiff_t>(refs[k].row * c), c,
+                                dst.begin() + static_cast<std::ptrdiff_t>(k * c));
+                }
+            },
+            out.columns()[f]);
+    }
     return out;
 }
 

@@ -3,9 +3,11 @@
 # live status. The engine modules below it know nothing of files or analysis ranks.
 add_library(pyrobed_service
   checkpoints.cpp
+  run_service.cpp
+  vtk_output.cpp
   simulation_state.cpp)
 add_library(pyrobed::service ALIAS pyrobed_service)
 target_include_directories(pyrobed_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pyrobed_service PUBLIC pyrobed::simulation pyrobed::checkpoint
-  PRIVATE pyrobed_warnings)
+  PRIVATE pyrobed::insitu pyrobed::vtkio pyrobed::monitor pyrobed_warnings)
 target_compile_definitions(pyrobed_service PRIVATE PYROBED_VERSION="${PROJECT_VERSION}")

@@ -34,4 +34,10 @@ void warn(const std::string& line) {
     info("warning: " + line);
 }
 
+void error(const std::string& line) {
+    if (g_rank != 0) return;
+    std::cerr << "error: " << line << '\n' << std::flush;
+    if (g_file.is_open()) g_file << "error: " << line << '\n' << std::flush;
+}
+
 } // namespace pyrobed::log

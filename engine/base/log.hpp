@@ -9,8 +9,9 @@ namespace pyrobed::log {
 void set_rank(int rank);                 // only rank 0 prints
 void open_file(const std::string& path); // also append to this file
 void close_file();
-void info(const std::string& line); // a line, newline added
-void warn(const std::string& line); // "warning: " + line
+void info(const std::string& line);  // a line, newline added
+void warn(const std::string& line);  // "warning: " + line
+void error(const std::string& line); // "error: " + line (also to stderr)
 bool is_root();
 
 } // namespace pyrobed::log

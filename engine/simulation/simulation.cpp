@@ -31,7 +31,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     , m_comm(sim_comm) {
     MPI_Comm_rank(m_comm, &m_rank);
     MPI_Comm_size(m_comm, &m_size);
-    m_material_names = material_names(c);
+    m_material_names = simulation::material_names(c);
     m_model = contact::ContactModel::build(m_material_names, c.contact_pairs);
     m_walls = contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic);
     m_dt = c.time.dt_s;
@@ -438,6 +438,7 @@ Thermo Simulation::thermo() {
     t.max_overlap_ratio = ovl;
     t.rebuilds = m_rebuilds;
     t.imbalance = global[3] > 0 ? nmax / (global[3] / m_size) : 1.0;
+    m_last_thermo = t;
     return t;
 }
 
@@ -481,7 +482,7 @@ std::string Simulation::timing_report(double loop_seconds) const {
     return m_timers.report(m_comm, loop_seconds);
 }
 
-void Simulation::run(std::int64_t n) {
+void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
     const auto& out = m_case.output;
     const auto check_every = m_case.stability.check_every;
     const std::int64_t np = global_particles();
@@ -513,6 +514,7 @@ void Simulation::run(std::int64_t n) {
             t_last = MPI_Wtime();
             last_step = m_step;
         }
+        if (after_step && !after_step()) break;
     }
     m_loop_seconds = MPI_Wtime() - t0;
 }

@@ -61,8 +61,9 @@ public:
     void setup();
     /// One velocity-Verlet DEM step.
     void step();
-    /// Run n steps with thermo lines, guards and the final report on the log.
-    void run(std::int64_t n);
+    /// Run up to n steps with thermo lines and guards. after_step (if given) runs after every
+    /// step on every rank and returns false to stop early (the same answer on every rank).
+    void run(std::int64_t n, const std::function<bool()>& after_step = {});
 
     /// Request bits (e.g. "checkpoint now" from a signal or a wall clock seen on one rank),
     /// OR-reduced over the simulation ranks during the next step at no extra cost (they ride on
@@ -90,6 +91,9 @@ public:
     double loop_seconds() const { return m_loop_seconds; }
     std::int64_t rebuilds() const { return m_rebuilds; }
     const TaskTimers& timers() const { return m_timers; }
+    TaskTimers& timers() { return m_timers; } // services add their tasks to the same table
+    const std::vector<std::string>& material_names() const { return m_material_names; }
+    const Thermo& last_thermo() const { return m_last_thermo; }
 
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
     void check_health();
@@ -121,6 +125,7 @@ private:
     contact::WallContacts m_wall_contacts;
     contact::PairHistory m_shear; // aligned with m_list.nbr
     contact::ContactStats m_stats;
+    Thermo m_last_thermo;
 
     double m_dt = 0, m_skin = 0, m_range = 0, m_rmax = 0;
     std::int64_t m_step = 0, m_rebuilds = 0;

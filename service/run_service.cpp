@@ -1,0 +1,479 @@
+#include "service/run_service.hpp"
+
+#include "base/error.hpp"
+#include "base/log.hpp"
+#include "base/signals.hpp"
+#include "checkpoint/h5_file.hpp"
+#include "checkpoint/rotation.hpp"
+#include "insitu/analysis_link.hpp"
+#include "insitu/analysis_server.hpp"
+#include "monitor/live_status.hpp"
+#include "service/checkpoints.hpp"
+#include "service/simulation_state.hpp"
+#include "service/vtk_output.hpp"
+#include "simulation/simulation.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+namespace pyrobed::service {
+
+namespace fs = std::filesystem;
+using insitu::KindId;
+using insitu::RecordBatch;
+
+namespace {
+
+// Request bits voted over the simulation ranks with the step (Simulation::request).
+constexpr int request_checkpoint = 1; // wall-clock checkpoint trigger (rank 0's clock)
+constexpr int request_stop = 2;       // signal or --max-hours: checkpoint and stop
+constexpr int request_status = 4;     // live status row due (rank 0's clock)
+
+// State codes of the status record's "state" column.
+constexpr std::int64_t state_running = 0, state_finished = 1, state_stopped = 2, state_failed = 3;
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::string& run_dir,
+                                       int n_materials) {
+    insitu::AnalysisConfig a;
+    const auto& an = c.analysis;
+    a.sample_every = an.sample_every;
+    a.window_steps = an.window_steps;
+    a.material_count = n_materials;
+    a.height_bins = an.height_bins;
+    a.z_min = c.domain.lo_m.z;
+    a.z_max = c.domain.hi_m.z;
+    a.cross_section_area =
+        (c.domain.hi_m.x - c.domain.lo_m.x) * (c.domain.hi_m.y - c.domain.lo_m.y);
+    a.speed_bins = an.speed_bins;
+    a.speed_max = an.speed_max_m_s;
+    a.vtk_every = c.output.vtk_every;
+    a.max_in_flight = an.max_in_flight;
+    a.output_dir = run_dir + "/analysis";
+    return a;
+}
+
+/// Analysis root: turns status rows and task summaries into live/status.json.
+class StatusFile {
+public:
+    StatusFile(const simulation::Case& c, const Comms& comms, std::string run_dir)
+        : m_path(std::move(run_dir) + "/live/status.json") {
+        m_status.case_name = fs::path(c.file).stem().string();
+        m_status.end_time = static_cast<double>(c.time.steps) * c.time.dt_s;
+        m_status.simulation_ranks =
+            comms.sim_size > 0 ? comms.sim_size : comms.world_size - comms.analysis_ranks;
+        m_status.analysis_ranks = comms.analysis_ranks;
+        m_materials = simulation::material_names(c);
+    }
+
+    void update(const RecordBatch& row, const std::vector<insitu::TaskSummary>& tasks) {
+        if (row.empty()) return;
+        auto& s = m_status;
+        auto f64 = [&](const char* name) { return row.column<double>(name)[0]; };
+        auto i64 = [&](const char* name) { return row.column<std::int64_t>(name)[0]; };
+        s.step = i64("step");
+        s.time = f64("time");
+        s.wall_seconds = f64("wall_s");
+        s.particle_steps_per_s = f64("particle_steps_per_s");
+        s.particles.total = i64("particles");
+        s.imbalance = f64("imbalance");
+        s.max_overlap_ratio = f64("max_overlap_ratio");
+        s.analysis_waits = i64("analysis_waits");
+        s.analysis_wait_seconds = f64("analysis_wait_s");
+        const std::int64_t ck = i64("checkpoint_step");
+        if (ck >= 0)
+            s.latest_checkpoint = {
+                fs::path("checkpoints/" + checkpoint::checkpoint_path(".", ck).filename().string())
+                    .string(),
+                ck};
+        const double rate = f64("steps_per_s");
+        const double dt = f64("dt");
+        s.eta_seconds.reset();
+        if (rate > 0 && dt > 0) s.eta_seconds = std::max(0.0, (s.end_time - s.time) / dt / rate);
+        const std::int64_t st = i64("state");
+        s.state = st == state_finished  ? "finished"
+                  : st == state_stopped ? "stopped for checkpoint"
+                  : st == state_failed  ? "failed: see log.txt"
+                                        : "running";
+        s.tasks.clear();
+        for (const auto& t : tasks) {
+            monitor::TaskSummary m{t.name, t.scalars, std::nullopt};
+            if (!t.plot_x.empty())
+                m.profile = monitor::Profile{t.plot_x_label, t.plot_y_label, t.plot_x, t.plot_y};
+            s.tasks.push_back(std::move(m));
+        }
+        try {
+            monitor::write_status_atomic(m_path, s);
+        } catch (const std::exception& e) {
+            log::warn(std::string("live status not written: ") + e.what());
+        }
+    }
+
+private:
+    std::string m_path;
+    monitor::LiveStatus m_status;
+    std::vector<std::string> m_materials;
+};
+
+insitu::AnalysisHooks make_hooks(const simulation::Case& c, const Comms& comms,
+                                 const std::string& run_dir, std::shared_ptr<StatusFile> status) {
+    insitu::AnalysisHooks h;
+    const std::string vtk_dir = run_dir + "/vtk";
+    h.snapshot = [vtk_dir](std::int64_t step, double time, int piece, int n_pieces,
+                           const RecordBatch& b) {
+        ParticleColumns cols;
+        using namespace insitu::snapshot_field;
+        auto copy = [](auto src, auto& dst) { dst.assign(src.begin(), src.end()); };
+        copy(b.column<std::uint64_t>(id), cols.id);
+        copy(b.column<std::int32_t>(material), cols.material);
+        copy(b.column<double>(diameter), cols.diameter);
+        copy(b.column<double>(x), cols.position);
+        copy(b.column<double>(v), cols.velocity);
+        copy(b.column<double>(omega), cols.angular_velocity);
+        write_particle_piece(vtk_dir, step, piece, n_pieces, cols);
+        if (piece == 0) add_to_series(vtk_dir, step, time);
+    };
+    if (status)
+        h.status = [status](const RecordBatch& row, const std::vector<insitu::TaskSummary>& t) {
+            status->update(row, t);
+        };
+    (void)c;
+    (void)comms;
+    return h;
+}
+
+// ------------------------------------------------------------------ simulation ranks
+
+class SimulationRun {
+public:
+    SimulationRun(const simulation::Case& c, const Comms& comms, const RunOptions& o)
+        : m_case(c)
+        , m_comms(comms)
+        , m_opt(o)
+        , m_sim(c, comms.sim)
+        , m_ckpt_dir(o.run_dir + "/checkpoints") {
+        const bool root = comms.sim_rank == 0;
+        std::shared_ptr<StatusFile> status;
+        if (comms.analysis_ranks == 0 && root)
+            status = std::make_shared<StatusFile>(c, comms, o.run_dir);
+        m_link = insitu::make_analysis_link(
+            comms,
+            analysis_config(c, o.run_dir, static_cast<int>(simulation::material_names(c).size())),
+            make_hooks(c, comms, o.run_dir, status));
+        m_registry.add(simulation_section(m_sim, comms.sim));
+        m_registry.add({"analysis",
+                        [this](checkpoint::Writer& w) {
+                            const auto blob = m_link->collect_state(m_sim.step_count());
+                            const auto* p = reinterpret_cast<const std::uint8_t*>(blob.data());
+                            w.write_global<std::uint8_t>(
+                                "analysis/state", std::span<const std::uint8_t>(p, blob.size()));
+                        },
+                        [this](checkpoint::Reader& r, const LoadContext& ctx) {
+                            const auto rows = r.global_rows("analysis/state");
+                            const auto v = r.read_rows<std::uint8_t>("analysis/state", 0,
+                                                                     ctx.sim_rank == 0 ? rows : 0);
+                            m_restored_blob.resize(v.size());
+                            std::memcpy(m_restored_blob.data(), v.data(), v.size());
+                        }});
+        auto& t = m_sim.timers();
+        t_analysis = t.id("analysis");
+        t_checkpoint = t.id("checkpoint");
+    }
+
+    RunEnd run() {
+        install_stop_signal_handlers();
+        m_start = MPI_Wtime();
+        m_last_ckpt_wall = m_start;
+        try {
+            start();
+            m_first_step = m_status_step = m_sim.step_count();
+            const std::int64_t remaining = m_case.time.steps - m_sim.step_count();
+            bool stopped = false;
+            if (remaining > 0)
+                m_sim.run(remaining, [&] {
+                    stopped = !after_step();
+                    return !stopped;
+                });
+            m_loop_seconds = m_sim.loop_seconds();
+            if (!stopped && m_last_ckpt_step != m_sim.step_count())
+                checkpoint_now("final"); // so that a finished run can be extended
+            send_status(stopped ? state_stopped : state_finished);
+            m_link->finish();
+            report(stopped);
+            return stopped ? RunEnd::stopped_for_checkpoint : RunEnd::finished;
+        } catch (const NumericalError& e) {
+            emergency_checkpoint();
+            fail_cleanly();
+            throw;
+        } catch (...) {
+            fail_cleanly();
+            throw;
+        }
+    }
+
+private:
+    void start() {
+        if (m_opt.resume) {
+            const auto found = checkpoint::find_newest_valid(m_ckpt_dir, m_comms.sim);
+            for (const auto& s : found.skipped)
+                log::warn("resume: skipped " + s.path.string() + ": " + s.reason);
+            if (!found.found)
+                throw InputError(m_ckpt_dir + ": no checkpoint that verifies" +
+                                 (found.skipped.empty() ? " (none written yet)" : ""));
+            log::info("resume: from " + found.found->path.string() + " (step " +
+                      std::to_string(found.found->step) + ")");
+            read_checkpoint(found.found->path, m_registry, m_comms.sim);
+            m_link->restore_state(m_restored_blob);
+            m_last_ckpt_step = m_sim.step_count();
+            if (m_comms.sim_rank == 0) truncate_series(m_opt.run_dir + "/vtk", m_sim.time());
+        } else {
+            m_sim.setup();
+            emit_records(); // step 0
+        }
+        const auto& dims = m_sim.decomposition().dims();
+        log::info("particles " + std::to_string(m_sim.global_particles()) + ", blocks " +
+                  std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
+                  std::to_string(dims[2]));
+        for (const auto& ct : m_sim.collision_times())
+            log::info("collision time " + ct.pair + ": t_c = " + fmt("%.4g", ct.tc_s) +
+                      " s, t_c/dt = " + fmt("%.3g", ct.ratio));
+        m_sim.request(request_status);
+    }
+
+    /// After every step: records, checkpoint triggers, next requests. false = stop.
+    bool after_step() {
+        const int req = m_sim.requests();
+        if (req & request_status) send_status(state_running);
+        emit_records();
+        const auto& ck = m_case.checkpoint;
+        const std::int64_t step = m_sim.step_count();
+        const bool stop = (req & request_stop) != 0;
+        const bool due = (ck.every_steps > 0 && step % ck.every_steps == 0) ||
+                         (req & request_checkpoint) || stop;
+        if (due) {
+            if (stop) {
+                const int sig = m_stop_signal;
+                log::info(std::string("stop requested (") +
+                          (sig ? signal_name(sig) : "--max-hours") + ") at step " +
+                          std::to_string(step) + ": writing a checkpoint");
+            }
+            checkpoint_now(stop ? "stop" : "periodic", /*fatal=*/stop);
+        }
+        if (stop) return false;
+
+        // requests for the next step (decided locally, voted with the step)
+        const double now = MPI_Wtime();
+        if (int sig = pending_stop_signal()) {
+            m_stop_signal = sig;
+            m_sim.request(request_stop);
+        }
+        if (m_comms.sim_rank == 0) {
+            if (ck.every_hours > 0 && now - m_last_ckpt_wall >= 3600 * ck.every_hours)
+                m_sim.request(request_checkpoint);
+            if (m_opt.max_hours > 0 && now - m_start >= 0.99 * 3600 * m_opt.max_hours)
+                m_sim.request(request_stop);
+            if (now - m_last_status >= m_case.output.status_every_s) m_sim.request(request_status);
+        }
+        return true;
+    }
+
+    void emit_records() {
+        ScopedTimer timer(m_sim.timers(), t_analysis);
+        const std::int64_t step = m_sim.step_count();
+        const auto& p = m_sim.particles();
+        const std::size_t n = p.n_owned();
+        for (KindId kind : {KindId::particle_sample, KindId::particle_snapshot}) {
+            if (!m_link->due(kind, step)) continue;
+            RecordBatch b(kind, step, m_sim.time(), m_comms.sim_rank, n);
+            auto id = b.column<std::uint64_t>("id");
+            auto mat = b.column<std::int32_t>("material");
+            auto dia = b.column<double>("diameter");
+            auto x = b.column<double>("x");
+            auto v = b.column<double>("v");
+            for (std::size_t i = 0; i < n; ++i) {
+                id[i] = p.id[i];
+                mat[i] = p.material[i];
+                dia[i] = 2 * p.radius[i];
+                for (int d = 0; d < 3; ++d) {
+                    x[3 * i + static_cast<std::size_t>(d)] = p.x[i][d];
+                    v[3 * i + static_cast<std::size_t>(d)] = p.v[i][d];
+                }
+            }
+            if (kind == KindId::particle_snapshot) {
+                auto w = b.column<double>("omega");
+                for (std::size_t i = 0; i < n; ++i)
+                    for (int d = 0; d < 3; ++d)
+                        w[3 * i + static_cast<std::size_t>(d)] = p.omega[i][d];
+            }
+            m_link->send(b);
+        }
+    }
+
+    /// Collective over the simulation ranks (thermo); simulation rank 0 sends the row.
+    void send_status(std::int64_t state) {
+        ScopedTimer timer(m_sim.timers(), t_analysis);
+        const auto th = m_sim.thermo();
+        const auto st = m_link->stats();
+        std::int64_t waits = st.waits;
+        double wait_s = st.wait_seconds;
+        MPI_Allreduce(MPI_IN_PLACE, &waits, 1, MPI_INT64_T, MPI_SUM, m_comms.sim);
+        MPI_Allreduce(MPI_IN_PLACE, &wait_s, 1, MPI_DOUBLE, MPI_MAX, m_comms.sim);
+        const double now = MPI_Wtime();
+        const double dsteps = static_cast<double>(th.step - m_status_step);
+        const double rate = now > m_last_status && dsteps > 0 ? dsteps / (now - m_last_status) : 0;
+        if (dsteps > 0) m_rate = rate;
+        m_last_status = now;
+        m_status_step = th.step;
+        if (m_comms.sim_rank != 0) return;
+        RecordBatch b(KindId::status, th.step, th.time, 0, 1);
+        b.column<std::int64_t>("step")[0] = th.step;
+        b.column<double>("time")[0] = th.time;
+        b.column<double>("wall_s")[0] = now - m_start;
+        b.column<double>("particle_steps_per_s")[0] = m_rate * static_cast<double>(th.particles);
+        b.column<std::int64_t>("particles")[0] = th.particles;
+        b.column<double>("imbalance")[0] = th.imbalance;
+        b.column<double>("max_overlap_ratio")[0] = th.max_overlap_ratio;
+        b.column<std::int64_t>("analysis_waits")[0] = waits;
+        b.column<double>("analysis_wait_s")[0] = wait_s;
+        b.column<std::int64_t>("checkpoint_step")[0] = m_last_ckpt_step;
+        b.column<double>("steps_per_s")[0] = m_rate;
+        b.column<double>("dt")[0] = m_case.time.dt_s;
+        b.column<std::int64_t>("state")[0] = state;
+        m_link->send(b);
+    }
+
+    void checkpoint_now(const char* why, bool fatal = false) {
+        ScopedTimer timer(m_sim.timers(), t_checkpoint);
+        try {
+            const auto w =
+                write_checkpoint(m_ckpt_dir, m_sim.step_count(), m_sim.time(), m_registry,
+                                 m_case.resolved_toml, m_case.checkpoint.keep, m_comms.sim);
+            m_last_ckpt_step = m_sim.step_count();
+            m_ckpt_seconds += w.seconds;
+            m_ckpt_bytes = w.bytes;
+            ++m_ckpt_count;
+            log::info(std::string("checkpoint (") + why + "): " + w.path.string() + ", " +
+                      fmt("%.3g", static_cast<double>(w.bytes) / 1e6) + " MB in " +
+                      fmt("%.3g", w.seconds) + " s");
+        } catch (const checkpoint::CheckpointError& e) {
+            log::error(std::string("checkpoint failed: ") + e.what() +
+                       "; the older checkpoints are kept");
+            if (fatal) throw;
+        }
+        m_last_ckpt_wall = MPI_Wtime();
+    }
+
+    void emergency_checkpoint() noexcept {
+        try {
+            const auto path =
+                fs::path(m_ckpt_dir) / ("emergency_" + std::to_string(m_sim.step_count()) + ".h5");
+            if (m_comms.sim_rank == 0) fs::create_directories(m_ckpt_dir);
+            MPI_Barrier(m_comms.sim);
+            StateRegistry reg;
+            reg.add(simulation_section(m_sim, m_comms.sim));
+            checkpoint::Writer w(path.string(), m_comms.sim, PYROBED_VERSION);
+            w.attribute("/", "step", m_sim.step_count());
+            w.attribute("/", "time", m_sim.time());
+            w.attribute("/", "sim_ranks", comm_size(m_comms.sim));
+            w.write_text("case/toml", m_case.resolved_toml);
+            reg.save(w);
+            w.commit();
+            log::error("emergency checkpoint: " + path.string() +
+                       " (for inspection and export-vtk; resume uses the regular checkpoints)");
+        } catch (const std::exception& e) {
+            log::error(std::string("emergency checkpoint failed: ") + e.what());
+        }
+    }
+
+    void fail_cleanly() noexcept {
+        try {
+            send_status(state_failed);
+            m_link->finish(); // releases the analysis ranks
+        } catch (...) {
+        }
+    }
+
+    void report(bool stopped) {
+        const double loop = m_loop_seconds;
+        const auto np = m_sim.global_particles();
+        const std::int64_t steps = m_sim.step_count() - m_first_step;
+        const double pps =
+            loop > 0 ? static_cast<double>(np) * static_cast<double>(steps) / loop : 0;
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "loop time %.4g s on %d rank(s) for %lld steps with %lld particles: "
+                      "%.4g particle-steps/s, %.4g per core",
+                      loop, m_comms.sim_size, static_cast<long long>(steps),
+                      static_cast<long long>(np), pps, pps / m_comms.sim_size);
+        log::info(line);
+        const auto st = m_link->stats();
+        double send_s = st.send_seconds, wait_s = st.wait_seconds;
+        std::int64_t waits = st.waits;
+        MPI_Allreduce(MPI_IN_PLACE, &send_s, 1, MPI_DOUBLE, MPI_MAX, m_comms.sim);
+        MPI_Allreduce(MPI_IN_PLACE, &wait_s, 1, MPI_DOUBLE, MPI_MAX, m_comms.sim);
+        MPI_Allreduce(MPI_IN_PLACE, &waits, 1, MPI_INT64_T, MPI_SUM, m_comms.sim);
+        log::info("analysis: " + fmt("%.3g", send_s) + " s sending (max over ranks), " +
+                  std::to_string(waits) + " waits (" + fmt("%.3g", wait_s) + " s); checkpoints: " +
+                  std::to_string(m_ckpt_count) + " written in " + fmt("%.3g", m_ckpt_seconds) +
+                  " s, last " + fmt("%.3g", static_cast<double>(m_ckpt_bytes) / 1e6) + " MB");
+        log::info("\n" + m_sim.timing_report(loop));
+        if (m_comms.sim_rank == 0) {
+            std::ofstream js(m_opt.run_dir + "/summary.json");
+            js << "{\"case\": \"" << m_case.file << "\", \"ranks\": " << m_comms.sim_size
+               << ", \"analysis_ranks\": " << m_comms.analysis_ranks
+               << ", \"step\": " << m_sim.step_count() << ", \"steps_run\": " << steps
+               << ", \"particles\": " << np << ", \"loop_seconds\": " << loop
+               << ", \"pps\": " << pps << ", \"rebuilds\": " << m_sim.rebuilds()
+               << ", \"checkpoints\": " << m_ckpt_count
+               << ", \"checkpoint_seconds\": " << m_ckpt_seconds
+               << ", \"analysis_send_seconds\": " << send_s << ", \"analysis_waits\": " << waits
+               << ", \"state\": \"" << (stopped ? "stopped for checkpoint" : "finished") << "\"}\n";
+        }
+    }
+
+    const simulation::Case& m_case;
+    const Comms& m_comms;
+    RunOptions m_opt;
+    simulation::Simulation m_sim;
+    std::string m_ckpt_dir;
+    std::unique_ptr<insitu::AnalysisLink> m_link;
+    StateRegistry m_registry;
+    std::vector<std::byte> m_restored_blob;
+    int t_analysis = 0, t_checkpoint = 0;
+    double m_start = 0, m_last_ckpt_wall = 0, m_last_status = 0, m_rate = 0;
+    double m_loop_seconds = 0, m_ckpt_seconds = 0;
+    std::uintmax_t m_ckpt_bytes = 0;
+    int m_ckpt_count = 0, m_stop_signal = 0;
+    std::int64_t m_last_ckpt_step = -1, m_status_step = 0, m_first_step = 0;
+};
+
+} // namespace
+
+RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions& o) {
+    if (comms.is_simulation()) {
+        SimulationRun run(c, comms, o);
+        return run.run();
+    }
+    // analysis rank
+    std::shared_ptr<StatusFile> status;
+    int arank = 0;
+    MPI_Comm_rank(comms.analysis, &arank);
+    if (arank == 0) status = std::make_shared<StatusFile>(c, comms, o.run_dir);
+    insitu::AnalysisServer server(
+        comms,
+        analysis_config(c, o.run_dir, static_cast<int>(simulation::material_names(c).size())),
+        make_hooks(c, comms, o.run_dir, status));
+    server.run();
+    return RunEnd::finished;
+}
+
+} // namespace pyrobed::service
