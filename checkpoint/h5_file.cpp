@@ -6,10 +6,14 @@
 #include <hdf5.h>
 
 #include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <type_traits>
@@ -25,8 +29,6 @@ namespace fs = std::filesystem;
 /// Target size of one chunk: large enough for efficient I/O, small enough that a checksum
 /// failure pins the damage to a few thousand rows and verify() spreads chunks over ranks.
 constexpr std::size_t chunk_bytes = std::size_t{1} << 20;
-/// Upper bound of one read in verify().
-constexpr std::size_t verify_read_bytes = std::size_t{16} << 20;
 
 void quiet_hdf5() {
     H5open();
@@ -50,6 +52,9 @@ std::string hdf5_errors() {
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &entries);
     H5Eclear2(H5E_DEFAULT);
     if (entries.empty()) return "no HDF5 error message";
+    if (std::getenv("PYROBED_H5_DEBUG")) {
+        for (const auto& e : entries) std::fprintf(stderr, "  hdf5: %s\n", e.c_str());
+    }
     const std::size_t keep = 3;
     const std::size_t from = entries.size() > keep ? entries.size() - keep : 0;
     std::string out;
@@ -270,6 +275,23 @@ std::string fsync_path(const std::string& path, bool directory) {
     return err;
 }
 
+/// Free space and file size limit: MPI-IO drivers often report a failed write without errno.
+std::string space_hint(const fs::path& dir) {
+    std::string hint;
+    struct statvfs st {};
+    if (::statvfs(dir.empty() ? "." : dir.c_str(), &st) == 0) {
+        const double free_mib =
+            static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize) / (1024.0 * 1024.0);
+        hint = "free space: " + std::to_string(static_cast<long long>(free_mib)) + " MiB";
+    }
+    rlimit lim{};
+    if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
+        hint += (hint.empty() ? "" : ", ") + std::string("file size limit (ulimit -f): ") +
+                std::to_string(static_cast<long long>(lim.rlim_cur >> 20)) + " MiB";
+    }
+    return hint.empty() ? "disk full?" : "disk full? " + hint;
+}
+
 /// Attribute value for write_attribute: one of int64, double, fixed-length string.
 struct AttrValue {
     ScalarType type;
@@ -342,9 +364,16 @@ template <class F> void Writer::collective(std::string_view what, F&& step) {
 void Writer::abandon() noexcept {
     m_state = State::failed;
     if (m_file >= 0) {
-        H5Fclose(static_cast<hid_t>(m_file));
-        H5Eclear2(H5E_DEFAULT);
+        const hid_t file = static_cast<hid_t>(m_file);
         m_file = -1;
+        // HDF5 1.10 leaves a file whose H5Fclose failed (e.g. metadata flush on a full disk)
+        // half-destroyed in its ID table, and crashes closing it again at MPI_Finalize. So
+        // close only if a flush works on every rank; otherwise leave the (unlinked) file open
+        // for HDF5 to close at exit, where a failure is harmless.
+        int flushed = H5Fflush(file, H5F_SCOPE_LOCAL) >= 0 ? 1 : 0;
+        MPI_Allreduce(MPI_IN_PLACE, &flushed, 1, MPI_INT, MPI_MIN, m_comm);
+        if (flushed == 1) H5Fclose(file);
+        H5Eclear2(H5E_DEFAULT);
     }
     if (m_rank == 0) {
         std::error_code ec;
@@ -355,7 +384,12 @@ void Writer::abandon() noexcept {
 
 void Writer::fail(const std::string& message) {
     abandon();
-    throw CheckpointError(message + " [checkpoint not written, " + tmp_path() + " removed]");
+    std::string hint;
+    if (message.find("write failed") != std::string::npos ||
+        message.find("flush") != std::string::npos) {
+        hint = " (" + space_hint(fs::path(m_path).parent_path()) + ")";
+    }
+    throw CheckpointError(message + hint + " [checkpoint not written, " + tmp_path() + " removed]");
 }
 
 Writer::Writer(std::string final_path, MPI_Comm comm, std::string_view code_version)
@@ -439,6 +473,9 @@ void Writer::write_global_impl(std::string_view name, const void* data, std::siz
             const hsize_t chunk[2] = {chunk_rows, static_cast<hsize_t>(components)};
             checked(H5Pset_chunk(dcpl.get(), ndims, chunk), ctx, "H5Pset_chunk");
             checked(H5Pset_fletcher32(dcpl.get()), ctx, "H5Pset_fletcher32");
+            // Allocate chunks when written: with the default (early) allocation of parallel
+            // HDF5 every filtered chunk would first be written with fill values.
+            checked(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_INCR), ctx, "H5Pset_alloc_time");
         }
         checked(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), ctx, "H5Pset_fill_time");
         Hid lcpl = link_create_plist(ctx);
@@ -842,12 +879,11 @@ std::vector<std::string> Reader::verify_local() {
             // exactly once; independent reads, so a bad chunk on one rank cannot stall others.
             const hsize_t n_chunks = (s.rows + chunk_rows - 1) / chunk_rows;
             const RowRange mine = even_share(n_chunks, m_rank, m_size);
-            const hsize_t per_read =
-                std::max<hsize_t>(1, verify_read_bytes / (chunk_rows * row_bytes));
             std::vector<unsigned char> buffer;
-            for (hsize_t c = mine.first; c < mine.first + mine.count; c += per_read) {
+            // One chunk per read: a problem names the same chunk on any rank count.
+            for (hsize_t c = mine.first; c < mine.first + mine.count; ++c) {
                 const hsize_t r0 = c * chunk_rows;
-                const hsize_t r1 = std::min(s.rows, (c + per_read) * chunk_rows);
+                const hsize_t r1 = std::min(s.rows, (c + 1) * chunk_rows);
                 Hid space = checked(H5Dget_space(dset.get()), H5Sclose, dctx, "H5Dget_space");
                 const hsize_t start[2] = {r0, 0};
                 const hsize_t cnt[2] = {r1 - r0, static_cast<hsize_t>(s.components)};
@@ -860,8 +896,9 @@ std::vector<std::string> Reader::verify_local() {
                 buffer.resize((r1 - r0) * row_bytes);
                 if (H5Dread(dset.get(), ntype.get(), mem.get(), space.get(), H5P_DEFAULT,
                             buffer.data()) < 0) {
-                    problems.push_back(dctx + ": rows [" + std::to_string(r0) + ", " +
-                                       std::to_string(r1) + ") unreadable: " + hdf5_errors());
+                    problems.push_back(dctx + ": chunk " + std::to_string(c) + " (rows [" +
+                                       std::to_string(r0) + ", " + std::to_string(r1) +
+                                       ")) unreadable: " + hdf5_errors());
                 }
             }
         } catch (const std::exception& e) {

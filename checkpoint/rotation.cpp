@@ -65,6 +65,7 @@ std::vector<fs::path> prune(const fs::path& dir, int keep_n, MPI_Comm comm) {
     PYROBED_VERIFY(keep_n >= 1, "prune keeps " << keep_n << " checkpoints");
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
+    MPI_Barrier(comm); // no rank may still be reading a file about to be removed
     std::vector<std::string> removed;
     if (rank == 0) {
         std::error_code ec;
