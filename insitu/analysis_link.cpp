@@ -42,7 +42,7 @@ std::vector<std::byte> InlineAnalysis::collect_state(std::int64_t) {
 }
 
 void InlineAnalysis::restore_state(std::span<const std::byte> blob) {
-    if (m_engine.is_root()) m_engine.restore(blob);
+    if (m_engine.is_root() && !blob.empty()) m_engine.restore(blob);
 }
 
 void InlineAnalysis::finish() {
@@ -79,7 +79,7 @@ std::vector<std::byte> RemoteAnalysis::collect_state(std::int64_t step) {
 }
 
 void RemoteAnalysis::restore_state(std::span<const std::byte> blob) {
-    if (m_comms.sim_rank == 0)
+    if (m_comms.sim_rank == 0 && !blob.empty())
         m_sender.send_to(0, encode_control(MessageType::restore, 0, 0, blob));
 }
 

@@ -51,7 +51,8 @@ public:
     /// (empty elsewhere). Does not change the analysis state.
     virtual std::vector<std::byte> collect_state(std::int64_t step) = 0;
     /// Collective, before the first send(): continue from a blob of collect_state() (given on
-    /// simulation rank 0; ignored elsewhere). The blob does not depend on P or K.
+    /// simulation rank 0; ignored elsewhere; an empty blob restores nothing). The blob does not
+    /// depend on P or K.
     virtual void restore_state(std::span<const std::byte> blob) = 0;
     /// Collective: the last call. Closes the partial window and writes the final results.
     virtual void finish() = 0;
