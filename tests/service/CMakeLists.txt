@@ -8,3 +8,16 @@ foreach(np 1 2 3 4)
   set_tests_properties(service_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# Bitwise continuation through the command line (run k + resume vs one run), and resume on
+# another rank count; world sizes with K = 0, 1, 2 analysis ranks.
+foreach(cfg "1;0" "2;0" "3;1" "4;2")
+  list(GET cfg 0 np)
+  list(GET cfg 1 k)
+  add_test(NAME continuation_np${np}_k${k}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} ${np} ${k} ${CMAKE_CURRENT_BINARY_DIR}/continuation_np${np}_k${k}
+      ${CMAKE_CURRENT_SOURCE_DIR}/mixing_bed.toml)
+  set_tests_properties(continuation_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS mpi)
+endforeach()

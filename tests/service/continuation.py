@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""Bitwise continuation through the command line (issue: run service).
+
+N steps in one run against k steps + `pyrobed resume` + N - k steps, at the same rank count:
+every particle dataset of the final checkpoints and every analysis result must be bitwise equal.
+Then the k-step checkpoint resumed on another rank count: positions and velocities after 100 more
+steps agree with the uninterrupted run to 1e-10 relative.
+
+usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE
+"""
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+pyrobed, mpiexec, np_ranks, k_ranks, work, case = sys.argv[1:7]
+N, K_STEPS, OTHER = 600, 250, 350
+common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=100",
+          "--set", "analysis.sample_every=10", "--set", "analysis.window_steps=200",
+          "--set", "checkpoint.every_hours=0"]
+
+
+def run(args, ranks=np_ranks, analysis=k_ranks):
+    cmd = [mpiexec, "--oversubscribe", "-np", str(ranks), pyrobed] + args + \
+        ["--analysis-ranks", str(analysis)]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"FAILED ({out.returncode}): {' '.join(cmd)}\n{out.stdout}\n{out.stderr}")
+    return out.stdout
+
+
+def datasets(path, group):
+    with h5py.File(path, "r") as f:
+        out = {}
+        f[group].visititems(lambda n, d: out.__setitem__(n, d[()]) if isinstance(d, h5py.Dataset) else None)
+        return out
+
+
+def by_id(path):
+    with h5py.File(path, "r") as f:
+        ids = f["particles/id"][()]
+        order = np.argsort(ids)
+        return ids[order], f["particles/position"][()][order], f["particles/velocity"][()][order]
+
+
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+a, b = os.path.join(work, "whole"), os.path.join(work, "split")
+run(["run", case, "--out", a, "--set", f"time.steps={N}",
+     "--set", f"checkpoint.every_steps={OTHER}"] + common)
+run(["run", case, "--out", b, "--set", f"time.steps={K_STEPS}"] + common)
+c = os.path.join(work, "other")
+shutil.copytree(b, c)
+run(["resume", b, "--set", f"time.steps={N}"])
+
+ckpt = lambda d, s: os.path.join(d, "checkpoints", f"checkpoint_{s:012d}.h5")
+fails = 0
+pa, pb = datasets(ckpt(a, N), "particles"), datasets(ckpt(b, N), "particles")
+for name in sorted(pa):
+    if not np.array_equal(pa[name], pb[name]):
+        print(f"particles/{name}: differs between the whole and the resumed run")
+        fails += 1
+ra = datasets(os.path.join(a, "analysis", "analysis.h5"), "/")
+rb = datasets(os.path.join(b, "analysis", "analysis.h5"), "/")
+if sorted(ra) != sorted(rb):
+    print(f"analysis datasets differ: {sorted(ra)} vs {sorted(rb)}")
+    fails += 1
+for name in sorted(set(ra) & set(rb)):
+    if not np.array_equal(ra[name], rb[name], equal_nan=ra[name].dtype.kind == "f"):
+        print(f"analysis/{name}: differs between the whole and the resumed run")
+        fails += 1
+print(f"same rank count ({np_ranks}, K = {k_ranks}): {len(pa)} particle and {len(ra)} analysis "
+      f"datasets compared bitwise, {fails} differ")
+
+# another rank count: 1 simulation rank (+ the same K) or 2 if the run used 1
+other_np = (1 if int(np_ranks) - int(k_ranks) > 1 else 2) + int(k_ranks)
+run(["resume", c, "--set", f"time.steps={OTHER}"], ranks=other_np)
+ia, xa, va = by_id(ckpt(a, OTHER))
+ic, xc, vc = by_id(ckpt(c, OTHER))
+ex = np.abs(xa - xc).max() / np.abs(xa).max()
+ev = np.abs(va - vc).max() / np.abs(va).max()
+print(f"resumed on {other_np} ranks: relative difference after {OTHER - K_STEPS} steps: "
+      f"x {ex:.3g}, v {ev:.3g} (limit 1e-10)")
+if not np.array_equal(ia, ic) or ex > 1e-10 or ev > 1e-10:
+    fails += 1
+sys.exit(1 if fails else 0)
