@@ -21,3 +21,15 @@ foreach(cfg "1;0" "2;0" "3;1" "4;2")
   set_tests_properties(continuation_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi)
 endforeach()
+
+# SIGUSR1 and --max-hours stop with a checkpoint (exit 5); a damaged newest checkpoint is skipped.
+foreach(cfg "2;0" "3;1")
+  list(GET cfg 0 np)
+  list(GET cfg 1 k)
+  add_test(NAME stop_and_resume_np${np}_k${k}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stop_and_resume.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} ${np} ${k} ${CMAKE_CURRENT_BINARY_DIR}/stop_np${np}_k${k}
+      ${CMAKE_CURRENT_SOURCE_DIR}/mixing_bed.toml)
+  set_tests_properties(stop_and_resume_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS mpi)
+endforeach()
