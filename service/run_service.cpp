@@ -459,6 +459,9 @@ private:
 } // namespace
 
 RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions& o) {
+    // every rank: mpirun forwards SIGUSR1 to all of them (analysis ranks ignore the request;
+    // the simulation ranks act on it at the next step boundary)
+    install_stop_signal_handlers();
     if (comms.is_simulation()) {
         SimulationRun run(c, comms, o);
         return run.run();
