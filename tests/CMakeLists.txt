@@ -46,6 +46,18 @@ add_test(NAME cli_run_demo_mpi COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np
 set_tests_properties(cli_run_demo_mpi PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "on 2 simulation rank\\(s\\), 1 analysis rank\\(s\\).*output: ")
 
+set_tests_properties(cli_run_demo_short PROPERTIES FIXTURES_SETUP demo_run)
+set(PYROBED_DEMO_CKPT ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1/checkpoints/checkpoint_000000000300.h5)
+add_test(NAME cli_inspect COMMAND pyrobed inspect ${PYROBED_DEMO_CKPT})
+set_tests_properties(cli_inspect PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
+  PASS_REGULAR_EXPRESSION "step +300.*particles +13608.*particles/position +\\[13608 x 3\\].*checksums +OK")
+add_test(NAME cli_export_vtk COMMAND pyrobed export-vtk ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
+set_tests_properties(cli_export_vtk PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
+  PASS_REGULAR_EXPRESSION "checkpoint_000000000300.h5 -> .*vtk_checkpoints/particles_000000000300.pvtp")
+add_test(NAME cli_monitor_once COMMAND pyrobed monitor ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1 --once)
+set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
+  PASS_REGULAR_EXPRESSION "finished.*100.0 %.*height_profile")
+
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
 foreach(module checkpoint vtkio insitu monitor service)
