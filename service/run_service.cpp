@@ -114,7 +114,7 @@ public:
         try {
             monitor::write_status_atomic(m_path, s);
         } catch (const std::exception& e) {
-            log::warn(std::string("live status not written: ") + e.what());
+            log::warn_local(std::string("live status not written: ") + e.what());
         }
     }
 
@@ -139,8 +139,13 @@ insitu::AnalysisHooks make_hooks(const simulation::Case& c, const Comms& comms,
         copy(b.column<double>(x), cols.position);
         copy(b.column<double>(v), cols.velocity);
         copy(b.column<double>(omega), cols.angular_velocity);
-        write_particle_piece(vtk_dir, step, piece, n_pieces, cols);
-        if (piece == 0) add_to_series(vtk_dir, step, time);
+        // VTK is for looking, not for the run: a failed write (disk full) is a warning
+        try {
+            write_particle_piece(vtk_dir, step, piece, n_pieces, cols);
+            if (piece == 0) add_to_series(vtk_dir, step, time);
+        } catch (const std::exception& e) {
+            log::warn_local("VTK output of step " + std::to_string(step) + " failed: " + e.what());
+        }
     };
     if (status)
         h.status = [status](const RecordBatch& row, const std::vector<insitu::TaskSummary>& t) {
@@ -210,14 +215,19 @@ public:
             m_link->finish();
             report(stopped);
             return stopped ? RunEnd::stopped_for_checkpoint : RunEnd::finished;
-        } catch (const NumericalError& e) {
+        } catch (const NumericalError&) {
+            // raised on every simulation rank at once (Simulation::raise_if_any)
             emergency_checkpoint();
             fail_cleanly();
             throw;
-        } catch (...) {
-            fail_cleanly();
+        } catch (const InputError&) {
+            fail_cleanly(); // input errors are found identically on every rank
+            throw;
+        } catch (const checkpoint::CheckpointError&) {
+            fail_cleanly(); // agreed over the simulation ranks by the checkpoint layer
             throw;
         }
+        // anything else may be local to one rank: no collective clean-up (main aborts the job)
     }
 
 private:

@@ -34,6 +34,11 @@ void warn(const std::string& line) {
     info("warning: " + line);
 }
 
+void warn_local(const std::string& line) {
+    if (g_rank == 0) return warn(line);
+    std::cerr << "warning (rank " << g_rank << "): " << line << '\n' << std::flush;
+}
+
 void error(const std::string& line) {
     if (g_rank != 0) return;
     std::cerr << "error: " << line << '\n' << std::flush;

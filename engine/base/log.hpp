@@ -12,6 +12,8 @@ void close_file();
 void info(const std::string& line);  // a line, newline added
 void warn(const std::string& line);  // "warning: " + line
 void error(const std::string& line); // "error: " + line (also to stderr)
+/// A warning seen by this rank only (any rank): to stderr as "warning (rank r): " + line.
+void warn_local(const std::string& line);
 bool is_root();
 
 } // namespace pyrobed::log
