@@ -16,28 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-testing::Scene bed(long steps) {
-    // dense frictional bed (as tests/mpi): periodic x, walls, gravity, lists rebuilt often,
-    // contacts across rank boundaries
-    testing::Scene s;
-    s.hi[0] = 0.012;
-    s.hi[1] = 0.006;
-    s.hi[2] = 0.012;
-    s.periodic[0] = true;
-    s.g[2] = -9.81;
-    s.pair = {4000, 0.8, 0.5, 2.0 / 7.0, 0.5};
-    s.wall = s.pair;
-    s.dt = 5e-7;
-    s.steps = steps;
-    s.skin = 1e-4;
-    const double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0115, 0.0055, 0.009};
-    s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.001\n";
-    s.inserts += "box_lo_m = " + testing::vec(lo) + "\nbox_hi_m = " + testing::vec(hi);
-    s.inserts += "\nspacing_m = 0.00101\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.5\n";
-    s.extra = "[parallel]\nrebalance_threshold = 1.05\nrebalance_check_every = 2\n";
-    return s;
-}
-
 fs::path fresh_dir(const std::string& name) {
     const fs::path d =
         fs::absolute("ckpt_" + name + "_np" + std::to_string(comm_size(MPI_COMM_WORLD)));
@@ -49,35 +27,29 @@ fs::path fresh_dir(const std::string& name) {
     return d;
 }
 
-double max_rel(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-    double diff = 0, scale = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-        diff = std::max(diff, norm(a[i] - b[i]));
-        scale = std::max(scale, norm(a[i]));
-    }
-    return scale > 0 ? diff / scale : diff;
+/// Runs `steps` steps from set-up and writes a checkpoint of the state into dir.
+void checkpoint_after(const simulation::Case& c, long steps, const fs::path& dir) {
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    for (long k = 0; k < steps; ++k) sim.step();
+    service::StateRegistry reg;
+    reg.add(service::simulation_section(sim, MPI_COMM_WORLD));
+    const auto w = service::write_checkpoint(dir, sim.step_count(), sim.time(), reg,
+                                             c.resolved_toml, 3, MPI_COMM_WORLD);
+    CHECK(w.bytes > 0);
 }
 
 } // namespace
 
 TEST_CASE("a checkpoint file continues the run bitwise on the same rank count", "[mpi]") {
-    const auto c = testing::make_case(bed(600));
+    const auto c = testing::make_case(testing::mixing_scene(600));
     const fs::path dir = fresh_dir("bitwise");
     simulation::Simulation whole(c, MPI_COMM_WORLD);
     whole.setup();
     for (int k = 0; k < 600; ++k) whole.step();
     const auto ref = whole.gather();
 
-    {
-        simulation::Simulation first(c, MPI_COMM_WORLD);
-        first.setup();
-        for (int k = 0; k < 250; ++k) first.step();
-        service::StateRegistry reg;
-        reg.add(service::simulation_section(first, MPI_COMM_WORLD));
-        const auto w = service::write_checkpoint(dir, first.step_count(), first.time(), reg,
-                                                 c.resolved_toml, 3, MPI_COMM_WORLD);
-        CHECK(w.bytes > 0);
-    }
+    checkpoint_after(c, 250, dir);
     const auto found = checkpoint::find_newest_valid(dir, MPI_COMM_WORLD);
     REQUIRE(found.found);
     CHECK(found.found->step == 250);
@@ -92,30 +64,22 @@ TEST_CASE("a checkpoint file continues the run bitwise on the same rank count", 
     CHECK(second.rebuilds() == whole.rebuilds());
     if (comm_rank(MPI_COMM_WORLD) == 0) {
         CHECK(got.id == ref.id);
-        CHECK(max_rel(ref.x, got.x) == 0.0);
-        CHECK(max_rel(ref.v, got.v) == 0.0);
-        CHECK(max_rel(ref.omega, got.omega) == 0.0);
+        CHECK(testing::max_rel(ref.x, got.x) == 0.0);
+        CHECK(testing::max_rel(ref.v, got.v) == 0.0);
+        CHECK(testing::max_rel(ref.omega, got.omega) == 0.0);
     }
 }
 
 TEST_CASE("a checkpoint written on P ranks resumes on 1 rank within round-off", "[mpi]") {
     // written by all ranks, read by rank 0 alone: fresh decomposition and lists; after 100 steps
     // the state agrees with the uninterrupted P-rank run to 1e-10 relative (the bound)
-    const auto c = testing::make_case(bed(350));
+    const auto c = testing::make_case(testing::mixing_scene(350));
     const fs::path dir = fresh_dir("ranks");
     simulation::Simulation whole(c, MPI_COMM_WORLD);
     whole.setup();
     for (int k = 0; k < 350; ++k) whole.step();
     const auto ref = whole.gather();
-    {
-        simulation::Simulation first(c, MPI_COMM_WORLD);
-        first.setup();
-        for (int k = 0; k < 250; ++k) first.step();
-        service::StateRegistry reg;
-        reg.add(service::simulation_section(first, MPI_COMM_WORLD));
-        service::write_checkpoint(dir, first.step_count(), first.time(), reg, c.resolved_toml, 3,
-                                  MPI_COMM_WORLD);
-    }
+    checkpoint_after(c, 250, dir);
     MPI_Comm solo = MPI_COMM_NULL;
     MPI_Comm_split(MPI_COMM_WORLD, comm_rank(MPI_COMM_WORLD) == 0 ? 0 : MPI_UNDEFINED, 0, &solo);
     if (solo == MPI_COMM_NULL) return;
@@ -127,7 +91,7 @@ TEST_CASE("a checkpoint written on P ranks resumes on 1 rank within round-off", 
     const auto got = second.gather();
     MPI_Comm_free(&solo);
     CHECK(got.id == ref.id);
-    const double ex = max_rel(ref.x, got.x), ev = max_rel(ref.v, got.v);
+    const double ex = testing::max_rel(ref.x, got.x), ev = testing::max_rel(ref.v, got.v);
     WARN("resumed on 1 rank from " << comm_size(MPI_COMM_WORLD) << ": relative difference x " << ex
                                    << ", v " << ev);
     CHECK(ex < 1e-10);

@@ -95,8 +95,8 @@ TEST_CASE("VTK of a run and of its checkpoint hold the checkpointed particle sta
     const auto w = r.read_rows<double>("particles/angular_velocity", 0, n);
     const auto rad = r.read_rows<double>("particles/radius", 0, n);
 
-    for (const std::string pvtp : {(run / "vtk" / "particles_000000000300.pvtp").string(),
-                                   exported + "/particles_000000000300.pvtp"}) {
+    for (const std::string& pvtp : {(run / "vtk" / "particles_000000000300.pvtp").string(),
+                                    exported + "/particles_000000000300.pvtp"}) {
         INFO(pvtp);
         const auto got = read_pvtp(pvtp);
         REQUIRE(got.size() == n);

@@ -3,9 +3,11 @@
 // users). One material "grain" with one law for pairs and walls unless said otherwise.
 #include "simulation/case_schema.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace pyrobed::testing {
 
@@ -73,6 +75,39 @@ inline std::string one_particle(const double c[3], double d, const double v[3],
 
 inline simulation::Case make_case(const Scene& s) {
     return simulation::parse_case(case_text(s), "test-scene.toml", {});
+}
+
+/// A dense, sheared, frictional bed: periodic in x, walls in y and z, gravity, strong random
+/// velocities, so that particles migrate, contacts persist across rank boundaries (tangential
+/// history) and lists are rebuilt many times within a few hundred steps.
+inline Scene mixing_scene(long steps) {
+    Scene s;
+    s.hi[0] = 0.012;
+    s.hi[1] = 0.006;
+    s.hi[2] = 0.012;
+    s.periodic[0] = true;
+    s.g[2] = -9.81;
+    s.pair = {4000, 0.8, 0.5, 2.0 / 7.0, 0.5};
+    s.wall = s.pair;
+    s.dt = 5e-7;
+    s.steps = steps;
+    s.skin = 1e-4;
+    const double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0115, 0.0055, 0.009};
+    s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.001\n";
+    s.inserts += "box_lo_m = " + vec(lo) + "\nbox_hi_m = " + vec(hi);
+    s.inserts += "\nspacing_m = 0.00101\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.5\n";
+    s.extra = "[parallel]\nrebalance_threshold = 1.05\nrebalance_check_every = 2\n";
+    return s;
+}
+
+/// max |a_i - b_i| / max |a_i| over two equally ordered vector lists.
+inline double max_rel(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double diff = 0, scale = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        diff = std::max(diff, norm(a[i] - b[i]));
+        scale = std::max(scale, norm(a[i]));
+    }
+    return scale > 0 ? diff / scale : diff;
 }
 
 } // namespace pyrobed::testing
