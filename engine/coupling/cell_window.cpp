@@ -1,0 +1,26 @@
+#include "coupling/cell_window.hpp"
+
+#include "base/error.hpp"
+
+namespace pyrobed::coupling {
+
+CellWindow CellWindow::contiguous(const grid::CellBox& box, const Index3& period) {
+    CellWindow w;
+    w.box = box;
+    w.period = period;
+    w.stride = {1, box.extent(0), static_cast<std::ptrdiff_t>(box.extent(0)) * box.extent(1)};
+    return w;
+}
+
+std::ptrdiff_t CellWindow::at(const Index3& c) const {
+    const std::ptrdiff_t k = find(c);
+    PYROBED_VERIFY(k >= 0, "coupling: cell (" << c[0] << ", " << c[1] << ", " << c[2]
+                                              << ") is outside the local window [" << box.lo[0]
+                                              << ", " << box.hi[0] << ") x [" << box.lo[1] << ", "
+                                              << box.hi[1] << ") x [" << box.lo[2] << ", "
+                                              << box.hi[2] << ") (particle not owned here, or "
+                                              << "too few ghost layers)");
+    return k;
+}
+
+} // namespace pyrobed::coupling

@@ -1,0 +1,166 @@
+#include "coupling/dpvm.hpp"
+
+#include "base/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace pyrobed::coupling {
+
+namespace {
+
+constexpr const char* axis_name(int d) {
+    return d == 0 ? "x" : (d == 1 ? "y" : "z");
+}
+
+int wrap(int i, int n) {
+    const int m = i % n;
+    return m < 0 ? m + n : m;
+}
+
+} // namespace
+
+DpvmMapper::DpvmMapper(const grid::GridGeometry& geometry, std::array<bool, 3> periodic)
+    : m_geometry(geometry)
+    , m_periodic(periodic) {
+    for (int d = 0; d < 3; ++d) {
+        const auto u = static_cast<std::size_t>(d);
+        PYROBED_VERIFY(geometry.n[u] >= 1 && geometry.hi[d] > geometry.lo[d],
+                       "DPVM: grid axis " << axis_name(d) << " has " << geometry.n[u]
+                                          << " cells over [" << geometry.lo[d] << ", "
+                                          << geometry.hi[d] << "] m");
+        m_dx[u] = geometry.spacing(d);
+        m_inv_dx[u] = 1.0 / m_dx[u];
+    }
+}
+
+AxisSplit DpvmMapper::split(int d, double x, double r) const {
+    const auto u = static_cast<std::size_t>(d);
+    const int n = m_geometry.n[u];
+    PYROBED_VERIFY(r > 0.0 && 2.0 * r <= m_dx[u],
+                   "DPVM: particle diameter " << 2.0 * r << " m exceeds the cell size " << m_dx[u]
+                                              << " m along " << axis_name(d)
+                                              << " (check_cell_size() should have rejected it)");
+    AxisSplit s;
+    if (n == 1) return s; // one cell: the whole sphere (cell 0, f = 1)
+
+    const int i = static_cast<int>(std::floor((x - m_geometry.lo[d]) * m_inv_dx[u]));
+    if (!m_periodic[u] && (i < 0 || i >= n)) {
+        // centre outside a wall: everything in the boundary cell
+        s.cell[0] = i < 0 ? 0 : n - 1;
+        return s;
+    }
+    // distances from the centre to the faces of its cell, as fractions of r, clamped to [0, 1]
+    // (rounding in floor() may put x a hair outside its cell; clamping keeps f[0] >= 1/2)
+    const double face_lo = m_geometry.face(d, i);
+    const double face_hi = m_geometry.face(d, i + 1);
+    const double t_lo = std::clamp((x - face_lo) / r, 0.0, 1.0);
+    const double t_hi = std::clamp((face_hi - x) / r, 0.0, 1.0);
+    int neighbour = i;
+    double cap = 0.0;
+    if (t_hi < 1.0 && t_hi <= t_lo) {
+        neighbour = i + 1;
+        cap = cap_fraction(t_hi);
+    } else if (t_lo < 1.0) {
+        neighbour = i - 1;
+        cap = cap_fraction(t_lo);
+    }
+    if (m_periodic[u]) {
+        s.cell[0] = wrap(i, n);
+        if (neighbour != i) {
+            s.cell[1] = wrap(neighbour, n);
+            s.f[1] = cap;
+            s.f[0] = 1.0 - cap;
+            s.count = 2;
+        }
+        return s;
+    }
+    s.cell[0] = i;
+    if (neighbour != i && neighbour >= 0 && neighbour < n && cap > 0.0) {
+        s.cell[1] = neighbour;
+        s.f[1] = cap;
+        s.f[0] = 1.0 - cap;
+        s.count = 2;
+    } // else: the cap beyond a wall stays in the boundary cell
+    return s;
+}
+
+DpvmStencil DpvmMapper::stencil(const Vec3& x, double r) const {
+    const AxisSplit sx = split(0, x.x, r);
+    const AxisSplit sy = split(1, x.y, r);
+    const AxisSplit sz = split(2, x.z, r);
+    DpvmStencil st;
+    // neighbours first, the centre's cell (a = b = c = 0) last
+    double sum = 0.0;
+    for (int c = sz.count - 1; c >= 0; --c) {
+        for (int b = sy.count - 1; b >= 0; --b) {
+            const double fyz =
+                sy.f[static_cast<std::size_t>(b)] * sz.f[static_cast<std::size_t>(c)];
+            for (int a = sx.count - 1; a >= 0; --a) {
+                const auto k = static_cast<std::size_t>(st.count++);
+                st.cell[k] = {sx.cell[static_cast<std::size_t>(a)],
+                              sy.cell[static_cast<std::size_t>(b)],
+                              sz.cell[static_cast<std::size_t>(c)]};
+                st.weight[k] = sx.f[static_cast<std::size_t>(a)] * fyz;
+                if (a + b + c > 0) sum += st.weight[k];
+            }
+        }
+    }
+    // the remainder to the centre's cell: the stencil sums to exactly 1 in its order
+    st.weight[static_cast<std::size_t>(st.count - 1)] = 1.0 - sum;
+    return st;
+}
+
+CellSizeCheck check_cell_size(const grid::GridGeometry& geometry, double d_max) {
+    if (!(d_max > 0.0) || !std::isfinite(d_max)) {
+        std::ostringstream os;
+        os << "cell size check: the largest particle diameter must be a positive finite length, "
+              "got "
+           << d_max << " m";
+        throw InputError(os.str());
+    }
+    CellSizeCheck c;
+    c.d_max = d_max;
+    double worst = 0.0;
+    for (int d = 0; d < 3; ++d) {
+        const double h = geometry.spacing(d);
+        if (d == 0 || h < worst) {
+            worst = h;
+            c.axis = d;
+        }
+    }
+    c.cell_size = worst;
+    const double ratio = worst / d_max;
+    const int d = c.axis;
+    const double length = geometry.hi[d] - geometry.lo[d];
+    const int n = geometry.n[static_cast<std::size_t>(d)];
+    std::ostringstream os;
+    os.precision(4);
+    if (ratio < 1.0) {
+        c.status = CellSizeStatus::error;
+        os << "grid cell size " << worst * 1e3 << " mm along " << axis_name(d)
+           << " is smaller than the largest particle diameter " << d_max * 1e3 << " mm (ratio "
+           << ratio << "; " << n << " cells over " << length * 1e3
+           << " mm): the DPVM mapping needs cells of at least one particle diameter; use at most "
+           << static_cast<long long>(std::floor(length / d_max + 1e-9)) << " cells along "
+           << axis_name(d);
+    } else if (ratio < cell_size_warning_ratio) {
+        c.status = CellSizeStatus::warning;
+        os << "grid cell size " << worst * 1e3 << " mm along " << axis_name(d) << " is only "
+           << ratio << " times the largest particle diameter " << d_max * 1e3 << " mm (below "
+           << cell_size_warning_ratio << "): the solid fraction will be noisy; at most "
+           << static_cast<long long>(std::floor(length / (cell_size_warning_ratio * d_max) + 1e-9))
+           << " cells along " << axis_name(d) << " avoid this warning";
+    }
+    c.message = os.str();
+    return c;
+}
+
+CellSizeCheck require_cell_size(const grid::GridGeometry& geometry, double d_max) {
+    CellSizeCheck c = check_cell_size(geometry, d_max);
+    if (c.status == CellSizeStatus::error) throw InputError(c.message);
+    return c;
+}
+
+} // namespace pyrobed::coupling
