@@ -41,6 +41,8 @@ add_subdirectory(engine/particles)
 add_subdirectory(engine/contact)
 add_subdirectory(engine/coupling)
 add_subdirectory(engine/decomposition)
+add_subdirectory(engine/grid)
+add_subdirectory(engine/fluid)
 add_subdirectory(engine/simulation)
 # run service (issue 3): each module is optional until it exists
 foreach(module checkpoint vtkio insitu monitor service)

@@ -18,6 +18,12 @@ public:
     /// bin_width: smallest allowed block width (>= ghost range), cuts lie on this bin grid.
     Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic, double bin_width,
                   MPI_Comm comm);
+    /// Bins on a cell grid (the fluid grid, grid::make_decomposition): axis d has cells[d] cells
+    /// of equal width (hi - lo) / cells[d]; every bin is cells_per_bin[d] cells wide except the
+    /// last, which also takes the remainder (cells_per_bin[d] .. 2 cells_per_bin[d] - 1 cells),
+    /// so every cut plane lies exactly on a cell face: cut_cells() gives its cell index.
+    Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic,
+                  std::array<int, 3> cells, std::array<int, 3> cells_per_bin, MPI_Comm comm);
 
     /// Bin-grid histogram of the cost of x[0, n) (weights[i], or 1 per particle); with reduce,
     /// summed over all ranks (collective).
@@ -46,14 +52,27 @@ public:
     const std::array<std::vector<double>, 3>& cuts() const { return m_cuts; }
     /// The cuts as last set (bin indices; checkpoints store them for exact continuation).
     const BalancedCuts& balanced_cuts() const { return m_balanced; }
+    /// Built on a cell grid (the second constructor)?
+    bool cell_aligned() const { return m_cells[0] > 0; }
+    /// Cell counts and cells per bin of a cell-aligned decomposition ({0, 0, 0} otherwise).
+    std::array<int, 3> cells() const { return m_cells; }
+    std::array<int, 3> cells_per_bin() const { return m_cells_per_bin; }
+    /// Cell index of the low face of bin b along axis (b = bins: the number of cells).
+    /// Cell-aligned decompositions only.
+    int bin_cell(int axis, int b) const;
+    /// The cut planes as cell indices (dims+1 per axis). Cell-aligned decompositions only.
+    std::vector<int> cut_cells(int axis) const;
     double imbalance() const { return m_imbalance; }
     void set_imbalance(double v) { m_imbalance = v; }
 
 private:
     int block_rank(std::array<int, 3> c) const;
+    void init_comm();
+    int bin_of(int axis, double x) const;
     Vec3 m_lo{}, m_hi{};
     std::array<bool, 3> m_periodic{};
     std::array<int, 3> m_bins{1, 1, 1};
+    std::array<int, 3> m_cells{0, 0, 0}, m_cells_per_bin{0, 0, 0}; // cell-aligned bins only
     MPI_Comm m_comm = MPI_COMM_NULL;
     int m_rank = 0, m_size = 1;
     std::array<int, 3> m_dims{1, 1, 1}, m_coords{0, 0, 0};

@@ -1,0 +1,10 @@
+# hypre as Debian 12 ships it (libhypre-dev 2.26: /usr/include/hypre, libHYPRE, no pkg-config
+# file, no CMake package): find it by hand.
+find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
+find_library(HYPRE_LIBRARY NAMES HYPRE REQUIRED)
+
+add_library(pyrobed_fluid
+  pressure_solver.cpp)
+add_library(pyrobed::fluid ALIAS pyrobed_fluid)
+target_include_directories(pyrobed_fluid PRIVATE ${HYPRE_INCLUDE_DIR})
+target_link_libraries(pyrobed_fluid PUBLIC pyrobed::grid PRIVATE ${HYPRE_LIBRARY} pyrobed_warnings)

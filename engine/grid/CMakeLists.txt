@@ -1,0 +1,6 @@
+add_library(pyrobed_grid
+  layout.cpp
+  field.cpp
+  halo.cpp)
+add_library(pyrobed::grid ALIAS pyrobed_grid)
+target_link_libraries(pyrobed_grid PUBLIC pyrobed::decomposition PRIVATE pyrobed_warnings)

@@ -1,0 +1,76 @@
+#include "grid/layout.hpp"
+
+#include "base/error.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace pyrobed::grid {
+
+decomposition::Decomposition make_decomposition(const GridGeometry& geom,
+                                                std::array<bool, 3> periodic,
+                                                double particle_ghost_range, MPI_Comm comm,
+                                                int min_block_cells) {
+    std::array<int, 3> k{};
+    for (int d = 0; d < 3; ++d) {
+        const double dx = geom.spacing(d);
+        int kd = std::max(1, static_cast<int>(std::ceil(particle_ghost_range / dx)));
+        while (kd > 1 && (kd - 1) * dx >= particle_ghost_range) --kd; // smallest k, k dx >= range
+        while (kd * dx < particle_ghost_range) ++kd;
+        k[static_cast<std::size_t>(d)] = std::max(kd, min_block_cells);
+    }
+    return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, k, comm);
+}
+
+Layout::Layout(const GridGeometry& geom, const decomposition::Decomposition& dec, int ghost_width)
+    : m_geom(geom)
+    , m_ghost(ghost_width)
+    , m_periodic(dec.periodic())
+    , m_comm(dec.comm())
+    , m_rank(dec.rank()) {
+    if (ghost_width < 1)
+        throw InputError("grid: ghost width " + std::to_string(ghost_width) + " must be >= 1");
+    for (int d = 0; d < 3; ++d) {
+        const auto a = static_cast<std::size_t>(d);
+        const int n = geom.n[a];
+        const int c = dec.coords()[a];
+        const auto& cut_bins = dec.balanced_cuts().cut_bins[a];
+        PYROBED_VERIFY(static_cast<int>(cut_bins.size()) == dec.dims()[a] + 1,
+                       "decomposition has no cuts set");
+        auto to_cell = [&](int b) {
+            if (dec.cell_aligned()) {
+                PYROBED_VERIFY(dec.cells()[a] == n, "decomposition built on another cell grid");
+                return dec.bin_cell(d, b);
+            }
+            const long long num = static_cast<long long>(b) * n;
+            const int nb = dec.bins()[a];
+            if (num % nb != 0) {
+                std::ostringstream os;
+                os << "grid: the cut plane at bin " << b << " of " << nb << " along axis " << d
+                   << " does not lie on a face of the " << n
+                   << " cells; build the decomposition with grid::make_decomposition";
+                throw InputError(os.str());
+            }
+            return static_cast<int>(num / nb);
+        };
+        m_owned.lo[a] = to_cell(cut_bins[static_cast<std::size_t>(c)]);
+        m_owned.hi[a] = to_cell(cut_bins[static_cast<std::size_t>(c + 1)]);
+        m_neighbor[a] = {dec.neighbor(d, -1), dec.neighbor(d, +1)};
+        const bool has_neighbor = m_neighbor[a][0] >= 0 || m_neighbor[a][1] >= 0;
+        if (has_neighbor && m_owned.extent(d) < ghost_width + 1) {
+            std::ostringstream os;
+            os << "grid: rank " << m_rank << " owns " << m_owned.extent(d) << " cell(s) along axis "
+               << d << ", fewer than ghost width + 1 = " << ghost_width + 1
+               << "; use fewer ranks or a finer grid";
+            throw InputError(os.str());
+        }
+    }
+}
+
+CellBox Layout::owned_faces(int d) const {
+    CellBox b = m_owned;
+    if (at_wall(d, +1)) b.hi[static_cast<std::size_t>(d)] += 1;
+    return b;
+}
+
+} // namespace pyrobed::grid

@@ -1,0 +1,61 @@
+#pragma once
+// The cells one simulation rank owns (docs/grid.md). The blocks of the particle decomposition
+// are the blocks of the fluid grid: every cut plane lies on a cell face, converted to a cell
+// index exactly through the bin grid (never by rounding a coordinate). A Layout is a snapshot:
+// after set_cuts() (rebalance) build a new Layout and move the fields onto it.
+#include "decomposition/decomposition.hpp"
+#include "grid/grid_geometry.hpp"
+
+#include <mpi.h>
+
+#include <array>
+
+namespace pyrobed::grid {
+
+/// A Decomposition whose bins are whole cells of `geom`: along axis d a bin is k_d cells wide,
+/// k_d the smallest integer with k_d dx_d >= particle_ghost_range and k_d >= min_block_cells
+/// (the last bin takes the remainder). Blocks are whole bins, so every block is at least as
+/// wide as the particle ghost range and holds at least min_block_cells cells per axis.
+/// Collective over comm only through MPI_Comm_rank/size.
+decomposition::Decomposition make_decomposition(const GridGeometry& geom,
+                                                std::array<bool, 3> periodic,
+                                                double particle_ghost_range, MPI_Comm comm,
+                                                int min_block_cells = 3);
+
+class Layout {
+public:
+    Layout() = default;
+    /// The owned cells of this rank from the decomposition's cuts (cell-aligned decompositions
+    /// exactly; others only when every cut bin lies on a cell face, InputError otherwise).
+    /// ghost_width >= 1 layers of ghost cells; on axes with a neighbour every block must have
+    /// at least ghost_width + 1 cells (InputError otherwise).
+    Layout(const GridGeometry& geom, const decomposition::Decomposition& dec, int ghost_width = 2);
+
+    const GridGeometry& geometry() const { return m_geom; }
+    const CellBox& owned_cells() const { return m_owned; }
+    int ghost_width() const { return m_ghost; }
+    const std::array<bool, 3>& periodic() const { return m_periodic; }
+    /// Neighbour rank along axis in direction dir (-1 or +1), -1 at a physical wall. May be
+    /// this rank itself (periodic axis with one block).
+    int neighbor(int axis, int dir) const {
+        return m_neighbor[static_cast<std::size_t>(axis)][dir < 0 ? 0 : 1];
+    }
+    /// Does the owned box touch the physical (non-periodic) domain face at side dir?
+    bool at_wall(int axis, int dir) const { return neighbor(axis, dir) < 0; }
+    MPI_Comm comm() const { return m_comm; }
+    int rank() const { return m_rank; }
+    /// Faces normal to axis d owned by this rank (global face indices, [lo, hi)): the low face
+    /// of every owned cell, plus face n_d when the block ends at a non-periodic high wall.
+    CellBox owned_faces(int d) const;
+
+private:
+    GridGeometry m_geom{};
+    CellBox m_owned{};
+    int m_ghost = 2;
+    std::array<bool, 3> m_periodic{};
+    std::array<std::array<int, 2>, 3> m_neighbor{};
+    MPI_Comm m_comm = MPI_COMM_NULL;
+    int m_rank = 0;
+};
+
+} // namespace pyrobed::grid
