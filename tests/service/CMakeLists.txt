@@ -36,3 +36,12 @@ foreach(cfg "2;0" "3;1")
   set_tests_properties(stop_and_resume_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi)
 endforeach()
+
+# SIGKILL at random moments (1 process, mpirun -np 2, -np 3 with 1 analysis rank): every
+# checkpoint with its final name verifies and the run resumes from the newest one; a truncated
+# newest checkpoint is skipped; a run killed before any checkpoint is refused with exit 2.
+add_test(NAME crash_resume
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/crash_resume.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/crash_resume
+    ${CMAKE_CURRENT_SOURCE_DIR}/mixing_bed.toml 24 1)
+set_tests_properties(crash_resume PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
