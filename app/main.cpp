@@ -21,6 +21,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -97,7 +98,10 @@ int cmd_run(RunRequest q) {
     log::set_rank(comms.is_simulation() ? comms.sim_rank : comms.world_rank);
     if (comms.world_rank == 0) {
         fs::create_directories(q.out_dir);
-        std::ofstream(q.out_dir + "/case.toml") << c.resolved_toml;
+        // atomically: a job killed here must leave a run that still resumes
+        const std::string tmp = q.out_dir + "/case.toml.tmp";
+        std::ofstream(tmp) << c.resolved_toml;
+        fs::rename(tmp, q.out_dir + "/case.toml");
         if (!q.resume) std::ofstream(q.out_dir + "/log.txt", std::ios::trunc);
         log::open_file(q.out_dir + "/log.txt");
     }
@@ -108,9 +112,31 @@ int cmd_run(RunRequest q) {
     o.run_dir = q.out_dir;
     o.max_hours = q.max_hours;
     o.resume = q.resume;
-    const auto end = service::run_case(c, comms, o);
-    int rc = end == service::RunEnd::finished ? app::exit_ok : app::exit_checkpointed;
+    // Errors that every simulation rank raises together (input, numerical, checkpoint) end the
+    // job with one code on every rank: the analysis ranks, released by the run service, learn
+    // it here. Anything else may be local to a rank and goes straight to MPI_Abort in main().
+    int rc = app::exit_ok;
+    std::exception_ptr failure;
+    try {
+        const auto end = service::run_case(c, comms, o);
+        rc = end == service::RunEnd::finished ? app::exit_ok : app::exit_checkpointed;
+    } catch (const InputError&) {
+        failure = std::current_exception(), rc = app::exit_input_error;
+    } catch (const NumericalError&) {
+        failure = std::current_exception(), rc = app::exit_numerical;
+    } catch (const checkpoint::CheckpointError&) {
+        failure = std::current_exception(), rc = app::exit_checkpoint_failed;
+    }
     MPI_Allreduce(MPI_IN_PLACE, &rc, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (failure) {
+        log::close_file();
+        free_comms(comms);
+        std::rethrow_exception(failure);
+    }
+    if (rc != app::exit_ok && rc != app::exit_checkpointed) { // an analysis rank's view
+        free_comms(comms);
+        return rc;
+    }
     if (rc == app::exit_checkpointed)
         log::info("stopped with a checkpoint: continue with 'pyrobed resume " + q.out_dir +
                   "' (exit code 5)");
