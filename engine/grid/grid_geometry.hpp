@@ -34,10 +34,10 @@ struct GridGeometry {
 /// A block of cells [lo, hi) per axis (global indices), e.g. the cells one rank owns.
 struct CellBox {
     Index3 lo{0, 0, 0}, hi{0, 0, 0};
-    int extent(int d) const { return hi[static_cast<std::size_t>(d)] - lo[static_cast<std::size_t>(d)]; }
-    long long cells() const {
-        return static_cast<long long>(extent(0)) * extent(1) * extent(2);
+    int extent(int d) const {
+        return hi[static_cast<std::size_t>(d)] - lo[static_cast<std::size_t>(d)];
     }
+    long long cells() const { return static_cast<long long>(extent(0)) * extent(1) * extent(2); }
     bool contains(const Index3& c) const {
         for (std::size_t d = 0; d < 3; ++d)
             if (c[d] < lo[d] || c[d] >= hi[d]) return false;
