@@ -1,0 +1,161 @@
+#include "coupling/particle_gas.hpp"
+
+#include "coupling/cell_window.hpp"
+#include "coupling/deposition.hpp"
+#include "coupling/interpolation.hpp"
+#include "grid/halo.hpp"
+
+#include <algorithm>
+
+namespace pyrobed::coupling {
+
+namespace {
+
+/// The window of a grid field's stored entries (cells, or faces along the field's axis).
+CellWindow window_of(const grid::Field& f) {
+    CellWindow w;
+    w.box = f.allocated();
+    w.stride = {1, static_cast<std::ptrdiff_t>(f.stride(1)),
+                static_cast<std::ptrdiff_t>(f.stride(2))};
+    const auto& g = f.layout().geometry();
+    for (int d = 0; d < 3; ++d)
+        w.period[static_cast<std::size_t>(d)] = f.layout().periodic()[static_cast<std::size_t>(d)]
+                                                    ? g.n[static_cast<std::size_t>(d)]
+                                                    : 0;
+    return w;
+}
+
+ScalarSink sink_of(grid::Field& f) {
+    return {window_of(f), std::span<double>(f.data(), f.size())};
+}
+ScalarSource source_of(const grid::Field& f) {
+    return {window_of(f), std::span<const double>(f.data(), f.size())};
+}
+
+} // namespace
+
+ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law)
+    : m_layout(layout)
+    , m_mapper(layout.geometry(), layout.periodic())
+    , m_law(law) {}
+
+void ParticleGasCoupling::map(const particles::ParticleStore& p) {
+    const std::size_t n = p.n_owned();
+    m_stencils.resize(n);
+    compute_stencils(m_mapper, std::span<const Vec3>(p.x.data(), n),
+                     std::span<const double>(p.radius.data(), n), m_stencils);
+    m_sum_k.assign(n, 0.0);
+    m_sum_kv.assign(n, Vec3{});
+    m_sum_drag.assign(n, Vec3{});
+    m_substeps = 0;
+}
+
+void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore& p,
+                                                 grid::Field& eps_s) const {
+    eps_s.fill(0.0);
+    coupling::deposit_solid_fraction(m_stencils,
+                                     std::span<const double>(p.radius.data(), m_stencils.size()),
+                                     m_layout.geometry().cell_volume(), sink_of(eps_s));
+    grid::reverse_sum(eps_s);
+    grid::exchange(eps_s);
+}
+
+void ParticleGasCoupling::sample_gas(const grid::Field& eps_f, const grid::Field& rho_f,
+                                     const grid::Field& p, const std::array<grid::Field, 3>& u,
+                                     double mu) {
+    const std::size_t n = m_stencils.size();
+    m_uf.resize(n);
+    m_gradp.resize(n);
+    m_eps_f.resize(n);
+    m_rho_f.resize(n);
+    m_mu = mu;
+    const ScalarSource se = source_of(eps_f), sr = source_of(rho_f), sp = source_of(p);
+    const ScalarSource su[3] = {source_of(u[0]), source_of(u[1]), source_of(u[2])};
+    const Vec3 h = m_layout.geometry().spacing();
+    for (std::size_t i = 0; i < n; ++i) {
+        const DpvmStencil& s = m_stencils[i];
+        m_eps_f[i] = interpolate_scalar(s, se);
+        m_rho_f[i] = interpolate_scalar(s, sr);
+        m_uf[i] = interpolate_face_velocity(s, su[0], su[1], su[2]);
+        // ∇p on the faces (p(c) - p(c - e_d)) / h_d, averaged to cells like the velocity
+        for (int d = 0; d < 3; ++d) {
+            auto face_grad = [&](const Index3& f) {
+                Index3 below = f;
+                --below[static_cast<std::size_t>(d)];
+                return (sp(f) - sp(below)) / h[d];
+            };
+            m_gradp[i][d] = interpolate_face_component(s, d, face_grad);
+        }
+    }
+}
+
+void ParticleGasCoupling::add_forces(particles::ParticleStore& p) {
+    const std::size_t n = m_stencils.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 slip = m_uf[i] - p.v[i];
+        const double r = p.radius[i];
+        const double vol = sphere_volume(r);
+        const DragInput in{m_eps_f[i], m_rho_f[i], m_mu, 2 * r, norm(slip)};
+        const double k = evaluate_drag(m_law, in, vol).particle_coefficient;
+        const Vec3 drag = k * slip;
+        p.force[i] += drag - vol * m_gradp[i];
+        m_sum_k[i] += k;
+        m_sum_kv[i] += k * p.v[i];
+        m_sum_drag[i] += drag;
+    }
+    ++m_substeps;
+}
+
+void ParticleGasCoupling::deposit_exchange(std::array<grid::Field, 3>& K_face,
+                                           std::array<grid::Field, 3>& S_face) {
+    const double inv_n = m_substeps > 0 ? 1.0 / m_substeps : 0.0;
+    const double inv_vol = 1.0 / m_layout.geometry().cell_volume();
+    grid::Field k_cell(m_layout, grid::Stagger::cell);
+    std::array<grid::Field, 3> s_cell{grid::Field(m_layout, grid::Stagger::cell),
+                                      grid::Field(m_layout, grid::Stagger::cell),
+                                      grid::Field(m_layout, grid::Stagger::cell)};
+    deposit_scalar(m_stencils, m_sum_k, inv_n * inv_vol, sink_of(k_cell));
+    {
+        VectorSink vs{window_of(k_cell),
+                      {s_cell[0].data(), s_cell[0].size()},
+                      {s_cell[1].data(), s_cell[1].size()},
+                      {s_cell[2].data(), s_cell[2].size()}};
+        deposit_vector(m_stencils, m_sum_kv, inv_n * inv_vol, vs);
+    }
+    grid::reverse_sum(k_cell);
+    grid::exchange(k_cell);
+    for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
+
+    // each cell gives half of its value to each of its two faces along d (a boundary face gets
+    // half of its one cell), so Σ faces = Σ cells
+    const auto& g = m_layout.geometry();
+    for (int d = 0; d < 3; ++d) {
+        const auto ud = static_cast<std::size_t>(d);
+        const bool periodic = m_layout.periodic()[ud];
+        auto cell_value = [&](const grid::Field& c, Index3 at) {
+            if (!periodic && (at[ud] < 0 || at[ud] >= g.n[ud])) return 0.0;
+            return c(at);
+        };
+        auto& kf = K_face[ud];
+        auto& sf = S_face[ud];
+        kf.fill(0.0);
+        sf.fill(0.0);
+        grid::Field::for_each(kf.owned(), [&](int i, int j, int k) {
+            const Index3 up{i, j, k};
+            Index3 down = up;
+            --down[ud];
+            kf(i, j, k) = 0.5 * (cell_value(k_cell, up) + cell_value(k_cell, down));
+            sf(i, j, k) = 0.5 * (cell_value(s_cell[ud], up) + cell_value(s_cell[ud], down));
+        });
+        grid::exchange(kf);
+        grid::exchange(sf);
+    }
+    std::fill(m_sum_k.begin(), m_sum_k.end(), 0.0);
+    std::fill(m_sum_kv.begin(), m_sum_kv.end(), Vec3{});
+    m_mean_drag = {};
+    for (const Vec3& f : m_sum_drag) m_mean_drag += inv_n * f;
+    std::fill(m_sum_drag.begin(), m_sum_drag.end(), Vec3{});
+    m_substeps = 0;
+}
+
+} // namespace pyrobed::coupling

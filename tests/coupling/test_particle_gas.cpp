@@ -1,0 +1,131 @@
+// The coupling of one fluid step on 1-4 ranks (coupling/particle_gas.hpp): deposits conserve the
+// solid volume, gas fields interpolate exactly where they should, and the momentum the gas
+// receives equals minus the drag on the particles to round-off.
+#include "coupling/deposition.hpp"
+#include "coupling/particle_gas.hpp"
+#include "grid/halo.hpp"
+#include "grid/layout.hpp"
+
+#include <catch2/catch.hpp>
+#include <mpi.h>
+
+#include <cmath>
+
+using namespace pyrobed;
+
+namespace {
+
+double sum_all(double v) {
+    MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    return v;
+}
+
+/// Deterministic pseudo-random number in [0, 1) from (id, k) (splitmix64).
+double u01(std::uint64_t id, std::uint64_t k) {
+    std::uint64_t z = id * 0x9E3779B97F4A7C15ull + k * 0xBF58476D1CE4E5B9ull + 1;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+} // namespace
+
+TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count", "[mpi]") {
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    // 10 x 4 x 12 cells of 1 mm, periodic in x, walls elsewhere; 0.5 mm particles
+    grid::GridGeometry g{{0, 0, 0}, {0.010, 0.004, 0.012}, {10, 4, 12}};
+    const std::array<bool, 3> periodic{true, false, false};
+    auto dec = grid::make_decomposition(g, periodic, 0.0006, MPI_COMM_WORLD);
+    const int N = 3000;
+    std::vector<Vec3> xs(N);
+    for (int i = 0; i < N; ++i)
+        xs[static_cast<std::size_t>(i)] = {
+            g.lo.x + (g.hi.x - g.lo.x) * u01(static_cast<std::uint64_t>(i), 0),
+            g.lo.y + 0.00025 + (g.hi.y - g.lo.y - 0.0005) * u01(static_cast<std::uint64_t>(i), 1),
+            g.lo.z + 0.00025 + 0.006 * u01(static_cast<std::uint64_t>(i), 2)}; // lower half
+    if (size > 1) dec.set_cuts(dec.plan(dec.histogram(xs, xs.size(), false), {0, 0, 0}));
+    const grid::Layout layout(g, dec, 2);
+
+    particles::ParticleStore p;
+    const double r = 0.00025, rho_p = 2649, vol = coupling::sphere_volume(r);
+    for (int i = 0; i < N; ++i) {
+        const Vec3 x = xs[static_cast<std::size_t>(i)];
+        if (dec.owner(x) != dec.rank()) continue;
+        const Vec3 v{0.1 * u01(static_cast<std::uint64_t>(i), 3) - 0.05, 0,
+                     0.2 * u01(static_cast<std::uint64_t>(i), 4) - 0.1};
+        p.add(static_cast<std::uint64_t>(i + 1), 0, r, rho_p * vol, x, v);
+    }
+    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"));
+    cpl.map(p);
+
+    // 1. ε_s: Σ over owned cells of ε_s V_cell = Σ particle volumes (round-off: 1e-14)
+    grid::Field eps_s(layout, grid::Stagger::cell);
+    cpl.deposit_solid_fraction(p, eps_s);
+    double solid = 0;
+    grid::Field::for_each(layout.owned_cells(),
+                          [&](int i, int j, int k) { solid += eps_s(i, j, k); });
+    solid = sum_all(solid * g.cell_volume());
+    CHECK(std::abs(solid - N * vol) <= 1e-14 * N * vol);
+
+    // 2. frozen gas: uniform velocity, p linear in z (ghosts filled from the formula)
+    grid::Field eps_f(layout, grid::Stagger::cell), rho_f(layout, grid::Stagger::cell, 0.44165),
+        pres(layout, grid::Stagger::cell);
+    for (std::size_t q = 0; q < eps_f.size(); ++q) eps_f.data()[q] = 1.0 - eps_s.data()[q];
+    const double dpdz = -2.0e4; // Pa/m
+    grid::Field::for_each(pres.allocated(), [&](int i, int j, int k) {
+        pres(i, j, k) = 1000 + dpdz * g.centre(2, k);
+    });
+    const Vec3 uf{0.1, 0.0, 0.3};
+    std::array<grid::Field, 3> u{grid::Field(layout, grid::Stagger::face_x, uf.x),
+                                 grid::Field(layout, grid::Stagger::face_y, uf.y),
+                                 grid::Field(layout, grid::Stagger::face_z, uf.z)};
+    grid::Field::for_each(eps_f.allocated(), [&](int i, int j, int k) {
+        if (eps_f(i, j, k) <= 0) eps_f(i, j, k) = 1; // wall ghosts (never read by valid stencils)
+    });
+    cpl.sample_gas(eps_f, rho_f, pres, u, 3.58e-5);
+    // weights sum to 1: a uniform velocity and a linear pressure come back exactly (round-off)
+    double du = 0, dg = 0;
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        du = std::max(du, norm(cpl.gas_velocity(i) - uf));
+        dg = std::max(dg, norm(cpl.pressure_gradient(i) - Vec3{0, 0, dpdz}));
+    }
+    CHECK(du <= 1e-15);
+    CHECK(dg <= 1e-9 * std::abs(dpdz)); // differences of 1e3 Pa over 1 mm: 1e-13 relative each
+
+    // 3. three sub-steps with changing particle velocities, then the gas's share
+    for (int sub = 0; sub < 3; ++sub) {
+        for (auto& f : p.force) f = Vec3{};
+        cpl.add_forces(p);
+        // pressure-gradient force is -V ∇p = (0, 0, -V dpdz) for every particle (linear p)
+        for (std::size_t i = 0; i < p.n_owned(); ++i) {
+            p.v[i] += 1e-3 * Vec3{0.0, 0.0, 1.0 * (sub + 1)};
+        }
+    }
+    std::array<grid::Field, 3> kf{grid::Field(layout, grid::Stagger::face_x),
+                                  grid::Field(layout, grid::Stagger::face_y),
+                                  grid::Field(layout, grid::Stagger::face_z)},
+        sf{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
+           grid::Field(layout, grid::Stagger::face_z)};
+    cpl.deposit_exchange(kf, sf);
+    const Vec3 drag = cpl.mean_drag();
+    for (int d = 0; d < 3; ++d) {
+        double gas = 0;
+        const auto ud = static_cast<std::size_t>(d);
+        grid::Field::for_each(kf[ud].owned(), [&](int i, int j, int k) {
+            gas += kf[ud](i, j, k) * uf[d] - sf[ud](i, j, k);
+        });
+        gas = sum_all(gas * g.cell_volume());
+        const double part = sum_all(drag[d]);
+        INFO("axis " << d << ": drag on particles " << part << " N, gas receives " << -gas);
+        // K u - S summed over faces = Σ_i avg(K_i (u - v_i)) exactly in exact arithmetic; the
+        // sums run in another order: round-off, 1e-12 of the largest term
+        double scale = 0;
+        grid::Field::for_each(kf[ud].owned(),
+                              [&](int i, int j, int k) { scale += std::abs(kf[ud](i, j, k)); });
+        scale = sum_all(scale * g.cell_volume()) * 0.4;
+        CHECK(std::abs(gas - part) <= 1e-12 * scale);
+    }
+    CHECK(std::abs(drag.z) > 0);
+}
