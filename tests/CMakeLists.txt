@@ -60,7 +60,7 @@ set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run ENVI
 
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
-foreach(module checkpoint vtkio insitu monitor service grid coupling)
+foreach(module checkpoint vtkio insitu monitor service grid coupling fluid)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -4,7 +4,10 @@ find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
 find_library(HYPRE_LIBRARY NAMES HYPRE REQUIRED)
 
 add_library(pyrobed_fluid
-  pressure_solver.cpp)
+  pressure_solver.cpp
+  gas_params.cpp
+  gas_state.cpp
+  gas_solver.cpp)
 add_library(pyrobed::fluid ALIAS pyrobed_fluid)
 target_include_directories(pyrobed_fluid PRIVATE ${HYPRE_INCLUDE_DIR})
 target_link_libraries(pyrobed_fluid PUBLIC pyrobed::grid PRIVATE ${HYPRE_LIBRARY} pyrobed_warnings)

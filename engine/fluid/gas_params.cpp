@@ -1,0 +1,161 @@
+#include "fluid/gas_params.hpp"
+
+#include "base/error.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace pyrobed::fluid {
+
+namespace {
+
+constexpr const char* allowed_bcs =
+    "velocity_inlet, pressure_outlet, no_slip_wall, free_slip_wall, periodic";
+
+void require_positive(double v, const char* what, const char* unit) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+        std::ostringstream os;
+        os << "gas phase: " << what << " = " << v << " " << unit << " must be positive and finite";
+        throw InputError(os.str());
+    }
+}
+
+} // namespace
+
+std::string_view gas_bc_name(GasBcType t) {
+    switch (t) {
+    case GasBcType::unset:
+        return "unset";
+    case GasBcType::velocity_inlet:
+        return "velocity_inlet";
+    case GasBcType::pressure_outlet:
+        return "pressure_outlet";
+    case GasBcType::no_slip_wall:
+        return "no_slip_wall";
+    case GasBcType::free_slip_wall:
+        return "free_slip_wall";
+    case GasBcType::periodic:
+        return "periodic";
+    }
+    return "?";
+}
+
+std::string face_name(int axis, int side) {
+    return std::string(1, "xyz"[axis]) + (side < 0 ? "-lo" : "-hi");
+}
+
+bool is_wall(GasBcType t) {
+    return t == GasBcType::no_slip_wall || t == GasBcType::free_slip_wall;
+}
+
+void validate(const GasParams& params, const GasBoundaryConditions& bc,
+              const grid::GridGeometry& geom, std::array<bool, 3> periodic) {
+    require_positive(params.viscosity, "viscosity", "Pa s");
+    require_positive(params.molar_mass, "molar mass", "kg/kmol");
+    require_positive(params.temperature, "temperature", "K");
+    require_positive(params.p_thermo, "thermodynamic pressure", "Pa");
+    require_positive(params.dt, "time step dt", "s");
+    require_positive(params.cfl_max, "cfl_max", "");
+    for (int d = 0; d < 3; ++d)
+        if (!std::isfinite(params.gravity[d]))
+            throw InputError("gas phase: gravity must be finite");
+
+    for (int d = 0; d < 3; ++d) {
+        const auto& lo = bc.at(d, -1);
+        const auto& hi = bc.at(d, +1);
+        for (int s : {-1, +1}) {
+            const GasFaceBc& f = bc.at(d, s);
+            const std::string name = face_name(d, s);
+            if (f.type == GasBcType::unset)
+                throw InputError("gas boundary condition missing on face " + name +
+                                 "; allowed: " + allowed_bcs);
+            if (f.type == GasBcType::velocity_inlet && !std::isfinite(f.velocity))
+                throw InputError("gas boundary condition on face " + name +
+                                 ": velocity_inlet needs a finite velocity (m/s)");
+            if (f.type == GasBcType::pressure_outlet && !std::isfinite(f.pressure))
+                throw InputError("gas boundary condition on face " + name +
+                                 ": pressure_outlet needs a finite pressure (Pa)");
+        }
+        const bool plo = lo.type == GasBcType::periodic, phi = hi.type == GasBcType::periodic;
+        const std::string ax(1, "xyz"[d]);
+        if (plo != phi)
+            throw InputError("gas boundary conditions along " + ax + ": face " +
+                             face_name(d, plo ? -1 : +1) + " is periodic but face " +
+                             face_name(d, plo ? +1 : -1) + " is " +
+                             std::string(gas_bc_name(plo ? hi.type : lo.type)) +
+                             "; periodic must be given on both faces of an axis");
+        if (plo && !periodic[static_cast<std::size_t>(d)])
+            throw InputError("gas boundary conditions: faces " + face_name(d, -1) + " and " +
+                             face_name(d, +1) +
+                             " are periodic but the grid is not periodic along " + ax +
+                             "; make the domain periodic along " + ax +
+                             " or choose one of: velocity_inlet, pressure_outlet, no_slip_wall, "
+                             "free_slip_wall");
+        if (!plo && periodic[static_cast<std::size_t>(d)])
+            throw InputError("gas boundary conditions: the grid is periodic along " + ax +
+                             " but face " + face_name(d, -1) + " is " +
+                             std::string(gas_bc_name(lo.type)) + " and face " + face_name(d, +1) +
+                             " is " + std::string(gas_bc_name(hi.type)) +
+                             "; use periodic on both " + ax + " faces");
+    }
+
+    for (std::size_t n = 0; n < bc.mass_inlets.size(); ++n) {
+        const MassInletPatch& m = bc.mass_inlets[n];
+        std::ostringstream where;
+        where << "gas mass-inlet patch " << n;
+        if (m.axis < 0 || m.axis > 2 || (m.side != -1 && m.side != 1))
+            throw InputError(where.str() + ": axis must be 0, 1 or 2 and side -1 (lo) or +1 (hi)");
+        const std::string name = face_name(m.axis, m.side);
+        if (!is_wall(bc.at(m.axis, m.side).type))
+            throw InputError(where.str() + " on face " + name + ": the face is " +
+                             std::string(gas_bc_name(bc.at(m.axis, m.side).type)) +
+                             "; mass inlets are allowed on no_slip_wall and free_slip_wall faces");
+        if (!std::isfinite(m.mass_flux))
+            throw InputError(where.str() + " on face " + name + ": mass flux must be finite");
+        int tang[2], c = 0;
+        for (int e = 0; e < 3; ++e)
+            if (e != m.axis) tang[c++] = e;
+        for (int t = 0; t < 2; ++t) {
+            const int e = tang[t];
+            const auto ut = static_cast<std::size_t>(t);
+            if (!(m.lo[ut] < m.hi[ut]) || m.lo[ut] < geom.lo[e] || m.hi[ut] > geom.hi[e]) {
+                std::ostringstream os;
+                os << where.str() << " on face " << name << ": the rectangle along "
+                   << "xyz"[e] << " [" << m.lo[ut] << ", " << m.hi[ut]
+                   << "] m must be non-empty and inside [" << geom.lo[e] << ", " << geom.hi[e]
+                   << "] m";
+                throw InputError(os.str());
+            }
+        }
+        for (std::size_t q = 0; q < n; ++q) {
+            const MassInletPatch& o = bc.mass_inlets[q];
+            if (o.axis != m.axis || o.side != m.side) continue;
+            const bool overlap =
+                m.lo[0] < o.hi[0] && o.lo[0] < m.hi[0] && m.lo[1] < o.hi[1] && o.lo[1] < m.hi[1];
+            if (overlap) {
+                std::ostringstream os;
+                os << where.str() << " overlaps patch " << q << " on face " << name;
+                throw InputError(os.str());
+            }
+        }
+    }
+}
+
+PressureBcs pressure_bcs(const GasBoundaryConditions& bc) {
+    PressureBcs p{};
+    for (int d = 0; d < 3; ++d)
+        for (int s : {-1, +1}) {
+            const GasFaceBc& f = bc.at(d, s);
+            PressureBc& out = p[static_cast<std::size_t>(d)][s < 0 ? 0 : 1];
+            if (f.type == GasBcType::periodic)
+                out.type = PressureBcType::periodic;
+            else if (f.type == GasBcType::pressure_outlet) {
+                out.type = PressureBcType::dirichlet;
+                out.value = f.pressure;
+            } else
+                out.type = PressureBcType::neumann;
+        }
+    return p;
+}
+
+} // namespace pyrobed::fluid

@@ -1,0 +1,102 @@
+#pragma once
+// Parameters and boundary conditions of the gas phase (PHYSICS.md §2; docs/fluid.md). Plain
+// structs: the case schema (simulation/) fills them, the solver only checks them.
+//
+// Boundary conditions, one per domain face (axis x/y/z, side lo/hi):
+//   velocity_inlet   uniform superficial velocity U into the domain (m/s; the distributor):
+//                    the face carries the mass flux ρ_f U, i.e. u_f = U / ε_f at the face;
+//                    tangential velocity zero; pressure: zero normal gradient
+//   pressure_outlet  p = value on the face (Pa); zero normal gradient of all velocity components
+//   no_slip_wall     u = 0
+//   free_slip_wall   normal u = 0, zero normal gradient of the tangential components
+//   periodic         both sides of the axis, and only on the layout's periodic axes
+// Mass-inlet patches sit on wall faces: a rectangle of the face (in its two tangential
+// coordinates, ascending axis order) through which gas enters with a given mass flux
+// (kg/m²/s, into the domain), e.g. the carrier gas of the biomass feeder. A face belongs to a
+// patch when its centre lies inside the rectangle.
+#include "base/vec3.hpp"
+#include "fluid/pressure_solver.hpp"
+#include "grid/grid_geometry.hpp"
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pyrobed::fluid {
+
+/// Universal gas constant, J/(kmol K) (CODATA 2018; as coupling::gas_constant).
+inline constexpr double universal_gas_constant = 8314.462618;
+
+enum class ConvectionScheme {
+    upwind,  // first-order upwind
+    van_leer // TVD: upwind + van Leer limited second-order correction (needs 2 ghost layers)
+};
+
+struct GasParams {
+    double viscosity = 3.58e-5;    // μ_f, Pa s
+    double molar_mass = 28.013;    // M, kg/kmol
+    double temperature = 773.0;    // T_f, K (uniform and constant for now; a field later)
+    double p_thermo = 101325.0;    // thermodynamic pressure of the ideal-gas law, Pa
+    Vec3 gravity{0.0, 0.0, -9.81}; // m/s² (also used as a body force in verification tests)
+    double dt = 1e-5;              // fluid time step Δt_f, s
+    ConvectionScheme convection = ConvectionScheme::upwind;
+    double cfl_max = 0.5; // convective limit for check_time_step(): Σ_d |u_d| Δt/Δx_d
+    PressureSolverParams pressure{1e-10, 200, 1};
+
+    /// Ideal-gas density ρ = p_thermo M / (R T), kg/m³.
+    double density() const {
+        return p_thermo * molar_mass / (universal_gas_constant * temperature);
+    }
+};
+
+enum class GasBcType {
+    unset,
+    velocity_inlet,
+    pressure_outlet,
+    no_slip_wall,
+    free_slip_wall,
+    periodic
+};
+
+struct GasFaceBc {
+    GasBcType type = GasBcType::unset;
+    double velocity = 0.0; // velocity_inlet: superficial velocity into the domain, m/s
+    double pressure = 0.0; // pressure_outlet: p on the face, Pa
+};
+
+struct MassInletPatch {
+    int axis = 0;               // face normal axis (0, 1, 2)
+    int side = -1;              // -1: lo face, +1: hi face
+    std::array<double, 2> lo{}; // rectangle in the two other axes (ascending axis order), m
+    std::array<double, 2> hi{};
+    double mass_flux = 0.0; // kg/m²/s into the domain
+};
+
+struct GasBoundaryConditions {
+    std::array<std::array<GasFaceBc, 2>, 3> face{}; // face[axis][0 = lo, 1 = hi]
+    std::vector<MassInletPatch> mass_inlets;
+
+    GasFaceBc& at(int axis, int side) {
+        return face[static_cast<std::size_t>(axis)][side < 0 ? 0 : 1];
+    }
+    const GasFaceBc& at(int axis, int side) const {
+        return face[static_cast<std::size_t>(axis)][side < 0 ? 0 : 1];
+    }
+};
+
+std::string_view gas_bc_name(GasBcType t);
+/// "x-lo", "z-hi", ...
+std::string face_name(int axis, int side);
+bool is_wall(GasBcType t);
+
+/// InputError naming the face (or parameter) and what is allowed: missing BCs, one-sided or
+/// mismatched periodic axes (periodic = the layout's periodic axes), non-finite values, patches
+/// off a wall face or outside it or overlapping, non-positive μ, M, T, p_thermo, Δt.
+void validate(const GasParams& params, const GasBoundaryConditions& bc,
+              const grid::GridGeometry& geom, std::array<bool, 3> periodic);
+
+/// The pressure solver's boundary types: Dirichlet at outlets, periodic, Neumann elsewhere.
+PressureBcs pressure_bcs(const GasBoundaryConditions& bc);
+
+} // namespace pyrobed::fluid

@@ -1,0 +1,474 @@
+#include "fluid/gas_solver.hpp"
+
+#include "base/error.hpp"
+#include "grid/halo.hpp"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace pyrobed::fluid {
+
+namespace {
+
+using grid::CellBox;
+using grid::Field;
+using grid::Index3;
+
+inline Index3 sh(Index3 c, int d, int by) {
+    c[static_cast<std::size_t>(d)] += by;
+    return c;
+}
+inline std::size_t ud(int d) {
+    return static_cast<std::size_t>(d);
+}
+
+/// Value at the face between b and c (a left of b, d right of c) for a flux phi along +axis:
+/// the upwind value, plus for van Leer the limited correction ½ ψ(r) (down - up),
+/// r = (up - far)/(down - up), ψ = (r + |r|)/(1 + |r|) (TVD, ψ = 0 at extrema).
+inline double face_value(ConvectionScheme scheme, double phi, double a, double b, double c,
+                         double d) {
+    const double up = phi >= 0.0 ? b : c;
+    if (scheme == ConvectionScheme::upwind) return up;
+    const double far = phi >= 0.0 ? a : d, down = phi >= 0.0 ? c : b;
+    const double num = up - far, den = down - up;
+    if (num * den <= 0.0) return up;
+    const double r = num / den;
+    return up + 0.5 * (2.0 * r / (1.0 + r)) * den;
+}
+
+double reference_pressure(const GasBoundaryConditions& bc) {
+    for (int d = 0; d < 3; ++d)
+        for (int s : {-1, +1})
+            if (bc.at(d, s).type == GasBcType::pressure_outlet) return bc.at(d, s).pressure;
+    return 0.0;
+}
+
+PressureBcs gauge_bcs(const GasBoundaryConditions& bc) {
+    PressureBcs p = pressure_bcs(bc);
+    const double ref = reference_pressure(bc);
+    for (auto& axis : p)
+        for (auto& f : axis)
+            if (f.type == PressureBcType::dirichlet) f.value -= ref;
+    return p;
+}
+
+double allreduce(double v, MPI_Op op, MPI_Comm comm) {
+    MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, op, comm);
+    return v;
+}
+
+} // namespace
+
+std::string describe_time_step(const TimeStepCheck& c) {
+    std::ostringstream os;
+    os.precision(4);
+    os << "gas time step dt = " << c.dt << " s: CFL " << c.cfl << " (limit " << c.cfl_max
+       << ", ratio " << c.cfl_ratio << ", largest dt " << c.dt_convective << " s), viscous number "
+       << c.viscous_number << " (limit 1, largest dt " << c.dt_viscous << " s)";
+    if (c.ok()) {
+        os << ": within the limits";
+    } else {
+        const bool conv = c.cfl_ratio >= c.viscous_number;
+        os << ": exceeds the " << (conv ? "convective (CFL)" : "viscous (explicit diffusion)")
+           << " limit; reduce the fluid time step to at most "
+           << std::min(c.dt_convective, c.dt_viscous) << " s";
+    }
+    return os.str();
+}
+
+GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
+                     const GasBoundaryConditions& bc)
+    : m_layout(layout)
+    , m_params(params)
+    , m_bc(bc)
+    , m_p_ref(reference_pressure(bc))
+    , m_psolve((validate(params, bc, layout.geometry(), layout.periodic()), layout), gauge_bcs(bc),
+               params.pressure) {
+    if (layout.ghost_width() < 2)
+        throw InputError("gas solver: the grid layout needs at least 2 ghost layers (has " +
+                         std::to_string(layout.ghost_width()) + ")");
+    for (int d = 0; d < 3; ++d) {
+        m_mass_flux[ud(d)] = Field(layout, grid::face_stagger(d));
+        m_ustar[ud(d)] = Field(layout, grid::face_stagger(d));
+        m_coef[ud(d)] = Field(layout, grid::face_stagger(d), 1.0);
+    }
+    m_rhs = Field(layout, grid::Stagger::cell);
+    m_p_gauge = Field(layout, grid::Stagger::cell);
+}
+
+void GasSolver::set_dt(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt))
+        throw InputError("gas phase: time step dt = " + std::to_string(dt) +
+                         " s must be positive and finite");
+    m_params.dt = dt;
+}
+
+GasState GasSolver::make_state(double eps_f, double pressure) const {
+    GasState s = make_gas_state(m_layout, m_params.density(), eps_f, pressure);
+    complete_ghosts(s);
+    return s;
+}
+
+// ---- boundary conditions in the wall ghosts ----
+
+void GasSolver::mirror_cell(Field& f, bool pressure) const {
+    const auto& n = m_layout.geometry().n;
+    for (int e = 0; e < 3; ++e)
+        for (int side : {-1, +1}) {
+            if (!m_layout.at_wall(e, side)) continue;
+            const GasFaceBc& bc = m_bc.at(e, side);
+            const bool dirichlet = pressure && bc.type == GasBcType::pressure_outlet;
+            CellBox box = f.allocated();
+            const int ne = n[ud(e)];
+            if (side < 0)
+                box.hi[ud(e)] = 0;
+            else
+                box.lo[ud(e)] = ne;
+            Field::for_each(box, [&](int i, int j, int k) {
+                Index3 gc{i, j, k};
+                Index3 mc = gc;
+                mc[ud(e)] = side < 0 ? -1 - gc[ud(e)] : 2 * ne - 1 - gc[ud(e)];
+                f(gc) = dirichlet ? 2.0 * bc.pressure - f(mc) : f(mc);
+            });
+        }
+}
+
+void GasSolver::mirror_face(Field& f) const {
+    const auto& n = m_layout.geometry().n;
+    const int d = f.normal_axis();
+    for (int e = 0; e < 3; ++e)
+        for (int side : {-1, +1}) {
+            if (!m_layout.at_wall(e, side)) continue;
+            const GasBcType type = m_bc.at(e, side).type;
+            const int ne = n[ud(e)];
+            CellBox box = f.allocated();
+            if (e == d) { // normal component: ghost faces beyond the wall face fw
+                const int fw = side < 0 ? 0 : ne;
+                if (side < 0)
+                    box.hi[ud(e)] = 0;
+                else
+                    box.lo[ud(e)] = ne + 1;
+                Field::for_each(box, [&](int i, int j, int k) {
+                    Index3 gc{i, j, k};
+                    Index3 wc = gc, mc = gc;
+                    wc[ud(e)] = fw;
+                    mc[ud(e)] = 2 * fw - gc[ud(e)];
+                    // outlet: zero normal gradient; walls and inlets: odd about the wall value
+                    f(gc) = type == GasBcType::pressure_outlet ? f(wc) : 2.0 * f(wc) - f(mc);
+                });
+            } else { // tangential component: ghost cells beyond the wall
+                const bool odd =
+                    type == GasBcType::no_slip_wall || type == GasBcType::velocity_inlet;
+                if (side < 0)
+                    box.hi[ud(e)] = 0;
+                else
+                    box.lo[ud(e)] = ne;
+                Field::for_each(box, [&](int i, int j, int k) {
+                    Index3 gc{i, j, k};
+                    Index3 mc = gc;
+                    mc[ud(e)] = side < 0 ? -1 - gc[ud(e)] : 2 * ne - 1 - gc[ud(e)];
+                    f(gc) = odd ? -f(mc) : f(mc);
+                });
+            }
+        }
+}
+
+double GasSolver::mass_inlet_flux(int axis, int side, const Index3& face) const {
+    const auto& geom = m_layout.geometry();
+    for (const MassInletPatch& p : m_bc.mass_inlets) {
+        if (p.axis != axis || p.side != side) continue;
+        bool inside = true;
+        int t = 0;
+        for (int e = 0; e < 3; ++e) {
+            if (e == axis) continue;
+            const double x = geom.centre(e, face[ud(e)]);
+            inside = inside && x >= p.lo[ud(t)] && x < p.hi[ud(t)];
+            ++t;
+        }
+        if (inside) return p.mass_flux;
+    }
+    return 0.0;
+}
+
+void GasSolver::apply_velocity_bcs(GasState& s) const {
+    const auto& n = m_layout.geometry().n;
+    for (int d = 0; d < 3; ++d) {
+        Field& u = s.u[ud(d)];
+        for (int side : {-1, +1}) {
+            if (!m_layout.at_wall(d, side)) continue;
+            const GasFaceBc& bc = m_bc.at(d, side);
+            if (bc.type == GasBcType::pressure_outlet) continue; // computed by the step
+            const int fw = side < 0 ? 0 : n[ud(d)];
+            const int cell = side < 0 ? 0 : n[ud(d)] - 1;
+            const double into = side < 0 ? 1.0 : -1.0;
+            CellBox box = m_layout.owned_faces(d);
+            box.lo[ud(d)] = fw;
+            box.hi[ud(d)] = fw + 1;
+            Field::for_each(box, [&](int i, int j, int k) {
+                const Index3 f{i, j, k};
+                Index3 c = f;
+                c[ud(d)] = cell;
+                double v = 0.0;
+                if (bc.type == GasBcType::velocity_inlet)
+                    v = into * bc.velocity / s.eps_f(c);
+                else if (!m_bc.mass_inlets.empty()) {
+                    const double flux = mass_inlet_flux(d, side, f);
+                    if (flux != 0.0) v = into * flux / (s.rho_f(c) * s.eps_f(c));
+                }
+                u(f) = v;
+            });
+        }
+        grid::exchange(u);
+        mirror_face(u);
+    }
+}
+
+void GasSolver::complete_ghosts(GasState& s) const {
+    for (Field* f : {&s.eps_f, &s.eps_f_prev, &s.rho_f, &s.rho_f_prev}) {
+        grid::exchange(*f);
+        mirror_cell(*f, false);
+    }
+    grid::exchange(s.p);
+    mirror_cell(s.p, true);
+    apply_velocity_bcs(s);
+}
+
+void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
+    grid::exchange(cell);
+    mirror_cell(cell, false);
+    for (int d = 0; d < 3; ++d) {
+        Field& f = faces[ud(d)];
+        if (f.size() == 0 || f.normal_axis() != d) f = Field(m_layout, grid::face_stagger(d));
+        Field::for_each(f.owned(), [&](int i, int j, int k) {
+            const Index3 c{i, j, k};
+            f(c) = 0.5 * (cell(sh(c, d, -1)) + cell(c));
+        });
+    }
+}
+
+// ---- the step ----
+
+GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
+    complete_ghosts(s);
+    const auto& geom = m_layout.geometry();
+    const auto& n = geom.n;
+    const double dt = m_params.dt, mu = m_params.viscosity;
+    const ConvectionScheme scheme = m_params.convection;
+    const Field& eps = s.eps_f;
+    const Field& rho = s.rho_f;
+    auto favg = [](const Field& f, const Index3& c, int d) {
+        return 0.5 * (f(sh(c, d, -1)) + f(c));
+    };
+
+    // Mass fluxes of the previous step, G = (ρ ε)_face u^n, on every stored face with both
+    // cells stored (the convecting fluxes of the momentum control volumes).
+    for (int d = 0; d < 3; ++d) {
+        Field& G = m_mass_flux[ud(d)];
+        const Field& u = s.u[ud(d)];
+        G.fill(0.0);
+        CellBox b = G.allocated();
+        b.lo[ud(d)] += 1;
+        b.hi[ud(d)] -= 1;
+        Field::for_each(b, [&](int i, int j, int k) {
+            const Index3 c{i, j, k};
+            G(c) = favg(s.rho_f_prev, c, d) * favg(s.eps_f_prev, c, d) * u(c);
+        });
+    }
+
+    auto fixed_face = [&](int d, const Index3& c) {
+        if (m_layout.periodic()[ud(d)]) return false;
+        if (c[ud(d)] == 0) return m_bc.at(d, -1).type != GasBcType::pressure_outlet;
+        if (c[ud(d)] == n[ud(d)]) return m_bc.at(d, +1).type != GasBcType::pressure_outlet;
+        return false;
+    };
+
+    // Predictor: u* and the face coefficients a of the pressure equation.
+    for (int d = 0; d < 3; ++d) {
+        const Field& ux = s.u[ud(d)];
+        Field& us = m_ustar[ud(d)];
+        Field& a = m_coef[ud(d)];
+        const double dxd = geom.spacing(d);
+        const double gd = m_params.gravity[d];
+        const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
+        const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
+        auto div = [&](const Index3& q) {
+            double v = 0.0;
+            for (int e = 0; e < 3; ++e)
+                v += (s.u[ud(e)](sh(q, e, 1)) - s.u[ud(e)](q)) / geom.spacing(e);
+            return v;
+        };
+        auto tau_normal = [&](const Index3& q) { // τ_dd ε at cell q
+            return eps(q) * mu * (2.0 * (ux(sh(q, d, 1)) - ux(q)) / dxd - (2.0 / 3.0) * div(q));
+        };
+        Field::for_each(us.owned(), [&](int i, int j, int k) {
+            const Index3 c{i, j, k};
+            if (fixed_face(d, c)) {
+                us(c) = ux(c);
+                a(c) = 1.0; // not used (Neumann face)
+                return;
+            }
+            const double u0 = ux(c);
+            const double ef = favg(eps, c, d), rf = favg(rho, c, d), m = ef * rf;
+            double conv = 0.0, visc = 0.0;
+            for (int e = 0; e < 3; ++e) {
+                const double dxe = geom.spacing(e);
+                const Field& Ge = m_mass_flux[ud(e)];
+                double phi_up, phi_lo;
+                if (e == d) {
+                    phi_up = 0.5 * (Ge(c) + Ge(sh(c, d, 1)));
+                    phi_lo = 0.5 * (Ge(sh(c, d, -1)) + Ge(c));
+                } else {
+                    phi_up = 0.5 * (Ge(sh(c, e, 1)) + Ge(sh(sh(c, d, -1), e, 1)));
+                    phi_lo = 0.5 * (Ge(c) + Ge(sh(c, d, -1)));
+                }
+                const double vm2 = ux(sh(c, e, -2)), vm1 = ux(sh(c, e, -1));
+                const double vp1 = ux(sh(c, e, 1)), vp2 = ux(sh(c, e, 2));
+                const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
+                const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
+                conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) / dxe;
+
+                if (e == d) {
+                    visc += (tau_normal(c) - tau_normal(sh(c, d, -1))) / dxd;
+                } else {
+                    const Field& ue = s.u[ud(e)];
+                    auto tau_shear = [&](const Index3& q) { // ε τ_de at the d-e edge of q
+                        const Index3 qd = sh(q, d, -1);
+                        const double ee =
+                            0.25 * (eps(q) + eps(qd) + eps(sh(q, e, -1)) + eps(sh(qd, e, -1)));
+                        return ee * mu *
+                               ((ux(q) - ux(sh(q, e, -1))) / dxe + (ue(q) - ue(qd)) / dxd);
+                    };
+                    visc += (tau_shear(sh(c, e, 1)) - tau_shear(c)) / dxe;
+                }
+            }
+            const double kf = K ? (*K)(c) : 0.0;
+            const double sf = S ? (*S)(c) : 0.0;
+            const double denom = m + dt * kf;
+            us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) / denom;
+            a(c) = rf * ef * ef * dt / denom;
+        });
+        grid::exchange(us);
+    }
+
+    // Pressure equation: ∇·(a∇p) = ∇·(ρ ε u*) + ∂(ερ)/∂t − R_f.
+    const double inv_dt = 1.0 / dt;
+    Field::for_each(m_rhs.owned(), [&](int i, int j, int k) {
+        const Index3 c{i, j, k};
+        double r = (eps(c) * rho(c) - s.eps_f_prev(c) * s.rho_f_prev(c)) * inv_dt;
+        for (int d = 0; d < 3; ++d) {
+            const Field& us = m_ustar[ud(d)];
+            const Index3 cu = sh(c, d, 1);
+            r += (favg(rho, cu, d) * favg(eps, cu, d) * us(cu) -
+                  favg(rho, c, d) * favg(eps, c, d) * us(c)) /
+                 geom.spacing(d);
+        }
+        if (in.mass_source) r -= (*in.mass_source)(c);
+        m_rhs(c) = r;
+    });
+    GasStepReport report;
+    m_psolve.set_coefficients(m_coef);
+    Field::for_each(s.p.owned(),
+                    [&](int i, int j, int k) { m_p_gauge(i, j, k) = s.p(i, j, k) - m_p_ref; });
+    report.pressure = m_psolve.solve(m_p_gauge, m_rhs);
+    Field::for_each(s.p.owned(),
+                    [&](int i, int j, int k) { s.p(i, j, k) = m_p_gauge(i, j, k) + m_p_ref; });
+    grid::exchange(s.p);
+    mirror_cell(s.p, true);
+
+    // Correction on the computed faces; boundary values and ghosts after.
+    for (int d = 0; d < 3; ++d) {
+        Field& u = s.u[ud(d)];
+        const Field& us = m_ustar[ud(d)];
+        const Field& a = m_coef[ud(d)];
+        const double dxd = geom.spacing(d);
+        Field::for_each(u.owned(), [&](int i, int j, int k) {
+            const Index3 c{i, j, k};
+            if (fixed_face(d, c)) return;
+            const double m = favg(rho, c, d) * favg(eps, c, d);
+            u(c) = us(c) - a(c) / m * (s.p(c) - s.p(sh(c, d, -1))) / dxd;
+        });
+    }
+    apply_velocity_bcs(s);
+
+    // Diagnostics: the discrete continuity residual and the net outflow.
+    double worst = 0.0;
+    Field::for_each(m_rhs.owned(), [&](int i, int j, int k) {
+        const Index3 c{i, j, k};
+        double r = (eps(c) * rho(c) - s.eps_f_prev(c) * s.rho_f_prev(c)) * inv_dt;
+        for (int d = 0; d < 3; ++d) {
+            const Field& u = s.u[ud(d)];
+            const Index3 cu = sh(c, d, 1);
+            r += (favg(rho, cu, d) * favg(eps, cu, d) * u(cu) -
+                  favg(rho, c, d) * favg(eps, c, d) * u(c)) /
+                 geom.spacing(d);
+        }
+        if (in.mass_source) r -= (*in.mass_source)(c);
+        worst = std::max(worst, std::abs(r) * dt / (eps(c) * rho(c)));
+    });
+    double outflow = 0.0;
+    for (int d = 0; d < 3; ++d)
+        for (int side : {-1, +1}) {
+            if (!m_layout.at_wall(d, side)) continue;
+            const double area = geom.cell_volume() / geom.spacing(d);
+            CellBox box = m_layout.owned_faces(d);
+            const int fw = side < 0 ? 0 : n[ud(d)];
+            box.lo[ud(d)] = fw;
+            box.hi[ud(d)] = fw + 1;
+            Field::for_each(box, [&](int i, int j, int k) {
+                const Index3 c{i, j, k};
+                outflow += side * favg(rho, c, d) * favg(eps, c, d) * s.u[ud(d)](c) * area;
+            });
+        }
+    const MPI_Comm comm = m_layout.comm();
+    report.continuity_residual = allreduce(worst, MPI_MAX, comm);
+    report.net_outflow = allreduce(outflow, MPI_SUM, comm);
+
+    s.eps_f_prev = s.eps_f;
+    s.rho_f_prev = s.rho_f;
+    s.time += dt;
+    ++s.step;
+    return report;
+}
+
+TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
+    const auto& geom = m_layout.geometry();
+    double cfl = 0.0, rho_min = std::numeric_limits<double>::infinity();
+    Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+        const Index3 c{i, j, k};
+        double v = 0.0;
+        for (int d = 0; d < 3; ++d) {
+            const Field& u = s.u[ud(d)];
+            v += std::max(std::abs(u(c)), std::abs(u(sh(c, d, 1)))) / geom.spacing(d);
+        }
+        cfl = std::max(cfl, v);
+        rho_min = std::min(rho_min, s.rho_f(c));
+    });
+    const MPI_Comm comm = m_layout.comm();
+    TimeStepCheck t;
+    t.dt = m_params.dt;
+    const double rate = allreduce(cfl, MPI_MAX, comm); // 1/s
+    rho_min = allreduce(rho_min, MPI_MIN, comm);
+    t.cfl = rate * t.dt;
+    t.cfl_max = m_params.cfl_max;
+    t.cfl_ratio = t.cfl / t.cfl_max;
+    t.dt_convective = rate > 0.0 ? t.cfl_max / rate : std::numeric_limits<double>::infinity();
+    double inv2 = 0.0;
+    for (int d = 0; d < 3; ++d) inv2 += 1.0 / (geom.spacing(d) * geom.spacing(d));
+    const double nu = m_params.viscosity / rho_min;
+    t.viscous_number = 2.0 * nu * t.dt * inv2;
+    t.dt_viscous = 1.0 / (2.0 * nu * inv2);
+    return t;
+}
+
+double GasSolver::gas_mass(const GasState& s) const {
+    double m = 0.0;
+    Field::for_each(s.eps_f.owned(),
+                    [&](int i, int j, int k) { m += s.eps_f(i, j, k) * s.rho_f(i, j, k); });
+    return allreduce(m, MPI_SUM, m_layout.comm()) * m_layout.geometry().cell_volume();
+}
+
+} // namespace pyrobed::fluid

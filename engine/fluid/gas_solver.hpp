@@ -1,0 +1,114 @@
+#pragma once
+// The isothermal, non-reacting volume-averaged gas phase (PHYSICS.md §2, "model A"):
+//
+//   ∂(ε_f ρ_f)/∂t + ∇·(ε_f ρ_f u) = R_f
+//   ∂(ε_f ρ_f u)/∂t + ∇·(ε_f ρ_f u u) = −ε_f ∇p − F_fp + ε_f ρ_f g + ∇·(ε_f τ)
+//   F_fp = K u − S   (K = Σ V_p β/ε_s W / V_cell, S = Σ K_p v_p W / V_cell, given per face)
+//
+// on the MAC grid of grid/ with one fractional step per call (docs/fluid.md has the
+// derivation):
+//   predictor   m u* = m u^n + Δt [−C(u^n) + D(u^n) + m g + S] − Δt K u*,   m = (ε_f ρ_f)^{n+1}
+//               C: convection in non-conservative flux form, first-order upwind or van Leer
+//               TVD; D: the full viscous stress ∇·(ε_f μ (∇u + ∇uᵀ − ⅔ ∇·u I)), explicit
+//   pressure    ∇·(a ∇p) = ∇·(ρ_f ε_f u*) + [(ε_f ρ_f)^{n+1} − (ε_f ρ_f)^n]/Δt − R_f,
+//               a = ρ_f ε_f² Δt / (ε_f ρ_f + Δt K)   on the faces
+//   correction  u^{n+1} = u* − Δt ε_f / (ε_f ρ_f + Δt K) ∇p
+// p is the full (non-incremental) pressure; its previous value is the PCG initial guess. The
+// solve works on p - p_ref (p_ref: the first pressure outlet's value, else 0), so that the
+// relative PCG tolerance measures the flow, not the atmospheric offset.
+// Every face and cell loop runs over owned entries, followed by grid::exchange and the
+// boundary conditions in the wall ghosts, so results do not depend on the rank count beyond
+// the pressure-solver tolerance.
+#include "fluid/gas_params.hpp"
+#include "fluid/gas_state.hpp"
+#include "fluid/pressure_solver.hpp"
+#include "grid/field.hpp"
+
+#include <array>
+#include <string>
+
+namespace pyrobed::fluid {
+
+/// The interphase terms the particles give the gas for one fluid step (sub-step averaged).
+/// Null pointers mean zero. Face fields: only the owned faces are read.
+struct CouplingInputs {
+    const std::array<grid::Field, 3>* drag_coefficient = nullptr; // K, kg/m³/s, faces
+    const std::array<grid::Field, 3>* drag_source = nullptr;      // S = Σ K v_p, N/m³, faces
+    const grid::Field* mass_source = nullptr; // R_f, kg/m³/s, cells (slot for pyrolysis gas;
+                                              // continuity only, not verified yet)
+};
+
+struct GasStepReport {
+    PressureSolveResult pressure;     // iterations, residuals, rhs_mean_removed (kg/m³/s)
+    double continuity_residual = 0.0; // max over cells |∂(ερ)/∂t + ∇·(ερu) − R| Δt/(ερ)
+    double net_outflow = 0.0;         // kg/s leaving through the domain faces (inlets < 0)
+};
+
+/// Time-step limits from the state. Ratios > 1 exceed the limit.
+struct TimeStepCheck {
+    double dt = 0.0;
+    double cfl = 0.0;            // max over cells Σ_d |u_d| Δt/Δx_d (faces of the cell, max)
+    double cfl_max = 0.0;        // the limit (GasParams::cfl_max)
+    double cfl_ratio = 0.0;      // cfl / cfl_max
+    double dt_convective = 0.0;  // Δt at which cfl = cfl_max (inf for a quiescent gas)
+    double viscous_number = 0.0; // 2 ν_max Δt Σ_d 1/Δx_d²  (explicit diffusion limit 1)
+    double dt_viscous = 0.0;     // Δt at which viscous_number = 1
+    double ratio() const { return cfl_ratio > viscous_number ? cfl_ratio : viscous_number; }
+    bool ok() const { return ratio() <= 1.0; }
+};
+
+/// A one-line message: the Δt, both numbers against their limits, the largest allowed Δt,
+/// and which limit is exceeded ("gas time step 1e-3 s exceeds the convective (CFL) limit: ...").
+std::string describe_time_step(const TimeStepCheck& check);
+
+class GasSolver {
+public:
+    /// Checks params and BCs (InputError); collective over layout.comm() (pressure solver).
+    GasSolver(const grid::Layout& layout, const GasParams& params, const GasBoundaryConditions& bc);
+
+    /// A state on this layout: ρ_f from the ideal-gas law, ε_f, p, u = 0, ghosts complete.
+    GasState make_state(double eps_f = 1.0, double pressure = 0.0) const;
+
+    /// Boundary values and ghosts of every state field: wall-normal velocities (walls, inlets,
+    /// patches, from the current ε_f), halo exchange, then the wall ghosts (mirror / odd
+    /// reflection / Dirichlet for p). Collective. step() calls it first.
+    void complete_ghosts(GasState& s) const;
+
+    /// One fluid step from t to t + Δt (see the header comment). Collective. Throws
+    /// NumericalError from the pressure solver.
+    GasStepReport step(GasState& s, const CouplingInputs& in = {});
+
+    /// CFL and viscous numbers of the state for params().dt. Collective.
+    TimeStepCheck check_time_step(const GasState& s) const;
+
+    /// Σ ε_f ρ_f V over the domain, kg. Collective.
+    double gas_mass(const GasState& s) const;
+
+    /// Face averages of a cell field (e.g. K and S deposited in cells): exchanges `cell` and
+    /// mirrors it into the wall ghosts, then faces[d] = ½ (left + right) on the owned faces
+    /// (the boundary cell's value on domain faces). Collective.
+    void cell_to_faces(grid::Field& cell, std::array<grid::Field, 3>& faces) const;
+
+    const GasParams& params() const { return m_params; }
+    void set_dt(double dt);
+    const GasBoundaryConditions& boundary_conditions() const { return m_bc; }
+    const grid::Layout& layout() const { return m_layout; }
+
+private:
+    enum class FaceKind { computed, fixed };
+    void apply_velocity_bcs(GasState& s) const;
+    void mirror_cell(grid::Field& f, bool pressure) const;
+    void mirror_face(grid::Field& f) const;
+    double mass_inlet_flux(int axis, int side, const grid::Index3& face) const;
+
+    grid::Layout m_layout;
+    GasParams m_params;
+    GasBoundaryConditions m_bc;
+    double m_p_ref = 0.0; // the pressure solve works on p - p_ref (first outlet's pressure)
+    PressureSolver m_psolve;
+    // work fields
+    std::array<grid::Field, 3> m_mass_flux, m_ustar, m_coef;
+    grid::Field m_rhs, m_p_gauge;
+};
+
+} // namespace pyrobed::fluid

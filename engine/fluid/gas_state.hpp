@@ -1,0 +1,40 @@
+#pragma once
+// The gas-phase state on the staggered grid (docs/fluid.md): cell-centred ε_f, ρ_f, p and the
+// previous-step ε_f, ρ_f (for ∂(ε_f ρ_f)/∂t), face-centred velocity components (u_d on the
+// faces normal to d). The caller writes the new ε_f (deposited by DPVM) into eps_f before each
+// GasSolver::step(); the step rolls eps_f into eps_f_prev at its end.
+//
+// Slots for the later equations: `scalars` holds transported cell fields (temperature, species
+// mass fractions) by name; a cold-flow state has none and no step computes any.
+#include "grid/field.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace pyrobed::fluid {
+
+/// A transported cell scalar (slot for energy and species; not advanced by the cold-flow step).
+struct GasScalar {
+    std::string name;  // "temperature", "Y_tar", ...
+    grid::Field value; // cell field
+    grid::Field previous;
+};
+
+struct GasState {
+    grid::Field eps_f;      // gas volume fraction at the new level (set by the caller), cell
+    grid::Field eps_f_prev; // gas volume fraction at the previous fluid step, cell
+    grid::Field rho_f;      // gas density, kg/m³, cell (ideal gas, uniform while T is constant)
+    grid::Field rho_f_prev; // density at the previous step, cell
+    grid::Field p;          // pressure, Pa, cell (the model-A pressure; outlet value = given)
+    std::array<grid::Field, 3> u;   // gas velocity, m/s, u[d] on the faces normal to d
+    std::vector<GasScalar> scalars; // later: temperature, species (empty in cold flow)
+    double time = 0.0;
+    long long step = 0;
+};
+
+/// A state on `layout`: ε_f = eps_f (both levels), ρ_f = density, p = pressure, u = 0.
+GasState make_gas_state(const grid::Layout& layout, double density, double eps_f = 1.0,
+                        double pressure = 0.0);
+
+} // namespace pyrobed::fluid

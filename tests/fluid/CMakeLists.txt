@@ -1,0 +1,28 @@
+# Gas-phase solver tests (fluid::GasSolver): one executable; [mpi] and [verification] cases at
+# 1-4 ranks; the Poiseuille convergence study (walls along z, 8 cells across at the coarsest)
+# at 1 and 2 ranks, where 3-cell blocks fit.
+add_executable(test_fluid
+  ../support/mpi_main.cpp
+  test_poiseuille.cpp
+  test_conservation.cpp
+  test_packed_bed.cpp
+  test_rank_invariance.cpp
+  test_bad_input.cpp)
+target_include_directories(test_fluid PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_fluid PRIVATE pyrobed::fluid pyrobed::coupling Catch2::Catch2
+  pyrobed_warnings)
+
+foreach(np 1 2 3 4)
+  add_test(NAME fluid_np${np}
+    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+      $<TARGET_FILE:test_fluid> "~[poiseuille]")
+  set_tests_properties(fluid_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS "mpi;fluid" TIMEOUT 120)
+endforeach()
+foreach(np 1 2)
+  add_test(NAME fluid_poiseuille_np${np}
+    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+      $<TARGET_FILE:test_fluid> "[poiseuille]")
+  set_tests_properties(fluid_poiseuille_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS "mpi;fluid" TIMEOUT 120)
+endforeach()

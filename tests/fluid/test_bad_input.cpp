@@ -1,0 +1,70 @@
+// Bad input: missing and contradictory boundary conditions, periodic mismatch, patches off a
+// wall, and a time step beyond the CFL limit, each with a message naming face and remedy.
+#include "fluid_test_support.hpp"
+
+#include "base/error.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace pyrobed;
+using namespace pyrobed::fluid;
+using Catch::Matchers::Contains;
+
+TEST_CASE("bad gas boundary conditions are rejected with clear messages", "[unit][bad_input]") {
+    const auto geom = test::box({0.01, 0.01, 0.02}, {4, 4, 8});
+    const GasParams prm = test::air(1e-5);
+    GasBoundaryConditions bc = test::all(test::wall());
+    bc.at(0, -1) = bc.at(0, +1) = test::periodic();
+    bc.at(2, -1) = test::inlet(0.3);
+    bc.at(2, +1) = test::outlet(101325.0);
+    REQUIRE_NOTHROW(validate(prm, bc, geom, {true, false, false}));
+
+    GasBoundaryConditions missing = bc;
+    missing.at(2, +1) = GasFaceBc{};
+    CHECK_THROWS_WITH(validate(prm, missing, geom, {true, false, false}),
+                      Contains("missing on face z-hi") &&
+                          Contains("allowed: velocity_inlet, pressure_outlet, no_slip_wall"));
+
+    GasBoundaryConditions one_sided = bc;
+    one_sided.at(0, +1) = test::wall();
+    CHECK_THROWS_WITH(validate(prm, one_sided, geom, {true, false, false}),
+                      Contains("face x-lo is periodic but face x-hi is no_slip_wall"));
+
+    CHECK_THROWS_WITH(validate(prm, bc, geom, {false, false, false}),
+                      Contains("the grid is not periodic along x"));
+    CHECK_THROWS_WITH(validate(prm, bc, geom, {true, true, false}),
+                      Contains("the grid is periodic along y but face y-lo is no_slip_wall"));
+
+    GasBoundaryConditions patch = bc;
+    patch.mass_inlets.push_back({2, +1, {0.0, 0.0}, {0.005, 0.005}, 0.1});
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("on face z-hi: the face is pressure_outlet"));
+    patch.mass_inlets[0] = {1, -1, {0.0, 0.0}, {0.005, 0.03}, 0.1};
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("the rectangle along z [0, 0.03] m must be non-empty and inside"));
+
+    GasParams bad = prm;
+    bad.viscosity = 0.0;
+    CHECK_THROWS_AS(validate(bad, bc, geom, {true, false, false}), InputError);
+}
+
+TEST_CASE("a time step beyond the CFL limit is reported", "[unit][bad_input][mpi]") {
+    const auto geom = test::box({0.004, 0.004, 0.012}, {4, 4, 12});
+    const auto L =
+        test::layout(geom, {true, true, false}, MPI_COMM_WORLD, {1, 1, grid::test::world_size()});
+    GasBoundaryConditions bc = test::all(test::periodic());
+    bc.at(2, -1) = test::inlet(1.0);
+    bc.at(2, +1) = test::outlet(101325.0);
+    GasSolver solver(L, test::air(1e-3), bc);            // 1 m/s over 1 mm cells: CFL 1 at ε = 1
+    const GasState s = solver.make_state(0.5, 101325.0); // inlet u = U/ε = 2 m/s
+    const TimeStepCheck c = solver.check_time_step(s);
+    CHECK(c.cfl == Approx(2.0));
+    CHECK_FALSE(c.ok());
+    const std::string msg = describe_time_step(c);
+    CHECK_THAT(msg, Contains("exceeds the convective (CFL) limit") &&
+                        Contains("reduce the fluid time step to at most 0.00025 s"));
+    GasSolver ok(L, test::air(1e-5), bc);
+    CHECK(ok.check_time_step(ok.make_state(0.5, 101325.0)).ok());
+    CHECK_THAT(describe_time_step(ok.check_time_step(ok.make_state(0.5, 101325.0))),
+               Contains("within the limits"));
+}
