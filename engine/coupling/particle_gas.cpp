@@ -34,10 +34,16 @@ ScalarSource source_of(const grid::Field& f) {
 
 } // namespace
 
-ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law)
+ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps)
     : m_layout(layout)
     , m_mapper(layout.geometry(), layout.periodic())
-    , m_law(law) {}
+    , m_law(law)
+    , m_substeps(substeps)
+    , m_k_cell(layout, grid::Stagger::cell)
+    , m_s_cell{grid::Field(layout, grid::Stagger::cell), grid::Field(layout, grid::Stagger::cell),
+               grid::Field(layout, grid::Stagger::cell)} {
+    PYROBED_VERIFY(substeps >= 1, "coupling: " << substeps << " sub-steps per fluid step");
+}
 
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
@@ -47,7 +53,25 @@ void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     m_sum_k.assign(n, 0.0);
     m_sum_kv.assign(n, Vec3{});
     m_sum_drag.assign(n, Vec3{});
-    m_substeps = 0;
+}
+
+void ParticleGasCoupling::flush() {
+    const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
+    deposit_scalar(m_stencils, m_sum_k, w, sink_of(m_k_cell));
+    VectorSink vs{window_of(m_k_cell),
+                  {m_s_cell[0].data(), m_s_cell[0].size()},
+                  {m_s_cell[1].data(), m_s_cell[1].size()},
+                  {m_s_cell[2].data(), m_s_cell[2].size()}};
+    deposit_vector(m_stencils, m_sum_kv, w, vs);
+    for (const Vec3& f : m_sum_drag) m_drag_acc += (1.0 / m_substeps) * f;
+    std::fill(m_sum_k.begin(), m_sum_k.end(), 0.0);
+    std::fill(m_sum_kv.begin(), m_sum_kv.end(), Vec3{});
+    std::fill(m_sum_drag.begin(), m_sum_drag.end(), Vec3{});
+}
+
+void ParticleGasCoupling::resample(const particles::ParticleStore& p) {
+    map(p);
+    if (m_gas_eps) sample_gas(*m_gas_eps, *m_gas_rho, *m_gas_p, *m_gas_u, m_mu);
 }
 
 void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore& p,
@@ -69,6 +93,7 @@ void ParticleGasCoupling::sample_gas(const grid::Field& eps_f, const grid::Field
     m_eps_f.resize(n);
     m_rho_f.resize(n);
     m_mu = mu;
+    m_gas_eps = &eps_f, m_gas_rho = &rho_f, m_gas_p = &p, m_gas_u = &u;
     const ScalarSource se = source_of(eps_f), sr = source_of(rho_f), sp = source_of(p);
     const ScalarSource su[3] = {source_of(u[0]), source_of(u[1]), source_of(u[2])};
     const Vec3 h = m_layout.geometry().spacing();
@@ -103,25 +128,13 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) {
         m_sum_kv[i] += k * p.v[i];
         m_sum_drag[i] += drag;
     }
-    ++m_substeps;
 }
 
 void ParticleGasCoupling::deposit_exchange(std::array<grid::Field, 3>& K_face,
                                            std::array<grid::Field, 3>& S_face) {
-    const double inv_n = m_substeps > 0 ? 1.0 / m_substeps : 0.0;
-    const double inv_vol = 1.0 / m_layout.geometry().cell_volume();
-    grid::Field k_cell(m_layout, grid::Stagger::cell);
-    std::array<grid::Field, 3> s_cell{grid::Field(m_layout, grid::Stagger::cell),
-                                      grid::Field(m_layout, grid::Stagger::cell),
-                                      grid::Field(m_layout, grid::Stagger::cell)};
-    deposit_scalar(m_stencils, m_sum_k, inv_n * inv_vol, sink_of(k_cell));
-    {
-        VectorSink vs{window_of(k_cell),
-                      {s_cell[0].data(), s_cell[0].size()},
-                      {s_cell[1].data(), s_cell[1].size()},
-                      {s_cell[2].data(), s_cell[2].size()}};
-        deposit_vector(m_stencils, m_sum_kv, inv_n * inv_vol, vs);
-    }
+    flush();
+    grid::Field& k_cell = m_k_cell;
+    auto& s_cell = m_s_cell;
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
@@ -150,12 +163,10 @@ void ParticleGasCoupling::deposit_exchange(std::array<grid::Field, 3>& K_face,
         grid::exchange(kf);
         grid::exchange(sf);
     }
-    std::fill(m_sum_k.begin(), m_sum_k.end(), 0.0);
-    std::fill(m_sum_kv.begin(), m_sum_kv.end(), Vec3{});
-    m_mean_drag = {};
-    for (const Vec3& f : m_sum_drag) m_mean_drag += inv_n * f;
-    std::fill(m_sum_drag.begin(), m_sum_drag.end(), Vec3{});
-    m_substeps = 0;
+    k_cell.fill(0.0);
+    for (auto& f : s_cell) f.fill(0.0);
+    m_mean_drag = m_drag_acc;
+    m_drag_acc = {};
 }
 
 } // namespace pyrobed::coupling

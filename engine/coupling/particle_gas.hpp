@@ -21,10 +21,16 @@ namespace pyrobed::coupling {
 
 class ParticleGasCoupling {
 public:
-    ParticleGasCoupling(const grid::Layout& layout, DragLaw law);
+    /// substeps: DEM sub-steps per fluid step (the gas receives their average).
+    ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps);
 
-    /// DPVM stencils of the owned particles (call after the particles moved, before deposits).
+    /// DPVM stencils of the owned particles (after the particles moved, or after a neighbour
+    /// rebuild reordered them: call flush() before such a rebuild and map() + sample_gas()
+    /// after it).
     void map(const particles::ParticleStore& p);
+    /// Moves the per-particle sub-step sums into this rank's cell accumulators (no
+    /// communication); the particle order may change afterwards.
+    void flush();
     /// eps_s (cell field of this layout) = Σ_i W V_i / V_cell over all ranks' particles; owned
     /// and ghost entries valid on return.
     void deposit_solid_fraction(const particles::ParticleStore& p, grid::Field& eps_s) const;
@@ -39,6 +45,8 @@ public:
     /// owned and ghost entries valid on return); resets the sums. Cell values are split half to
     /// each of the cell's two faces, so Σ faces = Σ cells = Σ particles.
     void deposit_exchange(std::array<grid::Field, 3>& K_face, std::array<grid::Field, 3>& S_face);
+    /// The gas fields last given to sample_gas() (for re-sampling after a rebuild).
+    void resample(const particles::ParticleStore& p);
 
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(): minus the momentum the gas receives when F = K_face u − S_face is
@@ -58,11 +66,15 @@ private:
     std::vector<Vec3> m_uf, m_gradp;
     std::vector<double> m_eps_f, m_rho_f;
     double m_mu = 0;
-    // sub-step sums for the gas
+    const grid::Field *m_gas_eps = nullptr, *m_gas_rho = nullptr, *m_gas_p = nullptr;
+    const std::array<grid::Field, 3>* m_gas_u = nullptr;
+    // sub-step sums for the gas: per particle, then per cell (flush)
+    int m_substeps = 1;
     std::vector<double> m_sum_k;
     std::vector<Vec3> m_sum_kv, m_sum_drag;
-    int m_substeps = 0;
-    Vec3 m_mean_drag{};
+    grid::Field m_k_cell;
+    std::array<grid::Field, 3> m_s_cell;
+    Vec3 m_drag_acc{}, m_mean_drag{};
 };
 
 } // namespace pyrobed::coupling

@@ -57,7 +57,7 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                      0.2 * u01(static_cast<std::uint64_t>(i), 4) - 0.1};
         p.add(static_cast<std::uint64_t>(i + 1), 0, r, rho_p * vol, x, v);
     }
-    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"));
+    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 3);
     cpl.map(p);
 
     // 1. ε_s: Σ over owned cells of ε_s V_cell = Σ particle volumes (round-off: 1e-14)
