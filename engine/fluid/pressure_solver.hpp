@@ -8,11 +8,12 @@
 // Boundaries per domain face: Neumann (zero normal gradient: the boundary face has no flux),
 // Dirichlet (p = value on the face, ghost p_g = 2 value - p_i) or periodic (must match the
 // layout). The matrix of -∇·(a∇) is symmetric positive (semi-)definite: hypre Struct, PCG
-// preconditioned by one PFMG V-cycle. Without any Dirichlet face the problem is singular:
-// the mean of rhs is removed first (reported as rhs_mean_removed, the discrete incompatibility,
-// e.g. a gas mass imbalance in a closed box), one cell is pinned (cell (0,0,0) gets a doubled
-// diagonal: with a mean-free rhs this selects the solution with p_000 = 0 exactly) and the
-// solution is returned with zero mean. hypre stays inside the .cpp.
+// preconditioned by one PFMG V-cycle (Galerkin coarse operators, weighted Jacobi). Without any
+// Dirichlet face the problem is singular: the mean of rhs is removed first (reported as
+// rhs_mean_removed, the discrete incompatibility, e.g. a gas mass imbalance in a closed box), one
+// cell is pinned (cell (0,0,0) gets a doubled diagonal: with a mean-free rhs this selects the
+// solution with p_000 = 0 exactly) and the solution is returned with zero mean. hypre stays inside
+// the .cpp.
 #include "grid/field.hpp"
 
 #include <array>
@@ -33,7 +34,7 @@ using PressureBcs = std::array<std::array<PressureBc, 2>, 3>;
 struct PressureSolverParams {
     double tolerance = 1e-8; // PCG stops when ||r||_2 / ||b||_2 < tolerance
     int max_iterations = 200;
-    int pfmg_relax_sweeps = 1; // pre- and post-smoothing sweeps (symmetric red-black GS)
+    int pfmg_relax_sweeps = 1; // pre- and post-smoothing sweeps (weighted Jacobi)
 };
 
 struct PressureSolveResult {

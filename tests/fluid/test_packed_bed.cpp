@@ -1,8 +1,9 @@
 // Frozen packed bed and hydrostatics.
-// Packed bed: free-slip side walls, uniform superficial inlet at the bottom, pressure outlet at
-// the top, uniform ε_f = 0.45, drag coefficient K = β from coupling's Gidaspow law (Ergun
-// branch at ε_f ≤ 0.8) for the steady slip U/ε, particles at rest (S = 0), no gravity: the
-// steady model-A balance gives -dp/dz = K U/ε², Ergun's pressure gradient.
+// Packed bed: periodic side faces (the issue's configuration; also with free-slip side walls),
+// uniform superficial inlet at the bottom, pressure outlet at the top, uniform ε_f = 0.45, drag
+// coefficient K = β from coupling's Gidaspow law (Ergun branch at ε_f ≤ 0.8) for the steady
+// slip U/ε, particles at rest (S = 0), no gravity: the steady model-A balance gives
+// -dp/dz = K U/ε², Ergun's pressure gradient.
 // Hydrostatic: quiescent gas under gravity with a pressure outlet at the top.
 #include "fluid_test_support.hpp"
 
@@ -12,23 +13,30 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <string>
 
 using namespace pyrobed;
 using namespace pyrobed::fluid;
 
-TEST_CASE("frozen packed bed: pressure gradient equals Ergun", "[mpi][verification][ergun]") {
-    int P = grid::test::world_size();
-    const auto geom = test::box({0.008, 0.008, 0.016}, {8, 8, 16});
-    // free-slip side walls (equivalent to periodic for the uniform flow): periodic side faces
-    // with the Dirichlet outlet make PCG+PFMG stagnate (docs/fluid.md, open issues)
-    const auto L = test::layout(geom, {false, false, false}, MPI_COMM_WORLD, {1, 1, P});
+namespace {
+
+struct BedOutcome {
+    double ergun = 0.0, worst = 0.0, worst_u = 0.0, max_residual = 0.0;
+    int max_iterations = 0, last_iterations = 0;
+};
+
+/// 20 steps of the frozen bed on n cells (1 mm), x and y periodic or free-slip walls.
+BedOutcome frozen_bed(grid::Index3 n, bool periodic_sides) {
+    const int P = grid::test::world_size();
+    const auto geom = test::box({0.001 * n[0], 0.001 * n[1], 0.001 * n[2]}, n);
+    const auto L =
+        test::layout(geom, {periodic_sides, periodic_sides, false}, MPI_COMM_WORLD, {1, 1, P});
     const double U = 0.2, eps = 0.45, d_p = 5e-4, p_out = 101325.0;
     GasParams prm = test::air(2e-5);
     GasBoundaryConditions bc = test::all(test::periodic());
-    bc.at(0, -1).type = GasBcType::free_slip_wall;
-    bc.at(0, 1).type = GasBcType::free_slip_wall;
-    bc.at(1, -1).type = GasBcType::free_slip_wall;
-    bc.at(1, 1).type = GasBcType::free_slip_wall;
+    if (!periodic_sides)
+        for (int d = 0; d < 2; ++d)
+            for (int side : {-1, 1}) bc.at(d, side).type = GasBcType::free_slip_wall;
     bc.at(2, -1) = test::inlet(U);
     bc.at(2, +1) = test::outlet(p_out);
     GasSolver solver(L, prm, bc);
@@ -45,32 +53,63 @@ TEST_CASE("frozen packed bed: pressure gradient equals Ergun", "[mpi][verificati
     CouplingInputs in;
     in.drag_coefficient = &K;
     in.drag_source = &S;
-    int iters = 0;
-    for (int n = 0; n < 20; ++n) iters = solver.step(s, in).pressure.iterations;
+    BedOutcome o;
+    for (int step = 0; step < 20; ++step) {
+        const auto rep = solver.step(s, in); // throws NumericalError if PCG does not converge
+        o.max_iterations = std::max(o.max_iterations, rep.pressure.iterations);
+        o.max_residual = std::max(o.max_residual, rep.pressure.relative_residual);
+        o.last_iterations = rep.pressure.iterations;
+    }
     coupling::ErgunInput bed;
     bed.d_p = d_p;
     bed.rho_f = rho;
     bed.mu_f = mu;
-    const double ergun = coupling::ergun_pressure_gradient(bed, eps, U);
-    double worst = 0.0, worst_u = 0.0;
+    o.ergun = coupling::ergun_pressure_gradient(bed, eps, U);
     const double dz = geom.spacing(2);
     grid::Field::for_each(s.u[2].owned(), [&](int i, int j, int k) {
-        worst_u = std::max(worst_u, std::abs(s.u[2](i, j, k) - U / eps) / (U / eps));
+        o.worst_u = std::max(o.worst_u, std::abs(s.u[2](i, j, k) - U / eps) / (U / eps));
         if (k == 0 || k == geom.n[2]) return; // the gradient between two cells
         const double dpdz = (s.p(i, j, k) - s.p(i, j, k - 1)) / dz;
-        worst = std::max(worst, std::abs(-dpdz - ergun) / ergun);
+        o.worst = std::max(o.worst, std::abs(-dpdz - o.ergun) / o.ergun);
     });
-    worst = test::max_all(worst, MPI_COMM_WORLD);
-    worst_u = test::max_all(worst_u, MPI_COMM_WORLD);
-    if (grid::test::world_rank() == 0)
-        std::printf("packed bed: Ergun -dp/dz %.2f Pa/m, max relative deviation %.2e, u_z "
-                    "deviation %.2e, PCG iterations %d\n",
-                    ergun, worst, worst_u, iters);
-    // The discrete steady state is exactly uniform (1D incompressible flow), so the match is
-    // at solver tolerance; 1 % is the requirement for the DPVM-deposited version.
-    CHECK(worst < 1e-2);
-    CHECK(worst < 1e-8);
-    CHECK(worst_u < 1e-9);
+    for (int d = 0; d < 2; ++d) // lateral velocities stay zero
+        grid::Field::for_each(s.u[static_cast<std::size_t>(d)].owned(), [&](int i, int j, int k) {
+            o.worst_u = std::max(o.worst_u,
+                                 std::abs(s.u[static_cast<std::size_t>(d)](i, j, k)) / (U / eps));
+        });
+    o.worst = test::max_all(o.worst, MPI_COMM_WORLD);
+    o.worst_u = test::max_all(o.worst_u, MPI_COMM_WORLD);
+    return o;
+}
+
+} // namespace
+
+TEST_CASE("frozen packed bed: pressure gradient equals Ergun", "[mpi][verification][ergun]") {
+    // Periodic x and y used to make PCG+PFMG stagnate (red-black smoothing forced hypre's
+    // non-Galerkin coarse operators; docs/grid.md); free-slip side walls are the same flow.
+    struct Case {
+        grid::Index3 n;
+        bool periodic;
+    };
+    for (const Case c : {Case{{8, 8, 16}, true}, Case{{4, 4, 24}, true}, Case{{8, 8, 16}, false}}) {
+        const std::string name = std::to_string(c.n[0]) + "x" + std::to_string(c.n[1]) + "x" +
+                                 std::to_string(c.n[2]) +
+                                 (c.periodic ? " periodic x, y" : " free-slip sides");
+        INFO(name);
+        BedOutcome o;
+        REQUIRE_NOTHROW(o = frozen_bed(c.n, c.periodic));
+        if (grid::test::world_rank() == 0)
+            std::printf("packed bed %s: Ergun -dp/dz %.2f Pa/m, max relative deviation %.2e, u "
+                        "deviation %.2e, PCG iterations <= %d (last step %d), residual <= %.1e\n",
+                        name.c_str(), o.ergun, o.worst, o.worst_u, o.max_iterations,
+                        o.last_iterations, o.max_residual);
+        // The discrete steady state is exactly uniform (1D incompressible flow), so the match
+        // is at solver tolerance; 1 % is the requirement for the DPVM-deposited version.
+        CHECK(o.worst < 1e-2);
+        CHECK(o.worst < 1e-8);
+        CHECK(o.worst_u < 1e-9);
+        CHECK(o.max_iterations <= 30);
+    }
 }
 
 TEST_CASE("hydrostatic gas stays at rest", "[mpi][verification][hydrostatic]") {

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <string>
+#include <vector>
 
 using namespace pyrobed;
 using namespace pyrobed::grid;
@@ -256,4 +258,80 @@ TEST_CASE("pressure: non-convergence and bad coefficients are NumericalErrors", 
     PressureBcs wrong = dirichlet_top_bc();
     wrong[0][0].type = PressureBcType::periodic;
     CHECK_THROWS_AS(fluid::PressureSolver(layout, wrong, {}), InputError);
+}
+
+namespace {
+
+struct ColumnCase {
+    Index3 n;
+    std::array<bool, 3> periodic; // x, y periodic (z never)
+};
+
+/// A packed-bed-like column (the gas solver's frozen bed): uniform a = 0.37, cubic 1 mm cells,
+/// Neumann bottom, Dirichlet top (p = 0), periodic or Neumann sides, split along z only.
+/// p = cos(πz/(2Lz)) is 1D, so the discrete solution is the same for every side condition.
+Outcome run_column(const ColumnCase& cc, MPI_Comm comm, double tol) {
+    GridGeometry geom;
+    geom.lo = {0, 0, 0};
+    geom.hi = {0.001 * cc.n[0], 0.001 * cc.n[1], 0.001 * cc.n[2]};
+    geom.n = cc.n;
+    PressureBcs bc = all(PressureBcType::neumann);
+    for (std::size_t d = 0; d < 2; ++d)
+        if (cc.periodic[d])
+            bc[d] = {PressureBc{PressureBcType::periodic}, PressureBc{PressureBcType::periodic}};
+    bc[2][1] = {PressureBcType::dirichlet, 0.0};
+    auto dec = test::uneven(geom, cc.periodic, comm, {1, 1, 0});
+    const Layout layout(geom, dec, 2);
+    const double a0 = 0.37;
+    std::array<Field, 3> a{Field(layout, Stagger::face_x, a0), Field(layout, Stagger::face_y, a0),
+                           Field(layout, Stagger::face_z, a0)};
+    Field rhs(layout, Stagger::cell), p(layout, Stagger::cell);
+    const double kz = pi / (2 * geom.hi[2]);
+    Field::for_each(rhs.owned(), [&](int i, int j, int k) {
+        rhs(i, j, k) = -a0 * kz * kz * std::cos(kz * geom.centre(2, k));
+    });
+    fluid::PressureSolver solver(layout, bc, {tol, 100, 1});
+    solver.set_coefficients(a);
+    Outcome out;
+    out.result = solver.solve(p, rhs);
+    Field::for_each(p.owned(), [&](int i, int j, int k) {
+        out.max_error =
+            std::max(out.max_error, std::abs(p(i, j, k) - std::cos(kz * geom.centre(2, k))));
+    });
+    MPI_Allreduce(MPI_IN_PLACE, &out.max_error, 1, MPI_DOUBLE, MPI_MAX, comm);
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("pressure: periodic side faces with few cells + Dirichlet top (frozen-bed column)",
+          "[mpi][pressure]") {
+    // Regression: with red-black Gauss-Seidel hypre's PFMG used non-Galerkin coarse operators
+    // and PCG stagnated (8x8x16: 2e-7 periodic x, 5e-2 periodic x and y after 300 iterations)
+    // or broke down (4x4x24 periodic x, y: residual 2.4 after 2 iterations), while 16³ and the
+    // walls converged. Now every case converges like the walls case, to the same 1D answer.
+    const std::vector<ColumnCase> cases = {
+        {{8, 8, 16}, {false, false, false}}, {{8, 8, 16}, {true, false, false}},
+        {{8, 8, 16}, {true, true, false}},   {{4, 4, 24}, {false, false, false}},
+        {{4, 4, 24}, {true, true, false}},   {{3, 5, 16}, {true, true, false}},
+        {{6, 6, 16}, {true, true, false}},   {{16, 16, 16}, {true, true, false}},
+        {{4, 8, 32}, {true, true, false}}};
+    std::array<double, 2> reference{-1.0, -1.0}; // walls: nz = 16, 24
+    for (const auto& cc : cases) {
+        const std::string name = std::to_string(cc.n[0]) + "x" + std::to_string(cc.n[1]) + "x" +
+                                 std::to_string(cc.n[2]) + (cc.periodic[0] ? " periodic x" : "") +
+                                 (cc.periodic[1] ? " periodic y" : "");
+        INFO(name);
+        Outcome o;
+        REQUIRE_NOTHROW(o = run_column(cc, MPI_COMM_WORLD, 1e-12));
+        log_result(name, cc.n[2], o);
+        CHECK(o.result.iterations <= 30);
+        CHECK(o.result.relative_residual < 1e-11);
+        CHECK(o.max_error < 2e-3); // O(h²) discretisation error of the 1D problem
+        const std::size_t r = cc.n[2] == 24 ? 1 : 0;
+        if (!cc.periodic[0] && !cc.periodic[1])
+            reference[r] = o.max_error;
+        else if (reference[r] >= 0.0 && cc.n[2] != 32)
+            CHECK(std::abs(o.max_error - reference[r]) < 1e-9);
+    }
 }
