@@ -58,6 +58,16 @@ add_test(NAME cli_monitor_once COMMAND pyrobed monitor ${CMAKE_CURRENT_BINARY_DI
 set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "finished.*100.0 %.*height_profile")
 
+# Gas-particle verification through the command line (issue 4).
+add_test(NAME verify_settling_np1 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verify/settling.py
+  $<TARGET_FILE:pyrobed> ${PROJECT_SOURCE_DIR}/cases/verify/settling_sand_50um.toml
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np1)
+add_test(NAME verify_settling_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verify/settling.py
+  $<TARGET_FILE:pyrobed> ${PROJECT_SOURCE_DIR}/cases/verify/settling_sand_50um.toml
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np2 ${MPIEXEC_EXECUTABLE} 2)
+set_tests_properties(verify_settling_np1 verify_settling_np2 PROPERTIES
+  ENVIRONMENT "${PYROBED_MPI_ENV}")
+
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
 foreach(module checkpoint vtkio insitu monitor service grid coupling fluid)

@@ -2,7 +2,9 @@ add_library(pyrobed_simulation
   case_schema.cpp
   simulation.cpp
   case_check.cpp
-  scene.cpp)
+  scene.cpp
+  gas_phase.cpp)
 add_library(pyrobed::simulation ALIAS pyrobed_simulation)
 target_link_libraries(pyrobed_simulation PUBLIC pyrobed::contact pyrobed::decomposition
+  pyrobed::fluid pyrobed::coupling
   PRIVATE pyrobed_warnings)

@@ -4,6 +4,8 @@
 #include "base/vec3.hpp"
 #include "contact/contact_params.hpp"
 #include "decomposition/decomposition_params.hpp"
+#include "fluid/gas_params.hpp"
+#include "grid/grid_geometry.hpp"
 #include "particles/particle_params.hpp"
 
 #include <array>
@@ -54,6 +56,16 @@ struct AnalysisParams {
     int max_in_flight = 4;             // record batches in flight per simulation rank
 };
 
+/// [gas]: the gas phase and its coupling (absent: model none).
+struct GasCase {
+    bool enabled = false;
+    grid::Index3 cells{1, 1, 1};
+    fluid::GasParams params;
+    fluid::GasBoundaryConditions bc;
+    std::string drag = "gidaspow";
+    int substeps = 1; // DEM steps per fluid step
+};
+
 struct Case {
     std::string file;          // path of the case file as given
     std::string resolved_toml; // the case after --set overrides, as TOML text
@@ -65,6 +77,7 @@ struct Case {
     TimeParams time;
     StabilityParams stability;
     decomposition::ParallelParams parallel;
+    GasCase gas;
     OutputParams output;
     CheckpointParams checkpoint;
     AnalysisParams analysis;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -142,6 +143,53 @@ config::Schema build_schema() {
                      .with_default("10"));
     parallel.add(Key::int3("ranks_per_axis", "[0, 1e6]", "ranks per axis; 0 = automatic")
                      .with_default("[0, 0, 0]"));
+
+    auto& gas = s.add_section("gas",
+                              "Gas phase and coupling (PHYSICS.md §2-3; docs/fluid.md). model = "
+                              "\"none\" is a DEM-only scene.",
+                              SectionKind::table, Presence::optional);
+    gas.add(Key::enumeration("model", {"none", "isothermal"},
+                             "none: no gas; isothermal: volume-averaged gas at one temperature, "
+                             "two-way coupled to the particles")
+                .with_default("\"none\""));
+    const std::vector<std::string> on = {"isothermal"};
+    gas.add(Key::int3("cells", "[1, 100000]", "grid cells per axis (cell >= 1.6 d_p advised)")
+                .when("model", on));
+    gas.add(Key::floating("dt_s", "s", "(0, inf)",
+                          "fluid time step, a whole multiple of time.dt_s (DEM sub-steps)")
+                .when("model", on));
+    gas.add(Key::floating("viscosity_pa_s", "Pa s", "(0, inf)", "dynamic viscosity μ_f")
+                .when("model", on));
+    gas.add(Key::floating("molar_mass_kg_kmol", "kg/kmol", "(0, inf)", "molar mass (N2: 28.013)")
+                .when("model", on));
+    gas.add(Key::floating("temperature_k", "K", "(0, inf)", "gas temperature").when("model", on));
+    gas.add(Key::floating("pressure_pa", "Pa", "(0, inf)",
+                          "thermodynamic pressure of the ideal-gas law")
+                .when("model", on));
+    gas.add(Key::enumeration("drag", {"gidaspow", "wen_yu", "ergun"}, "drag law (PHYSICS.md §3.2)")
+                .when("model", on));
+    gas.add(Key::enumeration("convection", {"upwind", "van_leer"},
+                             "convection scheme of the gas momentum")
+                .when("model", on)
+                .with_default("\"upwind\""));
+    gas.add(Key::floating("pressure_tolerance", "-", "(0, 1)",
+                          "relative residual of the pressure solve (hypre PCG + PFMG)")
+                .when("model", on)
+                .with_default("1e-8"));
+    for (const char* face : {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"}) {
+        const std::string f = face;
+        gas.add(Key::enumeration(
+                    f, {"no_slip", "free_slip", "velocity_inlet", "pressure_outlet", "periodic"},
+                    "gas boundary condition of the " + f +
+                        " face (periodic on the axes domain.periodic marks)")
+                    .when("model", on));
+        gas.add(Key::floating(f + "_velocity_m_s", "m/s", "[0, inf)",
+                              "superficial gas velocity into the domain through the " + f + " face")
+                    .when(f, {"velocity_inlet"}));
+        gas.add(
+            Key::floating(f + "_pressure_pa", "Pa", "(-inf, inf)", "pressure on the " + f + " face")
+                .when(f, {"pressure_outlet"}));
+    }
 
     auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
     output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
@@ -499,6 +547,8 @@ private:
         c.output.vtk_every = config::get_int(o, "vtk_every");
         c.output.status_every_s = config::get_float(o, "status_every_s");
 
+        gas(c);
+
         const toml::table& ck = sub_table(root_, "checkpoint");
         c.checkpoint.every_steps = config::get_int(ck, "every_steps");
         c.checkpoint.every_hours = config::get_float(ck, "every_hours");
@@ -518,6 +568,58 @@ private:
                       " must be a multiple of analysis.sample_every = " +
                       config::format_value(*an.get("sample_every")),
                   an.get("sample_every"));
+    }
+
+    void gas(Case& c) {
+        const toml::table& t = sub_table(root_, "gas");
+        if (config::get_string(t, "model") == "none") return;
+        auto& g = c.gas;
+        g.enabled = true;
+        const auto cells = config::get_int3(t, "cells");
+        for (int a = 0; a < 3; ++a)
+            g.cells[static_cast<std::size_t>(a)] = static_cast<int>(cells[a]);
+        auto& q = g.params;
+        q.dt = config::get_float(t, "dt_s");
+        q.viscosity = config::get_float(t, "viscosity_pa_s");
+        q.molar_mass = config::get_float(t, "molar_mass_kg_kmol");
+        q.temperature = config::get_float(t, "temperature_k");
+        q.p_thermo = config::get_float(t, "pressure_pa");
+        q.gravity = c.domain.gravity_m_s2;
+        q.convection = config::get_string(t, "convection") == "van_leer"
+                           ? fluid::ConvectionScheme::van_leer
+                           : fluid::ConvectionScheme::upwind;
+        q.pressure.tolerance = config::get_float(t, "pressure_tolerance");
+        g.drag = config::get_string(t, "drag");
+        const double ratio = q.dt / c.time.dt_s;
+        g.substeps = static_cast<int>(std::llround(ratio));
+        if (g.substeps < 1 || std::abs(ratio - g.substeps) > 1e-9 * ratio)
+            error(*t.get("dt_s"), "gas.dt_s = " + config::format_value(*t.get("dt_s")) +
+                                      " s must be a whole multiple of time.dt_s = " +
+                                      num(c.time.dt_s) + " s (the DEM sub-steps of a fluid step)");
+        const char* names[3][2] = {{"x_lo", "x_hi"}, {"y_lo", "y_hi"}, {"z_lo", "z_hi"}};
+        for (int a = 0; a < 3; ++a)
+            for (int side = 0; side < 2; ++side) {
+                const std::string f = names[a][side];
+                const std::string kind = config::get_string(t, f);
+                auto& bc = g.bc.face[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)];
+                using fluid::GasBcType;
+                bc.type = kind == "no_slip"           ? GasBcType::no_slip_wall
+                          : kind == "free_slip"       ? GasBcType::free_slip_wall
+                          : kind == "velocity_inlet"  ? GasBcType::velocity_inlet
+                          : kind == "pressure_outlet" ? GasBcType::pressure_outlet
+                                                      : GasBcType::periodic;
+                if (bc.type == GasBcType::velocity_inlet)
+                    bc.velocity = config::get_float(t, f + "_velocity_m_s");
+                if (bc.type == GasBcType::pressure_outlet)
+                    bc.pressure = config::get_float(t, f + "_pressure_pa");
+                const bool periodic = c.domain.periodic[static_cast<std::size_t>(a)];
+                if (periodic != (bc.type == GasBcType::periodic))
+                    error(*t.get(f),
+                          "gas." + f + " = \"" + kind + "\": " +
+                              (periodic ? "domain.periodic makes this axis periodic, so the face "
+                                          "must be \"periodic\""
+                                        : "\"periodic\" needs domain.periodic on this axis"));
+            }
     }
 
     struct Use {

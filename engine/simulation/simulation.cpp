@@ -2,6 +2,8 @@
 
 #include "base/error.hpp"
 #include "base/log.hpp"
+#include "coupling/dpvm.hpp"
+#include "grid/layout.hpp"
 #include "particles/insertion.hpp"
 #include "particles/integrator.hpp"
 #include "particles/spatial_sort.hpp"
@@ -43,6 +45,10 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     t_wall = m_timers.id("wall");
     t_guards = m_timers.id("guards");
     t_output = m_timers.id("output");
+    if (c.gas.enabled) {
+        t_coupling = m_timers.id("coupling");
+        t_fluid = m_timers.id("fluid");
+    }
 }
 
 // ---------------------------------------------------------------- set-up
@@ -70,7 +76,15 @@ void Simulation::insert_particles() {
                                  "the particles away from the walls");
         }
     m_range = 2 * m_rmax + m_skin;
-    m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
+    if (m_case.gas.enabled) {
+        // cut planes on cell faces: the gas cells of a block belong to its rank
+        const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
+        const auto cell = coupling::require_cell_size(geom, 2 * m_rmax);
+        if (!cell.message.empty()) log::warn(cell.message);
+        m_dec = grid::make_decomposition(geom, dom.periodic, m_range, m_comm);
+    } else {
+        m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
+    }
     if (m_size > 1) {
         // every rank holds the full list: a local histogram is the global one
         decomposition::CostHistogram h;
@@ -113,6 +127,15 @@ void Simulation::setup() {
     check_time_step();
     m_need_rebuild = true;
     task(t_neighbor, [&] { rebuild(); });
+    if (m_case.gas.enabled) {
+        const auto& dom = m_case.domain;
+        m_gas = std::make_unique<GasPhase>(
+            m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec);
+        m_gas->start(m_p);
+        if (m_size > 1)
+            log::info("gas phase: cut planes stay as balanced at the start (moving the gas "
+                      "fields with rebalanced cuts comes later)");
+    }
     compute_forces();
     check_health();
 }
@@ -142,6 +165,8 @@ void Simulation::step() {
     });
     ++m_step;
     m_time += m_dt;
+    if (m_gas && m_step % m_gas->substeps() == 0)
+        task(t_fluid, [&] { m_gas_report = m_gas->fluid_step(m_p); });
 }
 
 void Simulation::compute_forces() {
@@ -157,6 +182,7 @@ void Simulation::compute_forces() {
         task(t_wall, [&] {
             contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
         });
+    if (m_gas) task(t_coupling, [&] { m_gas->add_forces(m_p); });
 }
 
 void Simulation::rebuild() {
@@ -166,6 +192,7 @@ void Simulation::rebuild() {
     // load-balance cost of each owned particle: 1 (integration, lists) + 1.25 per contact it
     // takes part in (a contact costs ~2.5 particle integrations in the pair loop, measured on
     // the dense reference bed; each contact is shared by its two particles)
+    if (m_gas) m_gas->before_rebuild();
     std::vector<double> cost(m_p.n_owned(), 1.0);
     if (m_list.first.size() == m_p.n_local() + 1) {
         contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, records, owners);
@@ -182,7 +209,7 @@ void Simulation::rebuild() {
 
     // 2. periodic wrap; rebalance when the imbalance exceeds the threshold
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_p.x[i] = m_dec.wrap(m_p.x[i]);
-    if (m_size > 1 && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
+    if (m_size > 1 && !m_gas && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
         double c_local = std::accumulate(cost.begin(), cost.end(), 0.0), c_max = 0, c_sum = 0;
         MPI_Allreduce(&c_local, &c_max, 1, MPI_DOUBLE, MPI_MAX, m_comm);
         MPI_Allreduce(&c_local, &c_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm);
@@ -230,6 +257,7 @@ void Simulation::rebuild() {
 
     build_lists(table);
     ++m_rebuilds;
+    if (m_gas) m_gas->after_rebuild(m_p);
 }
 
 void Simulation::build_lists(const contact::HistoryTable& table) {
@@ -263,6 +291,10 @@ ResumeState Simulation::resume_state() const {
 }
 
 void Simulation::resume(const ResumeState& r) {
+    if (m_case.gas.enabled)
+        throw InputError(m_case.file +
+                         ": resuming a run with a gas phase is not supported yet (the gas state "
+                         "is not in the checkpoints); start the run again");
     m_step = r.step;
     m_time = r.time;
     m_rebuilds = r.rebuilds;

@@ -9,12 +9,14 @@
 #include "particles/neighbor_list.hpp"
 #include "particles/particle_store.hpp"
 #include "simulation/case.hpp"
+#include "simulation/gas_phase.hpp"
 #include "simulation/scene.hpp"
 
 #include <mpi.h>
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -94,6 +96,9 @@ public:
     TaskTimers& timers() { return m_timers; } // services add their tasks to the same table
     const std::vector<std::string>& material_names() const { return m_material_names; }
     const Thermo& last_thermo() const { return m_last_thermo; }
+    /// The gas phase, or nullptr in a DEM-only scene.
+    const GasPhase* gas() const { return m_gas.get(); }
+    const fluid::GasStepReport& last_gas_step() const { return m_gas_report; }
 
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
     void check_health();
@@ -125,6 +130,8 @@ private:
     contact::WallContacts m_wall_contacts;
     contact::PairHistory m_shear; // aligned with m_list.nbr
     contact::ContactStats m_stats;
+    std::unique_ptr<GasPhase> m_gas; // the gas phase when the scene has one
+    fluid::GasStepReport m_gas_report;
     Thermo m_last_thermo;
 
     double m_dt = 0, m_skin = 0, m_range = 0, m_rmax = 0;
@@ -136,7 +143,7 @@ private:
     double m_overlap_warned = 0;
 
     TaskTimers m_timers;
-    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output;
+    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output, t_coupling, t_fluid;
 };
 
 } // namespace pyrobed::simulation

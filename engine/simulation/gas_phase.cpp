@@ -1,0 +1,64 @@
+#include "simulation/gas_phase.hpp"
+
+#include "base/error.hpp"
+
+namespace pyrobed::simulation {
+
+namespace {
+std::array<grid::Field, 3> face_fields(const grid::Layout& l) {
+    return {grid::Field(l, grid::Stagger::face_x), grid::Field(l, grid::Stagger::face_y),
+            grid::Field(l, grid::Stagger::face_z)};
+}
+} // namespace
+
+GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
+                   const decomposition::Decomposition& dec)
+    : m_layout(geometry, dec, 2)
+    , m_solver(m_layout, c.params, c.bc)
+    , m_state(m_solver.make_state(1.0, 0.0))
+    , m_coupling(m_layout, coupling::drag_law_from_name(c.drag), c.substeps)
+    , m_eps_s(m_layout, grid::Stagger::cell)
+    , m_k(face_fields(m_layout))
+    , m_s(face_fields(m_layout))
+    , m_substeps(c.substeps) {}
+
+void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
+    m_coupling.map(p);
+    m_coupling.deposit_solid_fraction(p, m_eps_s);
+    grid::Field::for_each(m_layout.owned_cells(), [&](int i, int j, int k) {
+        const double eps = 1.0 - m_eps_s(i, j, k);
+        if (!(eps > 0.0))
+            throw NumericalError("gas volume fraction " + std::to_string(eps) + " in cell (" +
+                                 std::to_string(i) + ", " + std::to_string(j) + ", " +
+                                 std::to_string(k) +
+                                 "): the particles in it fill more than the cell. Likely "
+                                 "cause: cells too small for the particles or an extreme "
+                                 "overlap; remedy: coarser gas.cells");
+        m_state.eps_f(i, j, k) = eps;
+    });
+}
+
+void GasPhase::start(const particles::ParticleStore& p) {
+    update_volume_fraction(p);
+    // both levels of ε_f start equal: no spurious ∂ε_f/∂t in the first step
+    m_state.eps_f_prev = m_state.eps_f;
+    m_solver.complete_ghosts(m_state);
+    const auto check = m_solver.check_time_step(m_state);
+    if (!check.ok()) throw InputError("gas.dt_s: " + fluid::describe_time_step(check));
+    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
+                          m_solver.params().viscosity);
+}
+
+fluid::GasStepReport GasPhase::fluid_step(const particles::ParticleStore& p) {
+    m_coupling.deposit_exchange(m_k, m_s); // averages of the sub-steps just done
+    update_volume_fraction(p);             // ε_f at the new level
+    fluid::CouplingInputs in;
+    in.drag_coefficient = &m_k;
+    in.drag_source = &m_s;
+    const auto report = m_solver.step(m_state, in);
+    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
+                          m_solver.params().viscosity);
+    return report;
+}
+
+} // namespace pyrobed::simulation

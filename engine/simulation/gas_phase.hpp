@@ -1,0 +1,50 @@
+#pragma once
+// The gas phase of a scene and its two-way coupling to the particles (ARCHITECTURE.md §3):
+// every DEM sub-step the particles feel drag and the pressure gradient of the gas frozen at the
+// last fluid step; every n sub-steps the sub-step-averaged momentum exchange and the new ε_s go
+// to the gas, which takes one fluid step and is sampled at the particles again.
+#include "coupling/particle_gas.hpp"
+#include "fluid/gas_solver.hpp"
+#include "simulation/case.hpp"
+
+#include <memory>
+
+namespace pyrobed::simulation {
+
+class GasPhase {
+public:
+    /// The cut planes of dec must lie on cell faces (grid::make_decomposition).
+    GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
+             const decomposition::Decomposition& dec);
+
+    /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
+    /// first steps); samples the gas at the particles.
+    void start(const particles::ParticleStore& p);
+    /// Drag and pressure-gradient forces on the owned particles (every DEM sub-step).
+    void add_forces(particles::ParticleStore& p) { m_coupling.add_forces(p); }
+    /// Around a neighbour rebuild (particles migrate and are reordered).
+    void before_rebuild() { m_coupling.flush(); }
+    void after_rebuild(const particles::ParticleStore& p) { m_coupling.resample(p); }
+    /// One fluid step after the sub-steps; returns the solver's report.
+    fluid::GasStepReport fluid_step(const particles::ParticleStore& p);
+
+    const fluid::GasState& state() const { return m_state; }
+    const fluid::GasSolver& solver() const { return m_solver; }
+    const grid::Layout& layout() const { return m_layout; }
+    int substeps() const { return m_substeps; }
+    /// This rank's Σ drag on owned particles averaged over the last fluid step's sub-steps (N).
+    Vec3 mean_drag() const { return m_coupling.mean_drag(); }
+
+private:
+    void update_volume_fraction(const particles::ParticleStore& p);
+
+    grid::Layout m_layout;
+    fluid::GasSolver m_solver;
+    fluid::GasState m_state;
+    coupling::ParticleGasCoupling m_coupling;
+    grid::Field m_eps_s;
+    std::array<grid::Field, 3> m_k, m_s;
+    int m_substeps = 1;
+};
+
+} // namespace pyrobed::simulation
