@@ -70,7 +70,7 @@ set_tests_properties(verify_settling_np1 verify_settling_np2 PROPERTIES
 
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
-foreach(module checkpoint vtkio insitu monitor service grid coupling fluid)
+foreach(module checkpoint vtkio insitu monitor service grid coupling fluid cfd_dem)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,108 @@
+// The coupled CFD-DEM step (simulation with [gas]) at 1-4 ranks: a small fluidized bed gives the
+// same particle states on every rank count, and the gas mass in a closed box stays constant
+// while the particles move.
+#include "support/scene.hpp"
+
+#include "simulation/simulation.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace pyrobed;
+
+namespace {
+
+int world_rank() {
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+}
+int world_size() {
+    int s = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &s);
+    return s;
+}
+
+/// 0.5 mm sand in a 6 x 2 x 24 mm column of 1 mm cells, gas through the bottom at `inlet`
+/// m/s (0 = closed box), N2 at 773 K; fluid step 1e-5 s = 10 DEM steps.
+testing::Scene bed(long steps, double inlet) {
+    testing::Scene s;
+    s.hi[0] = 0.006;
+    s.hi[1] = 0.002;
+    s.hi[2] = 0.024;
+    s.g[2] = -9.81;
+    s.density = 2649;
+    s.pair = {1600, 0.9, 0.1, 2.0 / 7.0, 0.5};
+    s.wall = s.pair;
+    s.dt = 1e-6;
+    s.steps = steps;
+    s.skin = 5e-5;
+    const double lo[3] = {0.0003, 0.0003, 0.0003}, hi[3] = {0.0057, 0.0017, 0.006};
+    s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
+    s.inserts += "box_lo_m = " + testing::vec(lo) + "\nbox_hi_m = " + testing::vec(hi);
+    s.inserts += "\nspacing_m = 0.00055\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.05\n";
+    s.extra = "[gas]\nmodel = \"isothermal\"\ncells = [6, 2, 24]\ndt_s = 1e-5\n"
+              "viscosity_pa_s = 3.58e-5\nmolar_mass_kg_kmol = 28.013\ntemperature_k = 773.0\n"
+              "pressure_pa = 101325.0\ndrag = \"gidaspow\"\npressure_tolerance = 1e-12\n"
+              "x_lo = \"no_slip\"\nx_hi = \"no_slip\"\ny_lo = \"no_slip\"\ny_hi = \"no_slip\"\n";
+    if (inlet > 0)
+        s.extra += "z_lo = \"velocity_inlet\"\nz_lo_velocity_m_s = " + testing::g17(inlet) +
+                   "\nz_hi = \"pressure_outlet\"\nz_hi_pressure_pa = 0.0\n";
+    else
+        s.extra += "z_lo = \"no_slip\"\nz_hi = \"no_slip\"\n";
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("a fluidized bed gives the same particle states on 1..4 ranks", "[mpi]") {
+    // 50 fluid steps (500 DEM steps) at twice U_mf; the pressure solve runs to 1e-12, so the
+    // rank count changes results by round-off in the force and cell sums only; the issue's
+    // bound is 1e-8 relative.
+    const auto c = testing::make_case(bed(500, 0.3));
+    simulation::GatheredState ref;
+    for (int ranks = 1; ranks <= world_size(); ++ranks) {
+        MPI_Comm sub = MPI_COMM_NULL;
+        MPI_Comm_split(MPI_COMM_WORLD, world_rank() < ranks ? 0 : MPI_UNDEFINED, world_rank(),
+                       &sub);
+        simulation::GatheredState g;
+        if (sub != MPI_COMM_NULL) {
+            simulation::Simulation sim(c, sub);
+            sim.setup();
+            for (long k = 0; k < c.time.steps; ++k) sim.step();
+            g = sim.gather();
+            MPI_Comm_free(&sub);
+        }
+        if (world_rank() != 0) continue;
+        CHECK(g.id.size() > 200);
+        if (ranks == 1) {
+            ref = g;
+            continue;
+        }
+        const double ex = testing::max_rel(ref.x, g.x), ev = testing::max_rel(ref.v, g.v);
+        WARN(ranks << " ranks vs 1: relative difference x " << ex << ", v " << ev);
+        CHECK(ex < 1e-8);
+        CHECK(ev < 1e-8);
+    }
+}
+
+TEST_CASE("gas mass in a closed box stays constant while particles move", "[mpi]") {
+    // no inlet, no outlet: Σ ε_f ρ_f V changes only through round-off (1e-12 per step, the
+    // issue's bound) although ε_f changes in every cell the particles cross
+    const auto c = testing::make_case(bed(300, 0.0));
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    const auto* gas = sim.gas();
+    REQUIRE(gas != nullptr);
+    double m0 = gas->solver().gas_mass(gas->state()), worst = 0;
+    for (long k = 0; k < c.time.steps; ++k) {
+        sim.step();
+        if ((k + 1) % gas->substeps() != 0) continue;
+        const double m = gas->solver().gas_mass(gas->state());
+        worst = std::max(worst, std::abs(m - m0) / m0);
+        m0 = m;
+    }
+    WARN("largest relative gas-mass change per fluid step: " << worst);
+    CHECK(worst < 1e-12);
+}
