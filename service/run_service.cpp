@@ -9,6 +9,7 @@
 #include "insitu/analysis_server.hpp"
 #include "monitor/live_status.hpp"
 #include "service/checkpoints.hpp"
+#include "service/gas_vtk.hpp"
 #include "service/simulation_state.hpp"
 #include "service/vtk_output.hpp"
 #include "simulation/simulation.hpp"
@@ -244,7 +245,10 @@ private:
             read_checkpoint(found.found->path, m_registry, m_comms.sim);
             m_link->restore_state(m_restored_blob);
             m_last_ckpt_step = m_sim.step_count();
-            if (m_comms.sim_rank == 0) truncate_series(m_opt.run_dir + "/vtk", m_sim.time());
+            if (m_comms.sim_rank == 0) {
+                truncate_series(m_opt.run_dir + "/vtk", m_sim.time());
+                truncate_gas_series(m_opt.run_dir + "/vtk", m_sim.time());
+            }
         } else {
             m_sim.setup();
             emit_records(); // step 0
@@ -299,6 +303,9 @@ private:
     void emit_records() {
         ScopedTimer timer(m_sim.timers(), t_analysis);
         const std::int64_t step = m_sim.step_count();
+        const auto vtk_every = m_case.output.vtk_every;
+        if (m_sim.gas() && vtk_every > 0 && step % vtk_every == 0)
+            write_gas_vtk(m_opt.run_dir + "/vtk", step, m_sim.time(), *m_sim.gas(), m_comms.sim);
         const auto& p = m_sim.particles();
         const std::size_t n = p.n_owned();
         for (KindId kind : {KindId::particle_sample, KindId::particle_snapshot}) {

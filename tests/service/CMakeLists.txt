@@ -4,6 +4,7 @@ add_executable(test_service ../support/mpi_main.cpp test_checkpoint_resume.cpp t
 target_include_directories(test_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(test_service PRIVATE pyrobed::service pyrobed::checkpoint VTK::CommonCore
   VTK::CommonDataModel VTK::IOXML Catch2::Catch2 pyrobed_warnings)
+target_compile_definitions(test_service PRIVATE PYROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 foreach(np 1 2 3 4)
   add_test(NAME service_np${np}
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}

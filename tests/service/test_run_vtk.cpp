@@ -8,16 +8,22 @@
 #include "checkpoint/rotation.hpp"
 #include "service/run_service.hpp"
 #include "service/vtk_output.hpp"
+#include "simulation/case_schema.hpp"
 
 #include <catch2/catch.hpp>
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
+#include <vtkRectilinearGrid.h>
 #include <vtkXMLPPolyDataReader.h>
+#include <vtkXMLPRectilinearGridReader.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 using namespace pyrobed;
 namespace fs = std::filesystem;
@@ -119,4 +125,44 @@ TEST_CASE("VTK of a run and of its checkpoint hold the checkpointed particle sta
     CHECK(fs::exists(run / "vtk" / "particles_000000000150.pvtp"));
     CHECK(fs::exists(run / "analysis" / "analysis.h5"));
     CHECK(fs::exists(run / "live" / "status.json"));
+}
+
+TEST_CASE("gas VTK of a coupled run holds the gas fields (solid volume from ε_f)", "[mpi]") {
+    // the settling-grain verification case, 1,000 steps: Σ (1 - ε_f) V_cell over the .pvtr's
+    // cells equals the grain's volume (DPVM conserves it; the VTK data are Float64: 1e-12)
+    const std::string file =
+        std::string(PYROBED_SOURCE_DIR) + "/cases/verify/settling_sand_50um.toml";
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const auto c =
+        simulation::parse_case(text.str(), file, {"time.steps=1000", "output.vtk_every=1000"});
+    const int size = comm_size(MPI_COMM_WORLD);
+    const fs::path run = fs::absolute("run_gas_vtk_np" + std::to_string(size));
+    if (comm_rank(MPI_COMM_WORLD) == 0) fs::remove_all(run);
+    MPI_Barrier(MPI_COMM_WORLD);
+    Comms comms = split_world(0);
+    service::RunOptions o;
+    o.run_dir = run.string();
+    CHECK(service::run_case(c, comms, o) == service::RunEnd::finished);
+    free_comms(comms);
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (comm_rank(MPI_COMM_WORLD) != 0) return;
+
+    vtkNew<vtkXMLPRectilinearGridReader> reader;
+    const std::string pvtr = (run / "vtk" / "fluid_000000001000.pvtr").string();
+    reader->SetFileName(pvtr.c_str());
+    reader->Update();
+    REQUIRE(reader->GetErrorCode() == 0);
+    vtkRectilinearGrid* grid = reader->GetOutput();
+    REQUIRE(grid->GetNumberOfCells() == 4 * 4 * 16);
+    vtkDataArray* eps = grid->GetCellData()->GetArray("eps_f");
+    REQUIRE(eps != nullptr);
+    REQUIRE(grid->GetCellData()->GetArray("velocity") != nullptr);
+    double solid = 0;
+    for (vtkIdType i = 0; i < grid->GetNumberOfCells(); ++i) solid += 1.0 - eps->GetComponent(i, 0);
+    const double cell = 1e-3 * 1e-3 * 1e-3, r = 25e-6;
+    const double vp = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    CHECK(std::abs(solid * cell - vp) < 1e-9 * vp);
+    CHECK(fs::exists(run / "vtk" / "fluid.pvd"));
 }
