@@ -3,6 +3,7 @@
 # live status. The engine modules below it know nothing of files or analysis ranks.
 add_library(pyrobed_service
   checkpoints.cpp
+  gas_state_section.cpp
   gas_vtk.cpp
   run_service.cpp
   vtk_output.cpp

@@ -9,6 +9,7 @@
 #include "insitu/analysis_server.hpp"
 #include "monitor/live_status.hpp"
 #include "service/checkpoints.hpp"
+#include "service/gas_state_section.hpp"
 #include "service/gas_vtk.hpp"
 #include "service/simulation_state.hpp"
 #include "service/vtk_output.hpp"
@@ -176,6 +177,7 @@ public:
             analysis_config(c, o.run_dir, static_cast<int>(simulation::material_names(c).size())),
             make_hooks(c, comms, o.run_dir, status));
         m_registry.add(simulation_section(m_sim, comms.sim));
+        if (c.gas.enabled) m_registry.add(gas_section(m_sim));
         m_registry.add({"analysis",
                         [this](checkpoint::Writer& w) {
                             const auto blob = m_link->collect_state(m_sim.step_count());
@@ -270,9 +272,15 @@ private:
         emit_records();
         const auto& ck = m_case.checkpoint;
         const std::int64_t step = m_sim.step_count();
-        const bool stop = (req & request_stop) != 0;
-        const bool due = (ck.every_steps > 0 && step % ck.every_steps == 0) ||
-                         (req & request_checkpoint) || stop;
+        // a gas run checkpoints on fluid-step boundaries only (nothing of the coupling is
+        // pending there): a trigger between them waits for the next boundary
+        m_pending_stop |= (req & request_stop) != 0;
+        m_pending_ckpt |=
+            (ck.every_steps > 0 && step % ck.every_steps == 0) || (req & request_checkpoint) != 0;
+        const bool boundary = !m_sim.gas() || step % m_sim.gas()->substeps() == 0;
+        const bool stop = m_pending_stop && boundary;
+        const bool due = (m_pending_ckpt || m_pending_stop) && boundary;
+        if (due) m_pending_ckpt = false;
         if (due) {
             if (stop) {
                 const int sig = m_stop_signal;
@@ -470,6 +478,7 @@ private:
     double m_loop_seconds = 0, m_ckpt_seconds = 0;
     std::uintmax_t m_ckpt_bytes = 0;
     int m_ckpt_count = 0, m_stop_signal = 0;
+    bool m_pending_ckpt = false, m_pending_stop = false;
     std::int64_t m_last_ckpt_step = -1, m_status_step = 0, m_first_step = 0;
 };
 

@@ -596,6 +596,11 @@ private:
             error(*t.get("dt_s"), "gas.dt_s = " + config::format_value(*t.get("dt_s")) +
                                       " s must be a whole multiple of time.dt_s = " +
                                       num(c.time.dt_s) + " s (the DEM sub-steps of a fluid step)");
+        if (g.substeps >= 1 && c.time.steps % g.substeps != 0)
+            error(*t.get("dt_s"),
+                  "time.steps = " + std::to_string(c.time.steps) +
+                      " must be a whole number of fluid steps (gas.dt_s / time.dt_s = " +
+                      std::to_string(g.substeps) + " DEM steps each)");
         const char* names[3][2] = {{"x_lo", "x_hi"}, {"y_lo", "y_hi"}, {"z_lo", "z_hi"}};
         for (int a = 0; a < 3; ++a)
             for (int side = 0; side < 2; ++side) {

@@ -49,6 +49,13 @@ void GasPhase::start(const particles::ParticleStore& p) {
                           m_solver.params().viscosity);
 }
 
+void GasPhase::restart(const particles::ParticleStore& p) {
+    m_solver.complete_ghosts(m_state);
+    m_coupling.map(p);
+    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
+                          m_solver.params().viscosity);
+}
+
 fluid::GasStepReport GasPhase::fluid_step(const particles::ParticleStore& p) {
     m_coupling.deposit_exchange(m_k, m_s); // averages of the sub-steps just done
     update_volume_fraction(p);             // ε_f at the new level

@@ -29,6 +29,11 @@ public:
     fluid::GasStepReport fluid_step(const particles::ParticleStore& p);
 
     const fluid::GasState& state() const { return m_state; }
+    /// Checkpoint restore: the caller fills the owned entries of state(), then calls
+    /// restart(), which completes the ghosts and samples the gas at the particles (a
+    /// checkpoint sits on a fluid-step boundary, so nothing else is pending).
+    fluid::GasState& state() { return m_state; }
+    void restart(const particles::ParticleStore& p);
     const fluid::GasSolver& solver() const { return m_solver; }
     const grid::Layout& layout() const { return m_layout; }
     int substeps() const { return m_substeps; }

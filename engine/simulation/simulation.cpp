@@ -291,10 +291,7 @@ ResumeState Simulation::resume_state() const {
 }
 
 void Simulation::resume(const ResumeState& r) {
-    if (m_case.gas.enabled)
-        throw InputError(m_case.file +
-                         ": resuming a run with a gas phase is not supported yet (the gas state "
-                         "is not in the checkpoints); start the run again");
+
     m_step = r.step;
     m_time = r.time;
     m_rebuilds = r.rebuilds;
@@ -305,7 +302,10 @@ void Simulation::resume(const ResumeState& r) {
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
     m_range = 2 * m_rmax + m_skin;
     const auto& dom = m_case.domain;
-    m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
+    const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
+    m_dec = m_case.gas.enabled
+                ? grid::make_decomposition(geom, dom.periodic, m_range, m_comm)
+                : decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);
     check_time_step();
     contact::HistoryTable table;
     table.assign(r.history);
@@ -334,6 +334,8 @@ void Simulation::resume(const ResumeState& r) {
         }
         task(t_neighbor, [&] { build_lists(table); });
     }
+    // the gas state itself comes from the checkpoint's gas section (GasPhase::restart)
+    if (m_case.gas.enabled) m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec);
     check_health();
 }
 

@@ -98,6 +98,7 @@ public:
     const Thermo& last_thermo() const { return m_last_thermo; }
     /// The gas phase, or nullptr in a DEM-only scene.
     const GasPhase* gas() const { return m_gas.get(); }
+    GasPhase* gas() { return m_gas.get(); }
     const fluid::GasStepReport& last_gas_step() const { return m_gas_report; }
 
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.

@@ -59,9 +59,16 @@ run(["resume", b, "--set", f"time.steps={N}"])
 ckpt = lambda d, s: os.path.join(d, "checkpoints", f"checkpoint_{s:012d}.h5")
 fails = 0
 pa, pb = datasets(ckpt(a, N), "particles"), datasets(ckpt(b, N), "particles")
+with h5py.File(ckpt(a, N), "r") as f:
+    has_gas = "gas" in f
+if has_gas:  # gas runs: the gas fields too
+    for k, v in datasets(ckpt(a, N), "gas").items():
+        pa["gas/" + k] = v
+    for k, v in datasets(ckpt(b, N), "gas").items():
+        pb["gas/" + k] = v
 for name in sorted(pa):
     if not np.array_equal(pa[name], pb[name]):
-        print(f"particles/{name}: differs between the whole and the resumed run")
+        print(f"{name}: differs between the whole and the resumed run")
         fails += 1
 ra = datasets(os.path.join(a, "analysis", "analysis.h5"), "/")
 rb = datasets(os.path.join(b, "analysis", "analysis.h5"), "/")
