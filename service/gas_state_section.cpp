@@ -64,7 +64,7 @@ void load(simulation::Simulation& sim, checkpoint::Reader& r) {
             if (own.contains(c)) (*f)(c) = val[q];
         }
     }
-    sim.gas()->restart(sim.particles());
+    sim.gas()->restart();
 }
 
 } // namespace

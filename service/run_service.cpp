@@ -272,15 +272,9 @@ private:
         emit_records();
         const auto& ck = m_case.checkpoint;
         const std::int64_t step = m_sim.step_count();
-        // a gas run checkpoints on fluid-step boundaries only (nothing of the coupling is
-        // pending there): a trigger between them waits for the next boundary
-        m_pending_stop |= (req & request_stop) != 0;
-        m_pending_ckpt |=
-            (ck.every_steps > 0 && step % ck.every_steps == 0) || (req & request_checkpoint) != 0;
-        const bool boundary = !m_sim.gas() || step % m_sim.gas()->substeps() == 0;
-        const bool stop = m_pending_stop && boundary;
-        const bool due = (m_pending_ckpt || m_pending_stop) && boundary;
-        if (due) m_pending_ckpt = false;
+        const bool stop = (req & request_stop) != 0;
+        const bool due = (ck.every_steps > 0 && step % ck.every_steps == 0) ||
+                         (req & request_checkpoint) || stop;
         if (due) {
             if (stop) {
                 const int sig = m_stop_signal;
@@ -478,7 +472,6 @@ private:
     double m_loop_seconds = 0, m_ckpt_seconds = 0;
     std::uintmax_t m_ckpt_bytes = 0;
     int m_ckpt_count = 0, m_stop_signal = 0;
-    bool m_pending_ckpt = false, m_pending_stop = false;
     std::int64_t m_last_ckpt_step = -1, m_status_step = 0, m_first_step = 0;
 };
 

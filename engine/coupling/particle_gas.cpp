@@ -34,44 +34,22 @@ ScalarSource source_of(const grid::Field& f) {
 
 } // namespace
 
-ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps)
+ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
+                                         double viscosity)
     : m_layout(layout)
     , m_mapper(layout.geometry(), layout.periodic())
     , m_law(law)
     , m_substeps(substeps)
-    , m_k_cell(layout, grid::Stagger::cell)
-    , m_s_cell{grid::Field(layout, grid::Stagger::cell), grid::Field(layout, grid::Stagger::cell),
-               grid::Field(layout, grid::Stagger::cell)} {
+    , m_mu(viscosity) {
     PYROBED_VERIFY(substeps >= 1, "coupling: " << substeps << " sub-steps per fluid step");
 }
 
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
+    PYROBED_VERIFY(p.gas_velocity.size() >= n, "coupling: the particle store has no gas fields");
     m_stencils.resize(n);
     compute_stencils(m_mapper, std::span<const Vec3>(p.x.data(), n),
                      std::span<const double>(p.radius.data(), n), m_stencils);
-    m_sum_k.assign(n, 0.0);
-    m_sum_kv.assign(n, Vec3{});
-    m_sum_drag.assign(n, Vec3{});
-}
-
-void ParticleGasCoupling::flush() {
-    const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
-    deposit_scalar(m_stencils, m_sum_k, w, sink_of(m_k_cell));
-    VectorSink vs{window_of(m_k_cell),
-                  {m_s_cell[0].data(), m_s_cell[0].size()},
-                  {m_s_cell[1].data(), m_s_cell[1].size()},
-                  {m_s_cell[2].data(), m_s_cell[2].size()}};
-    deposit_vector(m_stencils, m_sum_kv, w, vs);
-    for (const Vec3& f : m_sum_drag) m_drag_acc += (1.0 / m_substeps) * f;
-    std::fill(m_sum_k.begin(), m_sum_k.end(), 0.0);
-    std::fill(m_sum_kv.begin(), m_sum_kv.end(), Vec3{});
-    std::fill(m_sum_drag.begin(), m_sum_drag.end(), Vec3{});
-}
-
-void ParticleGasCoupling::resample(const particles::ParticleStore& p) {
-    map(p);
-    if (m_gas_eps) sample_gas(*m_gas_eps, *m_gas_rho, *m_gas_p, *m_gas_u, m_mu);
 }
 
 void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore& p,
@@ -84,24 +62,17 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
     grid::exchange(eps_s);
 }
 
-void ParticleGasCoupling::sample_gas(const grid::Field& eps_f, const grid::Field& rho_f,
-                                     const grid::Field& p, const std::array<grid::Field, 3>& u,
-                                     double mu) {
-    const std::size_t n = m_stencils.size();
-    m_uf.resize(n);
-    m_gradp.resize(n);
-    m_eps_f.resize(n);
-    m_rho_f.resize(n);
-    m_mu = mu;
-    m_gas_eps = &eps_f, m_gas_rho = &rho_f, m_gas_p = &p, m_gas_u = &u;
-    const ScalarSource se = source_of(eps_f), sr = source_of(rho_f), sp = source_of(p);
+void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
+                                     const grid::Field& rho_f, const grid::Field& pressure,
+                                     const std::array<grid::Field, 3>& u) const {
+    const ScalarSource se = source_of(eps_f), sr = source_of(rho_f), sp = source_of(pressure);
     const ScalarSource su[3] = {source_of(u[0]), source_of(u[1]), source_of(u[2])};
     const Vec3 h = m_layout.geometry().spacing();
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < m_stencils.size(); ++i) {
         const DpvmStencil& s = m_stencils[i];
-        m_eps_f[i] = interpolate_scalar(s, se);
-        m_rho_f[i] = interpolate_scalar(s, sr);
-        m_uf[i] = interpolate_face_velocity(s, su[0], su[1], su[2]);
+        p.gas_volume_fraction[i] = interpolate_scalar(s, se);
+        p.gas_density[i] = interpolate_scalar(s, sr);
+        p.gas_velocity[i] = interpolate_face_velocity(s, su[0], su[1], su[2]);
         // ∇p on the faces (p(c) - p(c - e_d)) / h_d, averaged to cells like the velocity
         for (int d = 0; d < 3; ++d) {
             auto face_grad = [&](const Index3& f) {
@@ -109,32 +80,50 @@ void ParticleGasCoupling::sample_gas(const grid::Field& eps_f, const grid::Field
                 --below[static_cast<std::size_t>(d)];
                 return (sp(f) - sp(below)) / h[d];
             };
-            m_gradp[i][d] = interpolate_face_component(s, d, face_grad);
+            p.gas_pressure_gradient[i][d] = interpolate_face_component(s, d, face_grad);
         }
     }
 }
 
-void ParticleGasCoupling::add_forces(particles::ParticleStore& p) {
-    const std::size_t n = m_stencils.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        const Vec3 slip = m_uf[i] - p.v[i];
+void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        const Vec3 slip = p.gas_velocity[i] - p.v[i];
         const double r = p.radius[i];
         const double vol = sphere_volume(r);
-        const DragInput in{m_eps_f[i], m_rho_f[i], m_mu, 2 * r, norm(slip)};
+        const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], m_mu, 2 * r, norm(slip)};
         const double k = evaluate_drag(m_law, in, vol).particle_coefficient;
         const Vec3 drag = k * slip;
-        p.force[i] += drag - vol * m_gradp[i];
-        m_sum_k[i] += k;
-        m_sum_kv[i] += k * p.v[i];
-        m_sum_drag[i] += drag;
+        p.force[i] += drag - vol * p.gas_pressure_gradient[i];
+        p.drag_coefficient_sum[i] += k;
+        p.drag_momentum_sum[i] += k * p.v[i];
+        p.drag_force_sum[i] += drag;
     }
 }
 
-void ParticleGasCoupling::deposit_exchange(std::array<grid::Field, 3>& K_face,
+void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
+                                           std::array<grid::Field, 3>& K_face,
                                            std::array<grid::Field, 3>& S_face) {
-    flush();
-    grid::Field& k_cell = m_k_cell;
-    auto& s_cell = m_s_cell;
+    const std::size_t n = m_stencils.size();
+    const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
+    grid::Field k_cell(m_layout, grid::Stagger::cell);
+    std::array<grid::Field, 3> s_cell{grid::Field(m_layout, grid::Stagger::cell),
+                                      grid::Field(m_layout, grid::Stagger::cell),
+                                      grid::Field(m_layout, grid::Stagger::cell)};
+    deposit_scalar(m_stencils, std::span<const double>(p.drag_coefficient_sum.data(), n), w,
+                   sink_of(k_cell));
+    VectorSink vs{window_of(k_cell),
+                  {s_cell[0].data(), s_cell[0].size()},
+                  {s_cell[1].data(), s_cell[1].size()},
+                  {s_cell[2].data(), s_cell[2].size()}};
+    deposit_vector(m_stencils, std::span<const Vec3>(p.drag_momentum_sum.data(), n), w, vs);
+    m_mean_drag = {};
+    for (std::size_t i = 0; i < n; ++i) m_mean_drag += (1.0 / m_substeps) * p.drag_force_sum[i];
+    std::fill(p.drag_coefficient_sum.begin(),
+              p.drag_coefficient_sum.begin() + static_cast<std::ptrdiff_t>(n), 0.0);
+    std::fill(p.drag_momentum_sum.begin(),
+              p.drag_momentum_sum.begin() + static_cast<std::ptrdiff_t>(n), Vec3{});
+    std::fill(p.drag_force_sum.begin(), p.drag_force_sum.begin() + static_cast<std::ptrdiff_t>(n),
+              Vec3{});
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
@@ -163,10 +152,6 @@ void ParticleGasCoupling::deposit_exchange(std::array<grid::Field, 3>& K_face,
         grid::exchange(kf);
         grid::exchange(sf);
     }
-    k_cell.fill(0.0);
-    for (auto& f : s_cell) f.fill(0.0);
-    m_mean_drag = m_drag_acc;
-    m_drag_acc = {};
 }
 
 } // namespace pyrobed::coupling

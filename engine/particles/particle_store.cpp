@@ -6,7 +6,7 @@
 
 namespace pyrobed::particles {
 
-ParticleStore::ParticleStore() {
+ParticleStore::ParticleStore(bool gas) {
     using G = GhostMode;
     //            name          unit        migrates ghost           ckpt   export
     m_fields = {
@@ -23,6 +23,19 @@ ParticleStore::ParticleStore() {
         {{"torque", "N m", true, G::none, true, false}, &torque},
         {{"x_at_build", "m", false, G::none, true, false}, &x_at_build},
     };
+    if (!gas) return;
+    // the gas at the particle, frozen over a fluid step, and the sub-step sums of the drag for
+    // the gas: they travel with the particle, so neighbour rebuilds never touch the coupling
+    const std::vector<FieldEntry> coupling = {
+        {{"gas_velocity", "m/s", true, G::none, true, false}, &gas_velocity},
+        {{"gas_pressure_gradient", "Pa/m", true, G::none, true, false}, &gas_pressure_gradient},
+        {{"gas_volume_fraction", "-", true, G::none, true, false}, &gas_volume_fraction},
+        {{"gas_density", "kg/m3", true, G::none, true, false}, &gas_density},
+        {{"drag_coefficient_sum", "kg/s", true, G::none, true, false}, &drag_coefficient_sum},
+        {{"drag_momentum_sum", "N", true, G::none, true, false}, &drag_momentum_sum},
+        {{"drag_force_sum", "N", true, G::none, true, false}, &drag_force_sum},
+    };
+    m_fields.insert(m_fields.end(), coupling.begin(), coupling.end());
 }
 
 const FieldEntry* ParticleStore::field(const std::string& name) const {

@@ -37,7 +37,8 @@ struct FieldEntry {
 
 class ParticleStore {
 public:
-    ParticleStore();
+    /// gas: also the per-particle coupling fields (scenes with a gas phase).
+    explicit ParticleStore(bool gas = false);
     ParticleStore(const ParticleStore&) = delete;
     ParticleStore& operator=(const ParticleStore&) = delete;
 
@@ -54,6 +55,14 @@ public:
     std::vector<Vec3> force;            // N (scratch, recomputed every step)
     std::vector<Vec3> torque;           // N m (scratch)
     std::vector<Vec3> x_at_build;       // position at the last neighbour-list build, m
+    // coupling (gas scenes only; empty otherwise)
+    std::vector<Vec3> gas_velocity;           // u_f at the particle, frozen per fluid step, m/s
+    std::vector<Vec3> gas_pressure_gradient;  // ∇p at the particle, Pa/m
+    std::vector<double> gas_volume_fraction;  // ε_f at the particle
+    std::vector<double> gas_density;          // ρ_f at the particle, kg/m³
+    std::vector<double> drag_coefficient_sum; // Σ over sub-steps of K = V β/ε_s, kg/s
+    std::vector<Vec3> drag_momentum_sum;      // Σ K v, N
+    std::vector<Vec3> drag_force_sum;         // Σ K (u_f − v), N
 
     const std::vector<FieldEntry>& fields() const { return m_fields; }
     const FieldEntry* field(const std::string& name) const;

@@ -16,7 +16,7 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
     : m_layout(geometry, dec, 2)
     , m_solver(m_layout, c.params, c.bc)
     , m_state(m_solver.make_state(1.0, 0.0))
-    , m_coupling(m_layout, coupling::drag_law_from_name(c.drag), c.substeps)
+    , m_coupling(m_layout, coupling::drag_law_from_name(c.drag), c.substeps, c.params.viscosity)
     , m_eps_s(m_layout, grid::Stagger::cell)
     , m_k(face_fields(m_layout))
     , m_s(face_fields(m_layout))
@@ -38,33 +38,28 @@ void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
     });
 }
 
-void GasPhase::start(const particles::ParticleStore& p) {
+void GasPhase::start(particles::ParticleStore& p) {
     update_volume_fraction(p);
     // both levels of ε_f start equal: no spurious ∂ε_f/∂t in the first step
     m_state.eps_f_prev = m_state.eps_f;
     m_solver.complete_ghosts(m_state);
     const auto check = m_solver.check_time_step(m_state);
     if (!check.ok()) throw InputError("gas.dt_s: " + fluid::describe_time_step(check));
-    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
-                          m_solver.params().viscosity);
+    m_coupling.sample_gas(p, m_state.eps_f, m_state.rho_f, m_state.p, m_state.u);
 }
 
-void GasPhase::restart(const particles::ParticleStore& p) {
+void GasPhase::restart() {
     m_solver.complete_ghosts(m_state);
-    m_coupling.map(p);
-    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
-                          m_solver.params().viscosity);
 }
 
-fluid::GasStepReport GasPhase::fluid_step(const particles::ParticleStore& p) {
-    m_coupling.deposit_exchange(m_k, m_s); // averages of the sub-steps just done
-    update_volume_fraction(p);             // ε_f at the new level
+fluid::GasStepReport GasPhase::fluid_step(particles::ParticleStore& p) {
+    update_volume_fraction(p);                // stencils and ε_f at the new positions
+    m_coupling.deposit_exchange(p, m_k, m_s); // averages of the sub-steps just done
     fluid::CouplingInputs in;
     in.drag_coefficient = &m_k;
     in.drag_source = &m_s;
     const auto report = m_solver.step(m_state, in);
-    m_coupling.sample_gas(m_state.eps_f, m_state.rho_f, m_state.p, m_state.u,
-                          m_solver.params().viscosity);
+    m_coupling.sample_gas(p, m_state.eps_f, m_state.rho_f, m_state.p, m_state.u);
     return report;
 }
 

@@ -19,21 +19,18 @@ public:
 
     /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
     /// first steps); samples the gas at the particles.
-    void start(const particles::ParticleStore& p);
+    void start(particles::ParticleStore& p);
     /// Drag and pressure-gradient forces on the owned particles (every DEM sub-step).
-    void add_forces(particles::ParticleStore& p) { m_coupling.add_forces(p); }
-    /// Around a neighbour rebuild (particles migrate and are reordered).
-    void before_rebuild() { m_coupling.flush(); }
-    void after_rebuild(const particles::ParticleStore& p) { m_coupling.resample(p); }
+    void add_forces(particles::ParticleStore& p) const { m_coupling.add_forces(p); }
     /// One fluid step after the sub-steps; returns the solver's report.
-    fluid::GasStepReport fluid_step(const particles::ParticleStore& p);
+    fluid::GasStepReport fluid_step(particles::ParticleStore& p);
 
     const fluid::GasState& state() const { return m_state; }
     /// Checkpoint restore: the caller fills the owned entries of state(), then calls
-    /// restart(), which completes the ghosts and samples the gas at the particles (a
-    /// checkpoint sits on a fluid-step boundary, so nothing else is pending).
+    /// restart(), which completes the ghosts (the frozen gas at the particles and the drag sums
+    /// are particle fields, restored with the particles).
     fluid::GasState& state() { return m_state; }
-    void restart(const particles::ParticleStore& p);
+    void restart();
     const fluid::GasSolver& solver() const { return m_solver; }
     const grid::Layout& layout() const { return m_layout; }
     int substeps() const { return m_substeps; }

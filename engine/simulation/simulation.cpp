@@ -30,7 +30,8 @@ std::string fmt_vec(const Vec3& x) {
 
 Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     : m_case(c)
-    , m_comm(sim_comm) {
+    , m_comm(sim_comm)
+    , m_p(c.gas.enabled) {
     MPI_Comm_rank(m_comm, &m_rank);
     MPI_Comm_size(m_comm, &m_size);
     m_material_names = simulation::material_names(c);
@@ -192,7 +193,6 @@ void Simulation::rebuild() {
     // load-balance cost of each owned particle: 1 (integration, lists) + 1.25 per contact it
     // takes part in (a contact costs ~2.5 particle integrations in the pair loop, measured on
     // the dense reference bed; each contact is shared by its two particles)
-    if (m_gas) m_gas->before_rebuild();
     std::vector<double> cost(m_p.n_owned(), 1.0);
     if (m_list.first.size() == m_p.n_local() + 1) {
         contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, records, owners);
@@ -257,7 +257,6 @@ void Simulation::rebuild() {
 
     build_lists(table);
     ++m_rebuilds;
-    if (m_gas) m_gas->after_rebuild(m_p);
 }
 
 void Simulation::build_lists(const contact::HistoryTable& table) {

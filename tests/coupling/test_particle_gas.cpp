@@ -48,7 +48,7 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     if (size > 1) dec.set_cuts(dec.plan(dec.histogram(xs, xs.size(), false), {0, 0, 0}));
     const grid::Layout layout(g, dec, 2);
 
-    particles::ParticleStore p;
+    particles::ParticleStore p(/*gas=*/true);
     const double r = 0.00025, rho_p = 2649, vol = coupling::sphere_volume(r);
     for (int i = 0; i < N; ++i) {
         const Vec3 x = xs[static_cast<std::size_t>(i)];
@@ -57,7 +57,7 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                      0.2 * u01(static_cast<std::uint64_t>(i), 4) - 0.1};
         p.add(static_cast<std::uint64_t>(i + 1), 0, r, rho_p * vol, x, v);
     }
-    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 3);
+    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 3, 3.58e-5);
     cpl.map(p);
 
     // 1. ε_s: Σ over owned cells of ε_s V_cell = Σ particle volumes (round-off: 1e-14)
@@ -84,12 +84,12 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     grid::Field::for_each(eps_f.allocated(), [&](int i, int j, int k) {
         if (eps_f(i, j, k) <= 0) eps_f(i, j, k) = 1; // wall ghosts (never read by valid stencils)
     });
-    cpl.sample_gas(eps_f, rho_f, pres, u, 3.58e-5);
+    cpl.sample_gas(p, eps_f, rho_f, pres, u);
     // weights sum to 1: a uniform velocity and a linear pressure come back exactly (round-off)
     double du = 0, dg = 0;
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
-        du = std::max(du, norm(cpl.gas_velocity(i) - uf));
-        dg = std::max(dg, norm(cpl.pressure_gradient(i) - Vec3{0, 0, dpdz}));
+        du = std::max(du, norm(p.gas_velocity[i] - uf));
+        dg = std::max(dg, norm(p.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
     }
     CHECK(du <= 1e-15);
     CHECK(dg <= 1e-9 * std::abs(dpdz)); // differences of 1e3 Pa over 1 mm: 1e-13 relative each
@@ -108,7 +108,7 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                                   grid::Field(layout, grid::Stagger::face_z)},
         sf{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
            grid::Field(layout, grid::Stagger::face_z)};
-    cpl.deposit_exchange(kf, sf);
+    cpl.deposit_exchange(p, kf, sf);
     const Vec3 drag = cpl.mean_drag();
     for (int d = 0; d < 3; ++d) {
         double gas = 0;

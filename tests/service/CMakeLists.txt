@@ -46,3 +46,15 @@ add_test(NAME crash_resume
     ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/crash_resume
     ${CMAKE_CURRENT_SOURCE_DIR}/mixing_bed.toml 24 1)
 set_tests_properties(crash_resume PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+
+# The same for a coupled CFD-DEM bed (gas state and per-particle coupling fields in checkpoints).
+foreach(cfg "1;0" "3;1")
+  list(GET cfg 0 np)
+  list(GET cfg 1 k)
+  add_test(NAME continuation_gas_np${np}_k${k}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} ${np} ${k} ${CMAKE_CURRENT_BINARY_DIR}/continuation_gas_np${np}_k${k}
+      ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml)
+  set_tests_properties(continuation_gas_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS mpi)
+endforeach()
