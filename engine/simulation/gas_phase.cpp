@@ -52,6 +52,19 @@ void GasPhase::restart() {
     m_solver.complete_ghosts(m_state);
 }
 
+double GasPhase::pressure_drop(int d) const {
+    const auto ud = static_cast<std::size_t>(d);
+    const int last = m_layout.geometry().n[ud] - 1;
+    double sums[4] = {0, 0, 0, 0}; // bottom sum, bottom count, top sum, top count
+    grid::Field::for_each(m_layout.owned_cells(), [&](int i, int j, int k) {
+        const grid::Index3 c{i, j, k};
+        if (c[ud] == 0) sums[0] += m_state.p(c), sums[1] += 1;
+        if (c[ud] == last) sums[2] += m_state.p(c), sums[3] += 1;
+    });
+    MPI_Allreduce(MPI_IN_PLACE, sums, 4, MPI_DOUBLE, MPI_SUM, m_layout.comm());
+    return sums[0] / sums[1] - sums[2] / sums[3];
+}
+
 fluid::GasStepReport GasPhase::fluid_step(particles::ParticleStore& p) {
     update_volume_fraction(p);                // stencils and ε_f at the new positions
     m_coupling.deposit_exchange(p, m_k, m_s); // averages of the sub-steps just done

@@ -34,6 +34,9 @@ public:
     const fluid::GasSolver& solver() const { return m_solver; }
     const grid::Layout& layout() const { return m_layout; }
     int substeps() const { return m_substeps; }
+    /// Pressure difference between the bottom and the top cell layers along axis d, each
+    /// averaged over its cells (Pa; the bed pressure drop for d = z). Collective.
+    double pressure_drop(int d = 2) const;
     /// This rank's Σ drag on owned particles averaged over the last fluid step's sub-steps (N).
     Vec3 mean_drag() const { return m_coupling.mean_drag(); }
 

@@ -471,6 +471,10 @@ Thermo Simulation::thermo() {
     t.max_overlap_ratio = ovl;
     t.rebuilds = m_rebuilds;
     t.imbalance = global[3] > 0 ? nmax / (global[3] / m_size) : 1.0;
+    if (m_gas) {
+        t.gas_pressure_drop = m_gas->pressure_drop();
+        t.gas_iterations = m_gas_report.pressure.iterations;
+    }
     m_last_thermo = t;
     return t;
 }
@@ -521,8 +525,9 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
     const std::int64_t np = global_particles();
     char line[256];
     auto print_header = [&] {
-        log::info("      step       time(s)   kinetic(J)   contacts  max_ovl(%)  rebuilds  imbal   "
-                  "p-steps/s");
+        log::info(std::string("      step       time(s)   kinetic(J)   contacts  max_ovl(%)  "
+                              "rebuilds  imbal   p-steps/s") +
+                  (m_gas ? "   bed_dP(Pa)   pcg" : ""));
     };
     auto print = [&](double pps) {
         const Thermo t = thermo();
@@ -530,7 +535,13 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
             line, sizeof line, "%10lld  %12.6g  %11.5g  %9.0f  %10.4f  %8lld  %5.3f  %10.4g",
             static_cast<long long>(t.step), t.time, t.kinetic_energy, t.contacts + t.wall_contacts,
             100 * t.max_overlap_ratio, static_cast<long long>(t.rebuilds), t.imbalance, pps);
-        log::info(line);
+        std::string text = line;
+        if (m_gas) {
+            std::snprintf(line, sizeof line, "  %11.5g  %4d", t.gas_pressure_drop,
+                          t.gas_iterations);
+            text += line;
+        }
+        log::info(text);
     };
     print_header();
     task(t_output, [&] { print(0.0); });

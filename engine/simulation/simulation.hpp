@@ -34,6 +34,8 @@ struct Thermo {
     std::int64_t rebuilds = 0;
     std::int64_t particles = 0;
     double imbalance = 1;
+    double gas_pressure_drop = 0; // Pa, bottom minus top cell layer (gas scenes)
+    int gas_iterations = 0;       // PCG iterations of the last pressure solve
 };
 
 /// State of every particle gathered on rank 0 ordered by id (tests, comparisons).
