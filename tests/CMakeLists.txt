@@ -68,6 +68,14 @@ add_test(NAME verify_settling_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURC
 set_tests_properties(verify_settling_np1 verify_settling_np2 PROPERTIES
   ENVIRONMENT "${PYROBED_MPI_ENV}")
 
+# The paper's bed in cold flow, reduced (issue 4): coupled run on 2 simulation ranks + 1
+# analysis rank, with gas VTK, checkpoints and the pressure drop in the thermo lines.
+add_test(NAME cli_coldflow_ci COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+  run ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow_ci.toml --analysis-ranks 1
+  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
+set_tests_properties(cli_coldflow_ci PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  PASS_REGULAR_EXPRESSION "bed_dP\\(Pa\\).*      2000 .*checkpoint \\(final\\).*output: ")
+
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
 foreach(module checkpoint vtkio insitu monitor service grid coupling fluid cfd_dem)
