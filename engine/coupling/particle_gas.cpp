@@ -28,9 +28,6 @@ CellWindow window_of(const grid::Field& f) {
 ScalarSink sink_of(grid::Field& f) {
     return {window_of(f), std::span<double>(f.data(), f.size())};
 }
-ScalarSource source_of(const grid::Field& f) {
-    return {window_of(f), std::span<const double>(f.data(), f.size())};
-}
 
 } // namespace
 
@@ -65,22 +62,54 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
                                      const grid::Field& rho_f, const grid::Field& pressure,
                                      const std::array<grid::Field, 3>& u) const {
-    const ScalarSource se = source_of(eps_f), sr = source_of(rho_f), sp = source_of(pressure);
-    const ScalarSource su[3] = {source_of(u[0]), source_of(u[1]), source_of(u[2])};
+    // Every cell field of a layout has the same storage, so one flat offset per stencil cell
+    // serves ε_f, ρ_f and p; a face field along d has its own, and face c + e_d lies one
+    // stride(d) further (also for a periodic image). The sums are those of
+    // interpolate_scalar(): base + Σ_k w_k (φ_k − base), exact for constant fields.
+    const CellWindow wc = window_of(eps_f);
+    const CellWindow wf[3] = {window_of(u[0]), window_of(u[1]), window_of(u[2])};
+    const double *e = eps_f.data(), *rho = rho_f.data(), *pr = pressure.data();
+    const double* uf[3] = {u[0].data(), u[1].data(), u[2].data()};
     const Vec3 h = m_layout.geometry().spacing();
+    const std::ptrdiff_t cstride[3] = {1, static_cast<std::ptrdiff_t>(eps_f.stride(1)),
+                                       static_cast<std::ptrdiff_t>(eps_f.stride(2))};
+    std::ptrdiff_t fstride[3];
+    for (int d = 0; d < 3; ++d)
+        fstride[d] =
+            d == 0 ? 1 : static_cast<std::ptrdiff_t>(u[static_cast<std::size_t>(d)].stride(d));
     for (std::size_t i = 0; i < m_stencils.size(); ++i) {
         const DpvmStencil& s = m_stencils[i];
-        p.gas_volume_fraction[i] = interpolate_scalar(s, se);
-        p.gas_density[i] = interpolate_scalar(s, sr);
-        p.gas_velocity[i] = interpolate_face_velocity(s, su[0], su[1], su[2]);
-        // ∇p on the faces (p(c) - p(c - e_d)) / h_d, averaged to cells like the velocity
+        const int m = s.count;
+        std::ptrdiff_t oc[DpvmStencil::max_cells] = {}, of[3][DpvmStencil::max_cells] = {};
+        for (int k = 0; k < m; ++k) {
+            const Index3& c = s.cell[static_cast<std::size_t>(k)];
+            oc[k] = wc.at(c);
+            for (int d = 0; d < 3; ++d) of[d][k] = wf[d].at(c);
+        }
+        const int last = m - 1;
+        auto interp = [&](auto&& value) {
+            const double base = value(last);
+            double acc = 0.0;
+            for (int k = 0; k < last; ++k)
+                acc += s.weight[static_cast<std::size_t>(k)] * (value(k) - base);
+            return base + acc;
+        };
+        p.gas_volume_fraction[i] = interp([&](int k) { return e[oc[k]]; });
+        p.gas_density[i] = interp([&](int k) { return rho[oc[k]]; });
         for (int d = 0; d < 3; ++d) {
-            auto face_grad = [&](const Index3& f) {
-                Index3 below = f;
-                --below[static_cast<std::size_t>(d)];
-                return (sp(f) - sp(below)) / h[d];
-            };
-            p.gas_pressure_gradient[i][d] = interpolate_face_component(s, d, face_grad);
+            const double* ud = uf[d];
+            const std::ptrdiff_t fs = fstride[d], cs = cstride[d];
+            // u_d at the cell centre: the mean of its two d-faces
+            p.gas_velocity[i][d] =
+                interp([&](int k) { return 0.5 * (ud[of[d][k]] + ud[of[d][k] + fs]); });
+            // ∇p on the two d-faces of the cell, (p(c) − p(c − e_d)) / h_d, averaged likewise
+            const double inv_h = 1.0 / h[d];
+            p.gas_pressure_gradient[i][d] = interp([&](int k) {
+                const std::ptrdiff_t c0 = oc[k];
+                const double g_lo = (pr[c0] - pr[c0 - cs]) * inv_h;
+                const double g_hi = (pr[c0 + cs] - pr[c0]) * inv_h;
+                return 0.5 * (g_lo + g_hi);
+            });
         }
     }
 }

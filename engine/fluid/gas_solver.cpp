@@ -100,6 +100,13 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
     m_p_gauge = Field(layout, grid::Stagger::cell);
 }
 
+void GasSolver::set_inlet_velocity(int axis, int side, double velocity) {
+    GasFaceBc& bc = m_bc.at(axis, side);
+    PYROBED_VERIFY(bc.type == GasBcType::velocity_inlet,
+                   "set_inlet_velocity on a face that is not a velocity inlet");
+    bc.velocity = velocity;
+}
+
 void GasSolver::set_dt(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt))
         throw InputError("gas phase: time step dt = " + std::to_string(dt) +

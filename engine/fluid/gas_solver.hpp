@@ -91,6 +91,9 @@ public:
 
     const GasParams& params() const { return m_params; }
     void set_dt(double dt);
+    /// Changes the superficial velocity of a velocity_inlet face (e.g. a start-up ramp); the
+    /// next step uses it. InternalError if the face is not an inlet.
+    void set_inlet_velocity(int axis, int side, double velocity);
     const GasBoundaryConditions& boundary_conditions() const { return m_bc; }
     const grid::Layout& layout() const { return m_layout; }
 

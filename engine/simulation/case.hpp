@@ -64,6 +64,9 @@ struct GasCase {
     fluid::GasBoundaryConditions bc;
     std::string drag = "gidaspow";
     int substeps = 1; // DEM steps per fluid step
+    /// Start-up ramp of each velocity inlet [axis][side]: the velocity grows linearly from 0
+    /// over this time (s; 0 = full velocity at once).
+    std::array<std::array<double, 2>, 3> inlet_ramp_s{};
 };
 
 struct Case {

@@ -186,6 +186,12 @@ config::Schema build_schema() {
         gas.add(Key::floating(f + "_velocity_m_s", "m/s", "[0, inf)",
                               "superficial gas velocity into the domain through the " + f + " face")
                     .when(f, {"velocity_inlet"}));
+        gas.add(Key::floating(f + "_velocity_ramp_s", "s", "[0, inf)",
+                              "the " + f +
+                                  " inlet velocity grows linearly from 0 over this time (a gentle "
+                                  "start-up); 0 = full velocity at once")
+                    .when(f, {"velocity_inlet"})
+                    .with_default("0.0"));
         gas.add(
             Key::floating(f + "_pressure_pa", "Pa", "(-inf, inf)", "pressure on the " + f + " face")
                 .when(f, {"pressure_outlet"}));
@@ -613,8 +619,11 @@ private:
                           : kind == "velocity_inlet"  ? GasBcType::velocity_inlet
                           : kind == "pressure_outlet" ? GasBcType::pressure_outlet
                                                       : GasBcType::periodic;
-                if (bc.type == GasBcType::velocity_inlet)
+                if (bc.type == GasBcType::velocity_inlet) {
                     bc.velocity = config::get_float(t, f + "_velocity_m_s");
+                    g.inlet_ramp_s[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)] =
+                        config::get_float(t, f + "_velocity_ramp_s");
+                }
                 if (bc.type == GasBcType::pressure_outlet)
                     bc.pressure = config::get_float(t, f + "_pressure_pa");
                 const bool periodic = c.domain.periodic[static_cast<std::size_t>(a)];

@@ -2,6 +2,8 @@
 
 #include "base/error.hpp"
 
+#include <algorithm>
+
 namespace pyrobed::simulation {
 
 namespace {
@@ -20,7 +22,25 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
     , m_eps_s(m_layout, grid::Stagger::cell)
     , m_k(face_fields(m_layout))
     , m_s(face_fields(m_layout))
-    , m_substeps(c.substeps) {}
+    , m_substeps(c.substeps)
+    , m_case(c) {
+    apply_ramps();
+}
+
+void GasPhase::apply_ramps() {
+    // the velocity at the end of the coming step, time + Δt_f
+    const double t = m_state.time + m_solver.params().dt;
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+            const auto& bc =
+                m_case.bc.face[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)];
+            if (bc.type != fluid::GasBcType::velocity_inlet) continue;
+            const double ramp =
+                m_case.inlet_ramp_s[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)];
+            const double f = ramp > 0 ? std::min(1.0, t / ramp) : 1.0;
+            m_solver.set_inlet_velocity(a, side == 0 ? -1 : +1, f * bc.velocity);
+        }
+}
 
 void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
     m_coupling.map(p);
@@ -49,6 +69,7 @@ void GasPhase::start(particles::ParticleStore& p) {
 }
 
 void GasPhase::restart() {
+    apply_ramps();
     m_solver.complete_ghosts(m_state);
 }
 
@@ -71,6 +92,7 @@ fluid::GasStepReport GasPhase::fluid_step(particles::ParticleStore& p) {
     fluid::CouplingInputs in;
     in.drag_coefficient = &m_k;
     in.drag_source = &m_s;
+    apply_ramps();
     const auto report = m_solver.step(m_state, in);
     m_coupling.sample_gas(p, m_state.eps_f, m_state.rho_f, m_state.p, m_state.u);
     return report;

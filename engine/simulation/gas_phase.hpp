@@ -42,6 +42,8 @@ public:
 
 private:
     void update_volume_fraction(const particles::ParticleStore& p);
+    /// Inlet velocities of the ramps at the gas time of the next step.
+    void apply_ramps();
 
     grid::Layout m_layout;
     fluid::GasSolver m_solver;
@@ -50,6 +52,7 @@ private:
     grid::Field m_eps_s;
     std::array<grid::Field, 3> m_k, m_s;
     int m_substeps = 1;
+    GasCase m_case;
 };
 
 } // namespace pyrobed::simulation
