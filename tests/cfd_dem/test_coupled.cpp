@@ -13,16 +13,8 @@ using namespace pyrobed;
 
 namespace {
 
-int world_rank() {
-    int r = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &r);
-    return r;
-}
-int world_size() {
-    int s = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &s);
-    return s;
-}
+using testing::world_rank;
+using testing::world_size;
 
 /// 0.5 mm sand in a 6 x 2 x 24 mm column of 1 mm cells, gas through the bottom at `inlet`
 /// m/s (0 = closed box), N2 at 773 K; fluid step 1e-5 s = 10 DEM steps.

@@ -14,16 +14,8 @@ using pyrobed::testing::Scene;
 
 namespace {
 
-int world_size() {
-    int s = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &s);
-    return s;
-}
-int world_rank() {
-    int r = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &r);
-    return r;
-}
+using testing::world_rank;
+using testing::world_size;
 
 } // namespace
 

@@ -59,6 +59,20 @@ std::map<std::uint64_t, Particle> read_pvtp(const std::string& path) {
     return out;
 }
 
+/// The case run to its end by the run service on the world (K = 0) in a fresh directory.
+fs::path run_in_process(const simulation::Case& c, const std::string& name) {
+    const fs::path run = fs::absolute(name + "_np" + std::to_string(comm_size(MPI_COMM_WORLD)));
+    if (comm_rank(MPI_COMM_WORLD) == 0) fs::remove_all(run);
+    MPI_Barrier(MPI_COMM_WORLD);
+    Comms comms = split_world(0);
+    service::RunOptions o;
+    o.run_dir = run.string();
+    CHECK(service::run_case(c, comms, o) == service::RunEnd::finished);
+    free_comms(comms);
+    MPI_Barrier(MPI_COMM_WORLD);
+    return run;
+}
+
 } // namespace
 
 TEST_CASE("VTK of a run and of its checkpoint hold the checkpointed particle state", "[mpi]") {
@@ -74,17 +88,7 @@ TEST_CASE("VTK of a run and of its checkpoint hold the checkpointed particle sta
     s.inserts += "\nspacing_m = 0.0007\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.1\n";
     s.extra = "[output]\nvtk_every = 150\n[analysis]\nsample_every = 50\nwindow_steps = 150\n";
     const auto c = testing::make_case(s);
-    const int size = comm_size(MPI_COMM_WORLD);
-    const fs::path run = fs::absolute("run_vtk_np" + std::to_string(size));
-    if (comm_rank(MPI_COMM_WORLD) == 0) fs::remove_all(run);
-    MPI_Barrier(MPI_COMM_WORLD);
-
-    Comms comms = split_world(0);
-    service::RunOptions o;
-    o.run_dir = run.string();
-    CHECK(service::run_case(c, comms, o) == service::RunEnd::finished);
-    free_comms(comms);
-    MPI_Barrier(MPI_COMM_WORLD);
+    const fs::path run = run_in_process(c, "run_vtk");
 
     const fs::path ckpt = checkpoint::checkpoint_path(run / "checkpoints", 300);
     const std::string exported = (run / "exported").string();
@@ -137,16 +141,7 @@ TEST_CASE("gas VTK of a coupled run holds the gas fields (solid volume from ε_f
     text << in.rdbuf();
     const auto c =
         simulation::parse_case(text.str(), file, {"time.steps=1000", "output.vtk_every=1000"});
-    const int size = comm_size(MPI_COMM_WORLD);
-    const fs::path run = fs::absolute("run_gas_vtk_np" + std::to_string(size));
-    if (comm_rank(MPI_COMM_WORLD) == 0) fs::remove_all(run);
-    MPI_Barrier(MPI_COMM_WORLD);
-    Comms comms = split_world(0);
-    service::RunOptions o;
-    o.run_dir = run.string();
-    CHECK(service::run_case(c, comms, o) == service::RunEnd::finished);
-    free_comms(comms);
-    MPI_Barrier(MPI_COMM_WORLD);
+    const fs::path run = run_in_process(c, "run_gas_vtk");
     if (comm_rank(MPI_COMM_WORLD) != 0) return;
 
     vtkNew<vtkXMLPRectilinearGridReader> reader;
