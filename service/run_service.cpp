@@ -34,6 +34,7 @@ namespace {
 constexpr int request_checkpoint = 1; // wall-clock checkpoint trigger (rank 0's clock)
 constexpr int request_stop = 2;       // signal or --max-hours: checkpoint and stop
 constexpr int request_status = 4;     // live status row due (rank 0's clock)
+constexpr int request_signal = 8;     // with request_stop: the stop came from a signal
 
 // State codes of the status record's "state" column.
 constexpr std::int64_t state_running = 0, state_finished = 1, state_stopped = 2, state_failed = 3;
@@ -273,14 +274,18 @@ private:
         const auto& ck = m_case.checkpoint;
         const std::int64_t step = m_sim.step_count();
         const bool stop = (req & request_stop) != 0;
+        if ((req & request_signal) && m_stop_signal == 0) m_stop_signal = pending_stop_signal();
         const bool due = (ck.every_steps > 0 && step % ck.every_steps == 0) ||
                          (req & request_checkpoint) || stop;
         if (due) {
             if (stop) {
+                // the signal may have reached another rank first: name it when this one has it
                 const int sig = m_stop_signal;
-                log::info(std::string("stop requested (") +
-                          (sig ? signal_name(sig) : "--max-hours") + ") at step " +
-                          std::to_string(step) + ": writing a checkpoint");
+                const std::string why = (req & request_signal)
+                                            ? (sig ? std::string(signal_name(sig)) : "a signal")
+                                            : "--max-hours";
+                log::info("stop requested (" + why + ") at step " + std::to_string(step) +
+                          ": writing a checkpoint");
             }
             checkpoint_now(stop ? "stop" : "periodic", /*fatal=*/stop);
         }
@@ -290,7 +295,7 @@ private:
         const double now = MPI_Wtime();
         if (int sig = pending_stop_signal()) {
             m_stop_signal = sig;
-            m_sim.request(request_stop);
+            m_sim.request(request_stop | request_signal);
         }
         if (m_comms.sim_rank == 0) {
             if (ck.every_hours > 0 && now - m_last_ckpt_wall >= 3600 * ck.every_hours)

@@ -49,7 +49,10 @@ p.send_signal(signal.SIGUSR1)
 out, _ = p.communicate(timeout=120)
 if p.returncode != 5:
     fails.append(f"SIGUSR1: exit code {p.returncode}, expected 5\n{out}")
-if "stop requested (SIGUSR1)" not in out or "pyrobed resume" not in out:
+# rank 0 names the signal when it has received it itself, else "a signal" (another rank saw it
+# first and the stop request came with the step's vote)
+if not ("stop requested (SIGUSR1)" in out or "stop requested (a signal)" in out) \
+        or "pyrobed resume" not in out:
     fails.append(f"SIGUSR1: log lacks the stop and resume lines\n{out}")
 ckpts = sorted(glob.glob(os.path.join(run1, "checkpoints", "checkpoint_*.h5")))
 with open(status) as f:
