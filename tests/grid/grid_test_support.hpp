@@ -2,6 +2,7 @@
 // Shared set-up for the grid and pressure tests: cell-aligned decompositions with uneven cut
 // planes from a particle histogram piled towards the low corner (like a settled bed).
 #include "grid/layout.hpp"
+#include "support/mpi_world.hpp"
 
 #include <mpi.h>
 
@@ -49,15 +50,7 @@ inline decomposition::Decomposition uneven(const GridGeometry& g, std::array<boo
     return dec;
 }
 
-inline int world_rank() {
-    int r = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &r);
-    return r;
-}
-inline int world_size() {
-    int s = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &s);
-    return s;
-}
+using testing::world_rank;
+using testing::world_size;
 
 } // namespace pyrobed::grid::test

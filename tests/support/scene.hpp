@@ -2,6 +2,7 @@
 // Test scenes as case-file text, parsed by the real schema (so tests exercise the same path as
 // users). One material "grain" with one law for pairs and walls unless said otherwise.
 #include "simulation/case_schema.hpp"
+#include "support/mpi_world.hpp"
 
 #include <mpi.h>
 
@@ -99,17 +100,6 @@ inline Scene mixing_scene(long steps) {
     s.inserts += "box_lo_m = " + vec(lo) + "\nbox_hi_m = " + vec(hi);
     s.inserts += "\nspacing_m = 0.00101\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.5\n";
     s.extra = "[parallel]\nrebalance_threshold = 1.05\nrebalance_check_every = 2\n";
-    return s;
-}
-
-inline int world_rank() {
-    int r = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &r);
-    return r;
-}
-inline int world_size() {
-    int s = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &s);
     return s;
 }
 
