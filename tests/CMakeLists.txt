@@ -18,11 +18,18 @@ set_tests_properties(dem_verification dem_unit PROPERTIES ENVIRONMENT "${PYROBED
 add_executable(test_mpi support/mpi_main.cpp mpi/test_parallel.cpp)
 target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_mpi PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
-foreach(np 1 2 3 4)
-  add_test(NAME mpi_np${np}
-    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:test_mpi>)
-  set_tests_properties(mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
-endforeach()
+# pyrobed_mpi_tests(NAME TARGET [ARGS...]): ctest entries NAME_np1 .. NAME_np4 running TARGET
+# under mpiexec at 1-4 ranks (label mpi, run in the current binary directory).
+function(pyrobed_mpi_tests name target)
+  foreach(np 1 2 3 4)
+    add_test(NAME ${name}_np${np}
+      COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
+        $<TARGET_FILE:${target}> ${ARGN})
+    set_tests_properties(${name}_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endfunction()
+pyrobed_mpi_tests(mpi test_mpi)
 
 # Command-line tests: the pyrobed binary on the demo case.
 set(PYROBED_DEMO ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml)

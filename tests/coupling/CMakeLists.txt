@@ -11,9 +11,4 @@ add_test(NAME coupling_unit COMMAND test_coupling "[unit]")
 add_executable(test_coupling_mpi ../support/mpi_main.cpp test_particle_gas.cpp)
 target_include_directories(test_coupling_mpi PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_coupling_mpi PRIVATE pyrobed::coupling Catch2::Catch2 pyrobed_warnings)
-foreach(np 1 2 3 4)
-  add_test(NAME coupling_mpi_np${np}
-    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
-      $<TARGET_FILE:test_coupling_mpi>)
-  set_tests_properties(coupling_mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
-endforeach()
+pyrobed_mpi_tests(coupling_mpi test_coupling_mpi)

@@ -5,13 +5,7 @@ target_include_directories(test_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(test_service PRIVATE pyrobed::service pyrobed::checkpoint VTK::CommonCore
   VTK::CommonDataModel VTK::IOXML Catch2::Catch2 pyrobed_warnings)
 target_compile_definitions(test_service PRIVATE PYROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(np 1 2 3 4)
-  add_test(NAME service_np${np}
-    COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
-      $<TARGET_FILE:test_service>)
-  set_tests_properties(service_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-endforeach()
+pyrobed_mpi_tests(service test_service)
 
 # Bitwise continuation through the command line (run k + resume vs one run), and resume on
 # another rank count; world sizes with K = 0, 1, 2 analysis ranks.
