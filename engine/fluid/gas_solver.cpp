@@ -14,6 +14,12 @@ namespace pyrobed::fluid {
 
 namespace {
 
+/// The interior cell mirrored by ghost cell index g beyond the low (side < 0) or high wall of
+/// an axis with n cells (ghost -1 <-> cell 0, ghost n <-> cell n - 1, ...).
+constexpr int mirrored_index(int g, int side, int n) {
+    return side < 0 ? -1 - g : 2 * n - 1 - g;
+}
+
 using grid::CellBox;
 using grid::Field;
 using grid::Index3;
@@ -138,7 +144,7 @@ void GasSolver::mirror_cell(Field& f, bool pressure) const {
             Field::for_each(box, [&](int i, int j, int k) {
                 Index3 gc{i, j, k};
                 Index3 mc = gc;
-                mc[ud(e)] = side < 0 ? -1 - gc[ud(e)] : 2 * ne - 1 - gc[ud(e)];
+                mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
                 f(gc) = dirichlet ? 2.0 * bc.pressure - f(mc) : f(mc);
             });
         }
@@ -177,7 +183,7 @@ void GasSolver::mirror_face(Field& f) const {
                 Field::for_each(box, [&](int i, int j, int k) {
                     Index3 gc{i, j, k};
                     Index3 mc = gc;
-                    mc[ud(e)] = side < 0 ? -1 - gc[ud(e)] : 2 * ne - 1 - gc[ud(e)];
+                    mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
                     f(gc) = odd ? -f(mc) : f(mc);
                 });
             }
