@@ -16,6 +16,7 @@ add_library(pyrobed_insitu
   analysis_engine.cpp
   analysis_link.cpp
   analysis_server.cpp
+  gas_tasks.cpp
   record.cpp
   record_sender.cpp
   result_file.cpp

@@ -48,6 +48,19 @@ void validate(const AnalysisConfig& c) {
             bad("tasks", "\"" + t + "\"",
                 "unknown task" + config::did_you_mean(t, names) + "; allowed: " + allowed);
         }
+    const auto gas_tasks = gas_task_names();
+    for (const std::string& t : c.tasks)
+        if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
+            bad("tasks", "\"" + t + "\"", "needs a gas phase (gas.model = \"isothermal\")");
+    if (c.gas.enabled)
+        for (std::size_t a = 0; a < 3; ++a) {
+            const std::string axis(1, "xyz"[a]);
+            in_range("gas.cells." + axis, c.gas.cells[a], 1, 1 << 24, "[1, 2^24]");
+            if (!(c.gas.hi[a] > c.gas.lo[a]) || !std::isfinite(c.gas.hi[a] - c.gas.lo[a]))
+                bad("gas.hi." + axis, c.gas.hi[a], "must be finite and above gas.lo");
+        }
+    if (!(c.bed_surface_solid_fraction > 0.0 && c.bed_surface_solid_fraction < 1.0))
+        bad("bed_surface_solid_fraction", c.bed_surface_solid_fraction, "allowed (0, 1)");
     in_range("material_count", c.material_count, 1, 4096, "[1, 4096]");
     in_range("height_bins", c.height_bins, 1, 1000000, "[1, 1e6]");
     finite("z_min", c.z_min);
@@ -74,7 +87,20 @@ std::string fingerprint(const AnalysisConfig& c) {
        << " z_min=" << c.z_min << " z_max=" << c.z_max
        << " cross_section_area=" << c.cross_section_area << " speed_bins=" << c.speed_bins
        << " speed_max=" << c.speed_max;
+    if (c.gas.enabled) {
+        os << " gas_cells=" << c.gas.cells[0] << "," << c.gas.cells[1] << "," << c.gas.cells[2]
+           << " gas_lo=" << c.gas.lo[0] << "," << c.gas.lo[1] << "," << c.gas.lo[2]
+           << " gas_hi=" << c.gas.hi[0] << "," << c.gas.hi[1] << "," << c.gas.hi[2]
+           << " bed_surface_solid_fraction=" << c.bed_surface_solid_fraction;
+    }
     return os.str();
+}
+
+std::vector<std::string> default_tasks(const AnalysisConfig& c) {
+    std::vector<std::string> t = {"particle_count", "height_profile", "speed_histogram"};
+    if (c.gas.enabled)
+        for (auto& g : gas_task_names()) t.push_back(g);
+    return t;
 }
 
 } // namespace pyrobed::insitu

@@ -1,6 +1,7 @@
 #pragma once
 // AnalysisConfig: the plain parameters of in-situ analysis, filled by the integrator from the
 // case file (section [analysis]); validate() names the key, the value and the allowed range.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,8 +14,9 @@ struct AnalysisConfig {
     std::int64_t sample_every = 10;
     std::int64_t window_steps = 1000;
 
-    /// Windowed tasks to run, by name (all by default): particle_count, height_profile,
-    /// speed_histogram.
+    /// Windowed tasks to run, by name (the particle tasks by default): particle_count,
+    /// height_profile, speed_histogram; with a gas phase also bed_pressure_drop, bed_height,
+    /// gas_fraction_field (they consume gas_sample records).
     std::vector<std::string> tasks = {"particle_count", "height_profile", "speed_histogram"};
 
     // particle_count: materials 0 .. material_count-1; other ids are counted as "other".
@@ -31,6 +33,16 @@ struct AnalysisConfig {
     int speed_bins = 50;
     double speed_max = 1.0;
 
+    /// The gas grid (gas tasks): cells per axis over the box [lo, hi] (m); gas_sample records
+    /// are sent at the particle sample steps when a gas task is configured.
+    struct GasGrid {
+        bool enabled = false;
+        std::array<int, 3> cells{1, 1, 1};
+        std::array<double, 3> lo{0, 0, 0}, hi{1, 1, 1};
+    } gas;
+    // bed_height: the bed surface is where the layer-mean solid fraction falls below this.
+    double bed_surface_solid_fraction = 0.1;
+
     /// particle_snapshot records (for VTK) every vtk_every steps; 0 = never.
     std::int64_t vtk_every = 0;
 
@@ -44,6 +56,9 @@ struct AnalysisConfig {
 
 /// Throws InputError "analysis.<key> = <value>: <reason>, allowed <range>" for the first bad key.
 void validate(const AnalysisConfig& c);
+
+/// The task names that apply: the particle tasks, and the gas tasks when c.gas.enabled.
+std::vector<std::string> default_tasks(const AnalysisConfig& c);
 
 /// The keys that fix the meaning of accumulators (a restored state must match them).
 std::string fingerprint(const AnalysisConfig& c);

@@ -55,8 +55,8 @@ AnalysisEngine::AnalysisEngine(const AnalysisConfig& config, MPI_Comm comm, int 
     , m_hooks(std::move(hooks))
     , m_tasks(make_window_tasks(config)) {
     PYROBED_VERIFY(n_sources >= 1, "an analysis engine needs at least one source");
-    for (std::size_t t = 0; t < m_tasks.size(); ++t)
-        if (m_tasks[t]->consumes() == KindId::particle_sample) m_sample_tasks.push_back(t);
+    // a sample step is complete when every source delivered every sampled kind
+    m_kinds_per_sample = samples_gas(config) ? 2 : 1;
 }
 
 Window AnalysisEngine::empty_window(std::int64_t index) const {
@@ -78,6 +78,7 @@ void AnalysisEngine::consume(const RecordBatch& b) {
     if (m_hooks.on_batch) m_hooks.on_batch(b);
     switch (b.kind_id()) {
     case KindId::particle_sample:
+    case KindId::gas_sample:
         consume_sample(b);
         break;
     case KindId::particle_snapshot:
@@ -92,15 +93,16 @@ void AnalysisEngine::consume(const RecordBatch& b) {
 void AnalysisEngine::consume_sample(const RecordBatch& b) {
     const std::int64_t step = b.step();
     PYROBED_VERIFY(step >= 0 && step % m_config.sample_every == 0,
-                   "particle_sample batch at step " << step << ", which is not a multiple of "
-                                                    << "sample_every = " << m_config.sample_every);
+                   b.kind().name << " batch at step " << step << ", which is not a multiple of "
+                                 << "sample_every = " << m_config.sample_every);
     const std::int64_t index = step / m_config.window_steps;
-    PYROBED_VERIFY(index >= m_closed_below,
-                   "particle_sample batch at step " << step << " arrived after its window closed");
+    PYROBED_VERIFY(index >= m_closed_below, b.kind().name << " batch at step " << step
+                                                          << " arrived after its window closed");
     Window& w = pending(index);
     const std::int64_t slot = (step - w.step_begin) / m_config.sample_every;
-    for (std::size_t t : m_sample_tasks) m_tasks[t]->accumulate(b, slot, w.acc[t]);
-    if (++m_deliveries[step] < m_sources) return;
+    for (std::size_t t = 0; t < m_tasks.size(); ++t)
+        if (m_tasks[t]->consumes() == b.kind_id()) m_tasks[t]->accumulate(b, slot, w.acc[t]);
+    if (++m_deliveries[step] < m_sources * m_kinds_per_sample) return;
     m_deliveries.erase(step);
     w.samples.emplace(step, b.time());
     if (step == w.step_end - m_config.sample_every) close_window(index);

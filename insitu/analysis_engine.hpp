@@ -80,7 +80,7 @@ private:
     int m_sources, m_piece, m_pieces;
     AnalysisHooks m_hooks;
     std::vector<std::unique_ptr<WindowTask>> m_tasks;
-    std::vector<std::size_t> m_sample_tasks; // tasks consuming particle_sample
+    int m_kinds_per_sample = 1; // particle_sample, and gas_sample when a gas task runs
     std::map<std::int64_t, Window> m_pending;
     std::map<std::int64_t, int> m_deliveries; // sample step -> batches received
     std::int64_t m_closed_below = std::numeric_limits<std::int64_t>::min(); // first open window

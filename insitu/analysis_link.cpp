@@ -11,6 +11,8 @@ bool AnalysisLink::due(KindId kind, std::int64_t step) const {
         return step >= 0 && step % m_config.sample_every == 0;
     case KindId::particle_snapshot:
         return m_config.vtk_every > 0 && step >= 0 && step % m_config.vtk_every == 0;
+    case KindId::gas_sample:
+        return m_samples_gas && step >= 0 && step % m_config.sample_every == 0;
     case KindId::status:
         return true;
     }

@@ -9,6 +9,7 @@
 //     if (resuming) link->restore_state(blob);                // collective; blob on sim rank 0
 //     for each step s (after the step):
 //         if (link->due(KindId::particle_sample, s))   link->send(sample batch, maybe empty);
+//         if (link->due(KindId::gas_sample, s))        link->send(gas cells, maybe empty);
 //         if (link->due(KindId::particle_snapshot, s)) link->send(snapshot batch, maybe empty);
 //         if (sim_rank == 0 && want a status row)      link->send(status batch, one row);
 //         if (checkpoint at s) blob = link->collect_state(s);  // collective; blob on sim rank 0
@@ -34,14 +35,16 @@ namespace pyrobed::insitu {
 class AnalysisLink {
 public:
     explicit AnalysisLink(const AnalysisConfig& config)
-        : m_config(config) {}
+        : m_config(config)
+        , m_samples_gas(samples_gas(config)) {}
     virtual ~AnalysisLink() = default;
     AnalysisLink(const AnalysisLink&) = delete;
     AnalysisLink& operator=(const AnalysisLink&) = delete;
 
     /// Whether every simulation rank is to send a batch of `kind` after step `step`
-    /// (particle_sample every sample_every steps, particle_snapshot every vtk_every steps;
-    /// status: always true, simulation rank 0 chooses its cadence).
+    /// (particle_sample every sample_every steps, gas_sample too when a gas task runs,
+    /// particle_snapshot every vtk_every steps; status: always true, simulation rank 0 chooses
+    /// its cadence).
     bool due(KindId kind, std::int64_t step) const;
 
     /// Hands over one batch (this rank's rows; source = simulation rank).
@@ -65,6 +68,7 @@ public:
 
 protected:
     AnalysisConfig m_config;
+    bool m_samples_gas = false;
 };
 
 /// K = 0: the tasks run here; their partial accumulators reduce over the simulation ranks.

@@ -76,6 +76,12 @@ std::vector<RecordKind> make_kinds() {
              {"dt", f64, 1, "s"},
              {"state", i64, 1, "-"}},
             false};
+    // Field slab: one row per owned gas cell, `cell` = i + nx (j + ny k) in the global grid.
+    // Add gas fields here (one line each; e.g. tar mass fraction with the species equations).
+    k[3] = {KindId::gas_sample,
+            "gas_sample",
+            {{"cell", i64, 1, "-"}, {"eps_f", f64, 1, "-"}, {"p", f64, 1, "Pa"}},
+            true};
     return k;
 }
 

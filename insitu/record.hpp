@@ -30,8 +30,13 @@ struct FieldSpec {
 };
 
 /// The built-in kinds; the id travels in every message.
-enum class KindId : std::int32_t { particle_sample = 0, particle_snapshot = 1, status = 2 };
-inline constexpr int kind_count = 3;
+enum class KindId : std::int32_t {
+    particle_sample = 0,
+    particle_snapshot = 1,
+    status = 2,
+    gas_sample = 3, // field slab: the owned gas cells of one rank
+};
+inline constexpr int kind_count = 4;
 
 struct RecordKind {
     KindId id = KindId::particle_sample;
@@ -59,6 +64,9 @@ inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4;
 }
 namespace snapshot_field {
 inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5;
+}
+namespace gas_sample_field {
+inline constexpr int cell = 0, eps_f = 1, p = 2;
 }
 namespace status_field {
 inline constexpr int step = 0, time = 1, wall_s = 2, particle_steps_per_s = 3, particles = 4,

@@ -7,65 +7,14 @@
 #include <numbers>
 
 #include "base/error.hpp"
+#include "insitu/gas_tasks.hpp"
+#include "insitu/task_output.hpp"
 
 namespace pyrobed::insitu {
 
 namespace {
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-std::string fmt(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.17g", v);
-    return buf;
-}
-
-std::string fmt_short(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.6g", v);
-    return buf;
-}
-
-std::int64_t to_i64(Exact v) {
-    PYROBED_VERIFY(v >= std::numeric_limits<std::int64_t>::min() &&
-                       v <= std::numeric_limits<std::int64_t>::max(),
-                   "count exceeds int64");
-    return static_cast<std::int64_t>(v);
-}
-
-Dataset ints(std::string name, std::vector<std::uint64_t> dims, std::vector<std::int64_t> v,
-             std::string unit = "") {
-    return {std::move(name), std::move(dims), std::move(v), std::move(unit)};
-}
-
-Dataset reals(std::string name, std::vector<std::uint64_t> dims, std::vector<double> v,
-              std::string unit = "") {
-    return {std::move(name), std::move(dims), std::move(v), std::move(unit)};
-}
-
-/// window, step_begin, step_end, n_samples, complete: one value per window.
-void add_window_datasets(ResultGroup& g, std::span<const Window> windows) {
-    std::vector<std::int64_t> index, begin, end, n, complete;
-    for (const Window& w : windows) {
-        index.push_back(w.index);
-        begin.push_back(w.step_begin);
-        end.push_back(w.step_end);
-        n.push_back(static_cast<std::int64_t>(w.samples.size()));
-        complete.push_back(w.complete ? 1 : 0);
-    }
-    const std::vector<std::uint64_t> dims{windows.size()};
-    g.datasets.push_back(ints("window", dims, index));
-    g.datasets.push_back(ints("step_begin", dims, begin));
-    g.datasets.push_back(ints("step_end", dims, end));
-    g.datasets.push_back(ints("n_samples", dims, n));
-    g.datasets.push_back(ints("complete", dims, complete));
-}
-
-std::string window_csv_prefix(const Window& w) {
-    return std::to_string(w.index) + "," + std::to_string(w.step_begin) + "," +
-           std::to_string(w.step_end) + "," + std::to_string(w.samples.size()) + "," +
-           (w.complete ? "1" : "0");
-}
+using namespace task_output;
 
 // (a) Particle count per material at every sample step.
 class ParticleCount final : public WindowTask {
@@ -396,6 +345,9 @@ const std::vector<Entry>& registry() {
         {"particle_count", [](const auto& c) { return std::make_unique<ParticleCount>(c); }},
         {"height_profile", [](const auto& c) { return std::make_unique<HeightProfile>(c); }},
         {"speed_histogram", [](const auto& c) { return std::make_unique<SpeedHistogram>(c); }},
+        {"bed_pressure_drop", make_bed_pressure_drop},
+        {"bed_height", make_bed_height},
+        {"gas_fraction_field", make_gas_fraction_field},
     };
     return r;
 }
@@ -406,6 +358,16 @@ std::vector<std::string> window_task_names() {
     std::vector<std::string> names;
     for (const Entry& e : registry()) names.emplace_back(e.name);
     return names;
+}
+
+std::vector<std::string> gas_task_names() {
+    return {"bed_pressure_drop", "bed_height", "gas_fraction_field"};
+}
+
+bool samples_gas(const AnalysisConfig& c) {
+    for (const auto& t : make_window_tasks(c))
+        if (t->consumes() == KindId::gas_sample) return true;
+    return false;
 }
 
 std::vector<std::unique_ptr<WindowTask>> make_window_tasks(const AnalysisConfig& c) {

@@ -46,6 +46,11 @@ public:
 
 /// The registry's names, in order.
 std::vector<std::string> window_task_names();
+/// The names of the tasks that consume gas_sample records (they need a gas phase).
+std::vector<std::string> gas_task_names();
+/// Whether the configured tasks consume gas_sample records (then every simulation rank sends
+/// one at every sample step, after its particle_sample).
+bool samples_gas(const AnalysisConfig& c);
 /// The tasks named in c.tasks, in registry order (the order of Window::acc).
 std::vector<std::unique_ptr<WindowTask>> make_window_tasks(const AnalysisConfig& c);
 

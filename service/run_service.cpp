@@ -62,6 +62,14 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
     a.vtk_every = c.output.vtk_every;
     a.max_in_flight = an.max_in_flight;
     a.output_dir = run_dir + "/analysis";
+    if (c.gas.enabled) {
+        a.gas.enabled = true;
+        a.gas.cells = c.gas.cells;
+        a.gas.lo = {c.domain.lo_m.x, c.domain.lo_m.y, c.domain.lo_m.z};
+        a.gas.hi = {c.domain.hi_m.x, c.domain.hi_m.y, c.domain.hi_m.z};
+        a.bed_surface_solid_fraction = an.bed_surface_solid_fraction;
+    }
+    a.tasks = insitu::default_tasks(a);
     return a;
 }
 
@@ -339,7 +347,30 @@ private:
                         w[3 * i + static_cast<std::size_t>(d)] = p.omega[i][d];
             }
             m_link->send(b);
+            if (kind == KindId::particle_sample && m_link->due(KindId::gas_sample, step))
+                m_link->send(gas_sample(step));
         }
+    }
+
+    /// This rank's owned gas cells: global index, ε_f and p (a field slab).
+    RecordBatch gas_sample(std::int64_t step) const {
+        const auto& gas = *m_sim.gas();
+        const auto& own = gas.layout().owned_cells();
+        const auto n = gas.layout().geometry().n;
+        RecordBatch b(KindId::gas_sample, step, m_sim.time(), m_comms.sim_rank,
+                      static_cast<std::size_t>(own.cells()));
+        auto cell = b.column<std::int64_t>(insitu::gas_sample_field::cell);
+        auto eps = b.column<double>(insitu::gas_sample_field::eps_f);
+        auto p = b.column<double>(insitu::gas_sample_field::p);
+        std::size_t r = 0;
+        grid::Field::for_each(own, [&](int i, int j, int k) {
+            cell[r] =
+                i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
+            eps[r] = gas.state().eps_f(i, j, k);
+            p[r] = gas.state().p(i, j, k);
+            ++r;
+        });
+        return b;
     }
 
     /// Collective over the simulation ranks (thermo); simulation rank 0 sends the row.

@@ -41,6 +41,17 @@ set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
 add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
 set_tests_properties(cli_check_low_tc_message PROPERTIES
   PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
+set(PYROBED_COLDFLOW ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
+add_test(NAME cli_check_gas COMMAND pyrobed check ${PYROBED_COLDFLOW})
+set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION
+  "grid 20 x 4 x 176 cells of 1.905 x 1.25 x 1.948 mm.*smallest cell / largest diameter 2.4 \\(ok.*10 DEM steps.*inlet z_lo: 0.36 m/s after a ramp of 0.05 s")
+add_test(NAME cli_check_gas_cells_too_small COMMAND pyrobed check ${PYROBED_COLDFLOW}
+  --set gas.cells=[20,10,176])
+set_tests_properties(cli_check_gas_cells_too_small PROPERTIES WILL_FAIL ON)
+add_test(NAME cli_run_gas_cells_too_small COMMAND pyrobed run ${PYROBED_COLDFLOW}
+  --set gas.cells=[20,10,176] --out ${CMAKE_CURRENT_BINARY_DIR}/runs/cells_too_small)
+set_tests_properties(cli_run_gas_cells_too_small PROPERTIES PASS_REGULAR_EXPRESSION
+  "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm")
 add_test(NAME cli_bad_override COMMAND pyrobed run ${PYROBED_DEMO} --set time.step=5)
 set_tests_properties(cli_bad_override PROPERTIES
   PASS_REGULAR_EXPRESSION "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?")

@@ -48,12 +48,13 @@ struct CheckpointParams {
 };
 
 struct AnalysisParams {
-    std::int64_t sample_every = 100;   // steps between particle samples
-    std::int64_t window_steps = 10000; // averaging window, a multiple of sample_every
-    int height_bins = 40;              // profiles vs height over the domain height
-    int speed_bins = 40;               // speed histogram
-    double speed_max_m_s = 1.0;        // histogram range (overflow counted apart)
-    int max_in_flight = 4;             // record batches in flight per simulation rank
+    std::int64_t sample_every = 100;         // steps between particle samples
+    std::int64_t window_steps = 10000;       // averaging window, a multiple of sample_every
+    int height_bins = 40;                    // profiles vs height over the domain height
+    int speed_bins = 40;                     // speed histogram
+    double speed_max_m_s = 1.0;              // histogram range (overflow counted apart)
+    int max_in_flight = 4;                   // record batches in flight per simulation rank
+    double bed_surface_solid_fraction = 0.1; // bed_height task (gas scenes)
 };
 
 /// [gas]: the gas phase and its coupling (absent: model none).

@@ -1,6 +1,7 @@
 #include "simulation/case_check.hpp"
 
 #include "contact/walls.hpp"
+#include "coupling/dpvm.hpp"
 #include "decomposition/load_balance.hpp"
 #include "simulation/scene.hpp"
 
@@ -10,6 +11,62 @@
 #include <limits>
 
 namespace pyrobed::simulation {
+
+namespace {
+
+/// The gas section of `check`: grid and cell size against the largest particle, fluid step and
+/// sub-steps, the inlets and the time-step numbers for a gas at the inlet velocity. Returns 2 when
+/// the cells are smaller than the particles.
+int check_gas(const Case& c, double d_max, std::ostream& out) {
+    char line[256];
+    const auto& g = c.gas;
+    const Vec3 L = c.domain.hi_m - c.domain.lo_m;
+    double h[3], inv_h2 = 0;
+    for (int a = 0; a < 3; ++a) {
+        h[a] = L[a] / g.cells[static_cast<std::size_t>(a)];
+        inv_h2 += 1 / (h[a] * h[a]);
+    }
+    out << "\ngas phase (isothermal, drag " << g.drag << ")\n";
+    std::snprintf(line, sizeof line, "  grid %d x %d x %d cells of %.4g x %.4g x %.4g mm\n",
+                  g.cells[0], g.cells[1], g.cells[2], 1e3 * h[0], 1e3 * h[1], 1e3 * h[2]);
+    out << line;
+    const auto cell =
+        coupling::check_cell_size(grid::GridGeometry{c.domain.lo_m, c.domain.hi_m, g.cells}, d_max);
+    std::snprintf(line, sizeof line, "  smallest cell / largest diameter %.3g (%s)\n",
+                  cell.cell_size / d_max,
+                  cell.status == coupling::CellSizeStatus::ok
+                      ? "ok, >= 1.6 advised"
+                      : (cell.status == coupling::CellSizeStatus::warning ? "warning" : "ERROR"));
+    out << line;
+    if (!cell.message.empty()) out << "  " << gas_cells_context(c) << ": " << cell.message << "\n";
+    std::snprintf(line, sizeof line,
+                  "  fluid step %.4g s = %d DEM steps, gas density %.4g kg/m^3\n", g.params.dt,
+                  g.substeps, g.params.density());
+    out << line;
+    const double nu = g.params.viscosity / g.params.density();
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+            const auto& bc = g.bc.face[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)];
+            if (bc.type != fluid::GasBcType::velocity_inlet) continue;
+            const double ramp =
+                g.inlet_ramp_s[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)];
+            char ramp_text[64] = "";
+            if (ramp > 0) std::snprintf(ramp_text, sizeof ramp_text, " after a ramp of %g s", ramp);
+            std::snprintf(line, sizeof line,
+                          "  inlet %c_%s: %.4g m/s%s; CFL of that velocity %.3g (limit %.3g)\n",
+                          "xyz"[a], side == 0 ? "lo" : "hi", bc.velocity, ramp_text,
+                          std::fabs(bc.velocity) * g.params.dt / h[a], g.params.cfl_max);
+            out << line;
+        }
+    std::snprintf(line, sizeof line,
+                  "  viscous number 2 nu dt sum 1/dx^2 = %.3g (limit 1); the run checks both "
+                  "limits on the actual gas velocities\n",
+                  2 * nu * g.params.dt * inv_h2);
+    out << line;
+    return cell.status == coupling::CellSizeStatus::error ? 2 : 0;
+}
+
+} // namespace
 
 int check_case(const Case& c, int ranks, std::ostream& out) {
     char line[256];
@@ -62,6 +119,8 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
                       ct.pair.c_str(), ct.tc_s, ct.ratio, verdict);
         out << line;
     }
+
+    if (c.gas.enabled && !ps.empty() && check_gas(c, 2 * rmax, out) != 0) status = 2;
 
     // decomposition
     const double range = 2 * rmax + c.neighbor.skin_m;

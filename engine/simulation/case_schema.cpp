@@ -233,6 +233,10 @@ config::Schema build_schema() {
                          "upper end of the speed histogram (faster particles are counted as "
                          "overflow)")
                .with_default("1.0"));
+    an.add(Key::floating("bed_surface_solid_fraction", "-", "(0, 1)",
+                         "bed_height task (gas scenes): the bed surface is where the layer-mean "
+                         "solid fraction falls below this")
+               .with_default("0.1"));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -568,6 +572,7 @@ private:
         a.speed_bins = static_cast<int>(config::get_int(an, "speed_bins"));
         a.speed_max_m_s = config::get_float(an, "speed_max_m_s");
         a.max_in_flight = static_cast<int>(config::get_int(an, "max_in_flight"));
+        a.bed_surface_solid_fraction = config::get_float(an, "bed_surface_solid_fraction");
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +

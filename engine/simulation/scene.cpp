@@ -7,6 +7,12 @@
 
 namespace pyrobed::simulation {
 
+std::string gas_cells_context(const Case& c) {
+    const auto& n = c.gas.cells;
+    return c.file + ": gas.cells = [" + std::to_string(n[0]) + ", " + std::to_string(n[1]) + ", " +
+           std::to_string(n[2]) + "]";
+}
+
 std::vector<std::string> material_names(const Case& c) {
     std::vector<std::string> names;
     for (const auto& m : c.materials) names.push_back(m.name);

@@ -13,6 +13,9 @@ namespace pyrobed::simulation {
 /// All particles of all [[insert]] tables, ids 1..N in case order (same on every rank).
 std::vector<particles::NewParticle> generate_case_particles(const Case& c);
 
+/// "FILE: gas.cells = [nx, ny, nz]", the context of messages about the gas grid.
+std::string gas_cells_context(const Case& c);
+
 /// Index of each material name.
 std::vector<std::string> material_names(const Case& c);
 

@@ -95,6 +95,33 @@ RecordBatch make_batch(KindId kind, std::uint64_t n, std::int64_t step, int rank
     return b;
 }
 
+// ---- a synthetic gas field on 4 x 3 x 5 cells over the box [0, 0.1]^2 x [0, 1] --------------
+
+constexpr int gnx = 4, gny = 3, gnz = 5, gcells = gnx * gny * gnz;
+
+double gas_eps(std::int64_t cell, std::int64_t step) {
+    return 0.4 + 0.6 * unit(static_cast<std::uint64_t>(cell) + 100000, step, 7);
+}
+double gas_p(std::int64_t cell, std::int64_t step) {
+    const auto k = cell / (gnx * gny);
+    return 2000.0 * (1.0 - 0.2 * static_cast<double>(k)) +
+           50.0 * unit(static_cast<std::uint64_t>(cell) + 200000, step, 5);
+}
+
+/// The cells of `rank` (cut planes move every 7 steps, like a rebalanced grid), descending.
+RecordBatch make_gas_batch(std::int64_t step, int rank, int n_sim) {
+    std::vector<std::int64_t> mine;
+    for (std::int64_t c = gcells - 1; c >= 0; --c)
+        if (owner(static_cast<std::uint64_t>(c) + 7777, step, n_sim) == rank) mine.push_back(c);
+    RecordBatch b(KindId::gas_sample, step, static_cast<double>(step) * dt, rank, mine.size());
+    for (std::size_t r = 0; r < mine.size(); ++r) {
+        b.column<std::int64_t>(gas_sample_field::cell)[r] = mine[r];
+        b.column<double>(gas_sample_field::eps_f)[r] = gas_eps(mine[r], step);
+        b.column<double>(gas_sample_field::p)[r] = gas_p(mine[r], step);
+    }
+    return b;
+}
+
 AnalysisConfig test_config(const std::string& out) {
     AnalysisConfig c;
     c.sample_every = 5;
@@ -107,6 +134,11 @@ AnalysisConfig test_config(const std::string& out) {
     c.speed_bins = 8;
     c.speed_max = 1.5;
     c.vtk_every = 20;
+    c.gas.enabled = true;
+    c.gas.cells = {gnx, gny, gnz};
+    c.gas.lo = {0.0, 0.0, 0.0};
+    c.gas.hi = {0.1, 0.1, 1.0};
+    c.tasks = default_tasks(c);
     c.output_dir = out;
     return c;
 }
@@ -173,7 +205,7 @@ Outcome run(const Run& r) {
     };
     hooks.status = [&](const RecordBatch& st, const std::vector<TaskSummary>& tasks) {
         ++status_calls;
-        if (tasks.size() != 3 || tasks[0].name != "particle_count" || st.size() != 1 ||
+        if (tasks.size() != 6 || tasks[0].name != "particle_count" || st.size() != 1 ||
             tasks[1].plot_x.size() != (tasks[1].plot_y.size()))
             summaries_ok = 0;
     };
@@ -192,6 +224,8 @@ Outcome run(const Run& r) {
             if (link->due(KindId::particle_sample, s))
                 link->send(make_batch(KindId::particle_sample, r.particles, s, comms.sim_rank,
                                       comms.sim_size));
+            if (link->due(KindId::gas_sample, s))
+                link->send(make_gas_batch(s, comms.sim_rank, comms.sim_size));
             if (link->due(KindId::particle_snapshot, s))
                 link->send(make_batch(KindId::particle_snapshot, r.particles, s, comms.sim_rank,
                                       comms.sim_size));
@@ -242,7 +276,10 @@ Reference reference(std::uint64_t n, std::int64_t last, std::int64_t collect_at)
     AnalysisEngine engine(test_config(""), MPI_COMM_SELF, 1, 0, 1, {});
     Reference ref;
     for (std::int64_t s = 0; s <= last; ++s) {
-        if (s % 5 == 0) engine.consume(make_batch(KindId::particle_sample, n, s, 0, 1));
+        if (s % 5 == 0) {
+            engine.consume(make_batch(KindId::particle_sample, n, s, 0, 1));
+            engine.consume(make_gas_batch(s, 0, 1));
+        }
         if (s == collect_at) ref.blob_at = engine.gather_state();
     }
     engine.finish();
@@ -318,6 +355,44 @@ void check_against_direct(const ResultFile& f, std::uint64_t n, std::int64_t las
     }
     INFO("largest velocity-mean deviation " << worst_v);
     CHECK(worst_v <= v_tol);
+
+    // gas tasks against the formulas, with long double sums over the cells. Quantization at
+    // 2^-64 (p < 2^12 Pa, ε_f <= 1) makes every layer or time mean exact to ~1e-15 relative.
+    const auto& gstep = values<std::int64_t>(f, "bed_pressure_drop", "step");
+    const auto& drop = values<double>(f, "bed_pressure_drop", "pressure_drop");
+    const auto& centroid = values<double>(f, "bed_height", "centroid_height");
+    const auto& profile = values<double>(f, "bed_height", "solid_fraction");
+    REQUIRE(gstep.size() == step.size());
+    for (std::size_t i = 0; i < gstep.size(); ++i) {
+        const std::int64_t s = gstep[i];
+        long double bottom = 0, top = 0, phi[gnz] = {};
+        for (std::int64_t c = 0; c < gcells; ++c) {
+            const auto k = c / (gnx * gny);
+            if (k == 0) bottom += gas_p(c, s);
+            if (k == gnz - 1) top += gas_p(c, s);
+            phi[k] += 1.0L - gas_eps(c, s);
+        }
+        CHECK(drop[i] == Approx(static_cast<double>((bottom - top) / (gnx * gny))).epsilon(1e-13));
+        long double mass = 0, moment = 0;
+        for (int k = 0; k < gnz; ++k) {
+            CHECK(profile[i * gnz + static_cast<std::size_t>(k)] ==
+                  Approx(static_cast<double>(phi[k] / (gnx * gny))).epsilon(1e-13));
+            mass += phi[k];
+            moment += phi[k] * (k + 0.5L) * 0.2L;
+        }
+        CHECK(centroid[i] == Approx(static_cast<double>(2 * moment / mass)).epsilon(1e-13));
+    }
+    const auto& mean = values<double>(f, "gas_fraction_field", "eps_f_mean");
+    REQUIRE(mean.size() == windows * gcells);
+    for (std::size_t w = 0; w < windows; ++w)
+        for (std::int64_t c = 0; c < gcells; ++c) {
+            long double sum = 0;
+            for (std::int64_t s = static_cast<std::int64_t>(w) * 20;
+                 s < static_cast<std::int64_t>(w + 1) * 20 && s <= last; s += 5)
+                sum += gas_eps(c, s);
+            CHECK(mean[w * gcells + static_cast<std::size_t>(c)] ==
+                  Approx(static_cast<double>(sum / nsamp[w])).epsilon(1e-14));
+        }
 }
 
 std::vector<int> ks() {

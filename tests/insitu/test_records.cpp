@@ -9,6 +9,7 @@
 
 #include "base/error.hpp"
 #include "insitu/analysis_config.hpp"
+#include "insitu/analysis_engine.hpp"
 #include "insitu/exact.hpp"
 #include "insitu/record.hpp"
 #include "insitu/window.hpp"
@@ -211,6 +212,74 @@ TEST_CASE("config validation names the key, the value and the allowed range", "[
     c = ok;
     c.material_count = 0;
     CHECK_THAT(error_of(c), Catch::Contains("analysis.material_count = 0"));
+    c = ok;
+    c.tasks = {"bed_height"};
+    CHECK_THAT(error_of(c), Catch::Contains("analysis.tasks = \"bed_height\"") &&
+                                Catch::Contains("needs a gas phase"));
+    c.gas.enabled = true;
+    CHECK(error_of(c).empty());
+    c.bed_surface_solid_fraction = 1.0;
+    CHECK_THAT(error_of(c), Catch::Contains("analysis.bed_surface_solid_fraction = 1") &&
+                                Catch::Contains("(0, 1)"));
+    c.bed_surface_solid_fraction = 0.1;
+    c.gas.cells[2] = 0;
+    CHECK_THAT(error_of(c), Catch::Contains("analysis.gas.cells.z = 0"));
+    CHECK(default_tasks(ok).size() == 3);
+    CHECK(default_tasks(c).size() == 6);
+}
+
+TEST_CASE("gas tasks: pressure drop, bed surface and centroid of hand-made fields", "[unit]") {
+    // one column of 5 layers, dz = 0.2 m; one sample per step, one step per window
+    AnalysisConfig c;
+    c.sample_every = 1;
+    c.window_steps = 1;
+    c.gas.enabled = true;
+    c.gas.cells = {1, 1, 5};
+    c.gas.lo = {0, 0, 0};
+    c.gas.hi = {1, 1, 1};
+    c.tasks = {"bed_pressure_drop", "bed_height", "gas_fraction_field"};
+    AnalysisEngine engine(c, MPI_COMM_SELF, 1, 0, 1, {});
+    const std::vector<std::vector<double>> eps = {
+        {0.4, 0.4, 0.7, 0.95, 1.0}, // solid 0.6 0.6 0.3 0.05 0: surface inside layer 2-3
+        {1.0, 1.0, 1.0, 1.0, 1.0},  // no solids: surface 0
+        {0.4, 0.4, 0.4, 0.4, 0.4}}; // full column: surface at the top
+    for (std::int64_t s = 0; s < 3; ++s) {
+        engine.consume(RecordBatch(KindId::particle_sample, s, 0.1 * static_cast<double>(s), 0));
+        RecordBatch g(KindId::gas_sample, s, 0.1 * static_cast<double>(s), 0, 5);
+        for (std::size_t k = 0; k < 5; ++k) {
+            g.column<std::int64_t>(gas_sample_field::cell)[k] = static_cast<std::int64_t>(k);
+            g.column<double>(gas_sample_field::eps_f)[k] = eps[static_cast<std::size_t>(s)][k];
+            g.column<double>(gas_sample_field::p)[k] = 500.0 - 100.0 * static_cast<double>(k);
+        }
+        engine.consume(g);
+    }
+    engine.finish();
+    const ResultFile f = engine.result_file();
+    auto get = [&](const char* group, const char* name) {
+        return std::get<std::vector<double>>(f.find(group)->find(name)->data);
+    };
+    const auto drop = get("bed_pressure_drop", "pressure_drop");
+    REQUIRE(drop.size() == 3);
+    for (double d : drop) CHECK(d == Approx(400.0).epsilon(1e-15));
+    const auto surface = get("bed_height", "surface_height");
+    // layer 2 (centre 0.5 m, φ 0.3) and layer 3 (centre 0.7 m, φ 0.05) bracket φ = 0.1:
+    // 0.5 + 0.2 (0.3 - 0.1) / (0.3 - 0.05) = 0.66 m
+    CHECK(surface[0] == Approx(0.66).epsilon(1e-14));
+    CHECK(surface[1] == 0.0);
+    CHECK(surface[2] == Approx(1.0).epsilon(1e-15));
+    const auto centroid = get("bed_height", "centroid_height");
+    // 2 (0.6 x 0.1 + 0.6 x 0.3 + 0.3 x 0.5 + 0.05 x 0.7) / 1.55
+    CHECK(centroid[0] == Approx(2 * 0.425 / 1.55).epsilon(1e-14));
+    CHECK(centroid[2] == Approx(1.0).epsilon(1e-14)); // a uniform column: twice its centroid
+    const auto mean = get("gas_fraction_field", "eps_f_mean");
+    REQUIRE(mean.size() == 15); // 3 windows x 5 cells
+    CHECK(mean[2] == Approx(0.7).epsilon(1e-15));
+
+    // a cell index outside the grid is an internal error, not a silent miss
+    AnalysisEngine bad(c, MPI_COMM_SELF, 1, 0, 1, {});
+    RecordBatch g(KindId::gas_sample, 0, 0.0, 0, 1);
+    g.column<std::int64_t>(gas_sample_field::cell)[0] = 5;
+    CHECK_THROWS_AS(bad.consume(g), InternalError);
 }
 
 TEST_CASE("fixed point: quantization is exact and sums do not depend on order", "[unit]") {

@@ -1,0 +1,70 @@
+#pragma once
+// Shared helpers of the windowed tasks' output (window_tasks.cpp, gas_tasks.cpp): number
+// formatting, dataset constructors and the per-window bookkeeping columns.
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "base/error.hpp"
+#include "insitu/result_file.hpp"
+#include "insitu/window.hpp"
+
+namespace pyrobed::insitu::task_output {
+
+inline constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+inline std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.17g", v);
+    return buf;
+}
+
+inline std::string fmt_short(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.6g", v);
+    return buf;
+}
+
+inline std::int64_t to_i64(Exact v) {
+    PYROBED_VERIFY(v >= std::numeric_limits<std::int64_t>::min() &&
+                       v <= std::numeric_limits<std::int64_t>::max(),
+                   "count exceeds int64");
+    return static_cast<std::int64_t>(v);
+}
+
+inline Dataset ints(std::string name, std::vector<std::uint64_t> dims, std::vector<std::int64_t> v,
+                    std::string unit = "") {
+    return {std::move(name), std::move(dims), std::move(v), std::move(unit)};
+}
+
+inline Dataset reals(std::string name, std::vector<std::uint64_t> dims, std::vector<double> v,
+                     std::string unit = "") {
+    return {std::move(name), std::move(dims), std::move(v), std::move(unit)};
+}
+
+/// window, step_begin, step_end, n_samples, complete: one value per window.
+inline void add_window_datasets(ResultGroup& g, std::span<const Window> windows) {
+    std::vector<std::int64_t> index, begin, end, n, complete;
+    for (const Window& w : windows) {
+        index.push_back(w.index);
+        begin.push_back(w.step_begin);
+        end.push_back(w.step_end);
+        n.push_back(static_cast<std::int64_t>(w.samples.size()));
+        complete.push_back(w.complete ? 1 : 0);
+    }
+    const std::vector<std::uint64_t> dims{windows.size()};
+    g.datasets.push_back(ints("window", dims, index));
+    g.datasets.push_back(ints("step_begin", dims, begin));
+    g.datasets.push_back(ints("step_end", dims, end));
+    g.datasets.push_back(ints("n_samples", dims, n));
+    g.datasets.push_back(ints("complete", dims, complete));
+}
+
+inline std::string window_csv_prefix(const Window& w) {
+    return std::to_string(w.index) + "," + std::to_string(w.step_begin) + "," +
+           std::to_string(w.step_end) + "," + std::to_string(w.samples.size()) + "," +
+           (w.complete ? "1" : "0");
+}
+
+} // namespace pyrobed::insitu::task_output
