@@ -8,6 +8,7 @@ add_executable(test_dem
   dem/test_collisions.cpp
   dem/test_granular_gas.cpp
   dem/test_guards.cpp
+  dem/test_insertion.cpp
   dem/test_load_balance.cpp)
 target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_dem PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
@@ -77,6 +78,14 @@ set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run ENVI
   PASS_REGULAR_EXPRESSION "finished.*100.0 %.*height_profile")
 
 # Gas-particle verification through the command line (issue 4).
+foreach(np 1 3)
+  add_test(NAME verify_packed_bed_np${np} COMMAND /usr/bin/python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/verify/packed_bed.py $<TARGET_FILE:pyrobed>
+    ${PROJECT_SOURCE_DIR}/cases/verify/packed_bed_random.toml
+    ${CMAKE_CURRENT_BINARY_DIR}/runs/packed_bed_np${np} ${MPIEXEC_EXECUTABLE} ${np})
+  set_tests_properties(verify_packed_bed_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS "verification;mpi" TIMEOUT 300)
+endforeach()
 add_test(NAME verify_settling_np1 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verify/settling.py
   $<TARGET_FILE:pyrobed> ${PROJECT_SOURCE_DIR}/cases/verify/settling_sand_50um.toml
   ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np1)
@@ -93,6 +102,11 @@ add_test(NAME cli_coldflow_ci COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 
   --out ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
 set_tests_properties(cli_coldflow_ci PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "bed_dP\\(Pa\\).*      2000 .*checkpoint \\(final\\).*output: ")
+# the gas analyses of that run (written by the analysis rank) plot
+add_test(NAME cli_plot_bed COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_bed.py
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
+set_tests_properties(cli_plot_bed PROPERTIES DEPENDS cli_coldflow_ci
+  PASS_REGULAR_EXPRESSION "runs/coldflow_ci/analysis/bed.png")
 
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)

@@ -135,18 +135,35 @@ std::vector<NewParticle> generate(const InsertRegion& reg, int mat, double rho,
                        (reg.hi_m[d] - reg.lo_m[d]) *
                            uniform01(reg.seed, 3 * attempt + static_cast<std::uint64_t>(d));
             ++attempt;
+            // the candidate and, on periodic axes, its image one period away when it lies
+            // within a contact distance of the face (the image's partners are near the other)
+            std::vector<Vec3> images{x};
+            for (int d = 0; d < 3; ++d) {
+                if (!(reg.period[d] > 0)) continue;
+                double shift = 0;
+                if (x[d] - reg.period_lo[d] < cell) shift = reg.period[d];
+                if (reg.period_lo[d] + reg.period[d] - x[d] < cell) shift = -reg.period[d];
+                if (shift == 0) continue;
+                const std::size_t n = images.size();
+                for (std::size_t q = 0; q < n; ++q) {
+                    Vec3 y = images[q];
+                    y[d] += shift;
+                    images.push_back(y);
+                }
+            }
             bool ok = true;
-            for (int dz = -1; dz <= 1 && ok; ++dz)
-                for (int dy = -1; dy <= 1 && ok; ++dy)
-                    for (int dx = -1; dx <= 1 && ok; ++dx) {
-                        const Vec3 probe = x + cell * Vec3{double(dx), double(dy), double(dz)};
-                        auto range = grid.equal_range(key(probe));
-                        for (auto it = range.first; it != range.second && ok; ++it) {
-                            const auto& [y, ry] = placed[it->second];
-                            const Vec3 dd = x - y;
-                            if (dot(dd, dd) < (r0 + ry) * (r0 + ry)) ok = false;
+            for (const Vec3& xi : images)
+                for (int dz = -1; dz <= 1 && ok; ++dz)
+                    for (int dy = -1; dy <= 1 && ok; ++dy)
+                        for (int dx = -1; dx <= 1 && ok; ++dx) {
+                            const Vec3 probe = xi + cell * Vec3{double(dx), double(dy), double(dz)};
+                            auto range = grid.equal_range(key(probe));
+                            for (auto it = range.first; it != range.second && ok; ++it) {
+                                const auto& [y, ry] = placed[it->second];
+                                const Vec3 dd = xi - y;
+                                if (dot(dd, dd) < (r0 + ry) * (r0 + ry)) ok = false;
+                            }
                         }
-                    }
             if (!ok) continue;
             grid.emplace(key(x), placed.size());
             placed.emplace_back(x, r0);

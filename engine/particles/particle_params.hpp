@@ -34,6 +34,8 @@ struct InsertRegion {
     double spacing_m = 0.0;  // lattice: cubic lattice spacing; first centre at lo + spacing/2
     std::int64_t count = 0;  // random: number of particles
     std::uint64_t seed = 1;  // random: placement seed
+    Vec3 period{};           // random: the domain length along periodic axes (0: not periodic)
+    Vec3 period_lo{};        //   and the domain's lower corner: images overlap-checked too
     std::string file;        // file: CSV with x,y,z[,d] in metres; '#' starts a comment
     VelocityInit velocity;
     std::string where; // "file:line:col" of the table, for error messages

@@ -26,8 +26,13 @@ std::vector<particles::NewParticle> generate_case_particles(const Case& c) {
         const auto it = std::find(names.begin(), names.end(), reg.material);
         PYROBED_VERIFY(it != names.end(), "material " << reg.material);
         const auto mat = static_cast<std::size_t>(it - names.begin());
-        auto ps = particles::generate(reg, static_cast<int>(mat), c.materials[mat].density_kg_m3,
-                                      all, all.size() + 1);
+        particles::InsertRegion r = reg;
+        for (int d = 0; d < 3; ++d)
+            if (c.domain.periodic[static_cast<std::size_t>(d)])
+                r.period[d] = c.domain.hi_m[d] - c.domain.lo_m[d],
+                r.period_lo[d] = c.domain.lo_m[d];
+        auto ps = particles::generate(r, static_cast<int>(mat), c.materials[mat].density_kg_m3, all,
+                                      all.size() + 1);
         all.insert(all.end(), ps.begin(), ps.end());
     }
     return all;

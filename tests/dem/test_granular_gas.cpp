@@ -100,7 +100,7 @@ TEST_CASE("Haff's law: homogeneous cooling of a granular gas", "[verification]")
     s.pair = {4000, e, 0.0, 2.0 / 7.0, 0.5};
     const double m = 2500 * vol_p;
     s.dt = pi * std::sqrt(0.5 * m / 4000) / 50;
-    // centres kept d/2 from the periodic faces: the random insertion does not see images
+    // centres kept d/2 from the periodic faces (kept from before insertion saw periodic images)
     const double lo[3] = {d / 2, d / 2, d / 2}, hi[3] = {L - d / 2, L - d / 2, L - d / 2};
     s.inserts = random_insert(d, lo, hi, n_particles, sigma, 11);
     const double n = n_particles / (L * L * L);
