@@ -71,6 +71,8 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
     const double *e = eps_f.data(), *rho = rho_f.data(), *pr = pressure.data();
     const double* uf[3] = {u[0].data(), u[1].data(), u[2].data()};
     const Vec3 h = m_layout.geometry().spacing();
+    const auto& n = m_layout.geometry().n;
+    const auto& periodic = m_layout.periodic();
     const std::ptrdiff_t cstride[3] = {1, static_cast<std::ptrdiff_t>(eps_f.stride(1)),
                                        static_cast<std::ptrdiff_t>(eps_f.stride(2))};
     std::ptrdiff_t fstride[3];
@@ -102,12 +104,21 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
             // u_d at the cell centre: the mean of its two d-faces
             p.gas_velocity[i][d] =
                 interp([&](int k) { return 0.5 * (ud[of[d][k]] + ud[of[d][k] + fs]); });
-            // ∇p on the two d-faces of the cell, (p(c) − p(c − e_d)) / h_d, averaged likewise
+            // ∇p on the two d-faces of the cell, (p(c) − p(c − e_d)) / h_d, averaged likewise.
+            // A face on a non-periodic domain boundary takes the gradient of the cell's other
+            // face: the wall and inlet ghosts hold the mirrored p of the pressure correction
+            // (zero normal gradient), not the physical pressure, which would halve −V ∇p in the
+            // boundary cells (the bottom layer of a bed at an inlet would never fluidize).
             const double inv_h = 1.0 / h[d];
+            const int nd = n[static_cast<std::size_t>(d)];
+            const bool bounded = !periodic[static_cast<std::size_t>(d)] && nd > 1;
             p.gas_pressure_gradient[i][d] = interp([&](int k) {
                 const std::ptrdiff_t c0 = oc[k];
-                const double g_lo = (pr[c0] - pr[c0 - cs]) * inv_h;
-                const double g_hi = (pr[c0 + cs] - pr[c0]) * inv_h;
+                const int cd = s.cell[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)];
+                double g_lo = (pr[c0] - pr[c0 - cs]) * inv_h;
+                double g_hi = (pr[c0 + cs] - pr[c0]) * inv_h;
+                if (bounded && cd == 0) g_lo = g_hi;
+                if (bounded && cd == nd - 1) g_hi = g_lo;
                 return 0.5 * (g_lo + g_hi);
             });
         }

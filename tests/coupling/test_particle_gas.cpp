@@ -94,6 +94,24 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     CHECK(du <= 1e-15);
     CHECK(dg <= 1e-9 * std::abs(dpdz)); // differences of 1e3 Pa over 1 mm: 1e-13 relative each
 
+    // 2b. the wall ghosts as the gas solver fills them (p mirrored: zero normal gradient at the
+    // z walls). Particles in the bottom cells still see the bed's gradient, not half of it
+    // (regression: the bottom layer of a bed at a velocity inlet stayed on the distributor)
+    const int nz = g.n[2];
+    grid::Field::for_each(pres.allocated(), [&](int i, int j, int k) {
+        const int m = k < 0 ? -1 - k : (k >= nz ? 2 * nz - 1 - k : k);
+        pres(i, j, k) = 1000 + dpdz * g.centre(2, m);
+    });
+    cpl.sample_gas(p, eps_f, rho_f, pres, u);
+    dg = 0;
+    int bottom = 0;
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        dg = std::max(dg, norm(p.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
+        bottom += p.x[i].z < g.spacing(2) ? 1 : 0;
+    }
+    CHECK(sum_all(bottom) > 100);
+    CHECK(dg <= 1e-9 * std::abs(dpdz));
+
     // 3. three sub-steps with changing particle velocities, then the gas's share
     for (int sub = 0; sub < 3; ++sub) {
         for (auto& f : p.force) f = Vec3{};
