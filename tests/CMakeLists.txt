@@ -74,6 +74,13 @@ add_test(NAME verify_settling_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURC
   ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np2 ${MPIEXEC_EXECUTABLE} 2)
 set_tests_properties(verify_settling_np1 verify_settling_np2 PROPERTIES
   ENVIRONMENT "${PYROBED_MPI_ENV}")
+# Minimum fluidization of the paper's sand in a narrow bed, inlet ramped to 2 U_mf: plateau
+# within 2 % of the bed weight / area, knee within 10 % of Ergun's U_mf (about 60 s at 1 rank).
+add_test(NAME verify_min_fluidization_np1 COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/verify/min_fluidization.py $<TARGET_FILE:pyrobed>
+  ${PROJECT_SOURCE_DIR}/cases/verify/min_fluidization.toml ${CMAKE_CURRENT_BINARY_DIR}/runs/min_fluidization_np1)
+set_tests_properties(verify_min_fluidization_np1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  LABELS verify TIMEOUT 400)
 
 # The paper's bed in cold flow, reduced (issue 4): coupled run on 2 simulation ranks + 1
 # analysis rank, with gas VTK, checkpoints and the pressure drop in the thermo lines.
