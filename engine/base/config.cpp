@@ -136,6 +136,7 @@ bool has_position(const toml::node& n) {
 
 toml::node_type element_type(Type t) {
     switch (t) {
+    case Type::float2:
     case Type::float3:
         return toml::node_type::floating_point;
     case Type::int3:
@@ -148,11 +149,12 @@ toml::node_type element_type(Type t) {
 }
 
 std::size_t element_count(Type t) {
-    return t == Type::string2 ? 2 : 3;
+    return t == Type::string2 || t == Type::float2 ? 2 : 3;
 }
 
 bool is_numeric_type(Type t) {
-    return t == Type::floating || t == Type::integer || t == Type::float3 || t == Type::int3;
+    return t == Type::floating || t == Type::integer || t == Type::float2 || t == Type::float3 ||
+           t == Type::int3;
 }
 
 std::string type_description(const Key& k) {
@@ -167,6 +169,8 @@ std::string type_description(const Key& k) {
         return "a string";
     case Type::enumeration:
         return "one of " + join(k.enum_values, ", ", "'");
+    case Type::float2:
+        return "an array of 2 floats";
     case Type::float3:
         return "an array of 3 floats";
     case Type::int3:
@@ -191,6 +195,8 @@ std::string plain_type(Type t) {
         return "string";
     case Type::enumeration:
         return "enum";
+    case Type::float2:
+        return "array of 2 floats";
     case Type::float3:
         return "array of 3 floats";
     case Type::int3:
@@ -263,6 +269,8 @@ std::string type_name(Type t) {
         return "string";
     case Type::enumeration:
         return "enum";
+    case Type::float2:
+        return "float2";
     case Type::float3:
         return "float3";
     case Type::int3:
@@ -337,6 +345,9 @@ Key Key::enumeration(std::string name, std::vector<std::string> values, std::str
     Key k = make_key(std::move(name), Type::enumeration, "-", "", std::move(doc));
     k.enum_values = std::move(values);
     return k;
+}
+Key Key::float2(std::string name, std::string unit, std::string doc) {
+    return make_key(std::move(name), Type::float2, std::move(unit), "", std::move(doc));
 }
 Key Key::float3(std::string name, std::string unit, std::string doc) {
     return make_key(std::move(name), Type::float3, std::move(unit), "", std::move(doc));
@@ -916,6 +927,7 @@ private:
             }
             break;
         }
+        case Type::float2:
         case Type::float3:
         case Type::int3:
         case Type::bool3:
@@ -929,7 +941,7 @@ private:
                     et == toml::node_type::floating_point ? is_number(e) : e.type() == et;
                 if (!ok) return wrong_type();
             }
-            if (key.type == Type::float3 && !key.range) {
+            if ((key.type == Type::float2 || key.type == Type::float3) && !key.range) {
                 for (std::size_t i = 0; i < a->size(); ++i)
                     if (!std::isfinite(number(*a->get(i))))
                         return error(v, shown + " must be finite", anchor);
@@ -1047,6 +1059,13 @@ std::string get_string(const toml::table& t, std::string_view key) {
     auto v = need(t, key).value_exact<std::string>();
     if (!v) mistyped(key);
     return *v;
+}
+
+std::array<double, 2> get_float2(const toml::table& t, std::string_view key) {
+    return get_array<double, 2>(t, key, [&](const toml::node& e) {
+        if (!is_number(e)) mistyped(key);
+        return number(e);
+    });
 }
 
 std::array<double, 3> get_float3(const toml::table& t, std::string_view key) {

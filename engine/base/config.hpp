@@ -22,13 +22,24 @@
 
 namespace pyrobed::config {
 
-enum class Type { floating, integer, boolean, string, enumeration, float3, int3, bool3, string2 };
+enum class Type {
+    floating,
+    integer,
+    boolean,
+    string,
+    enumeration,
+    float2,
+    float3,
+    int3,
+    bool3,
+    string2
+};
 
 /// "float", "integer", "array of 3 floats", ...
 std::string type_name(Type t);
 
 /// An interval of allowed values, written like "(0, inf)", "[0, 1]", "[1, 1e9]" or "[0, 2^63)".
-/// Applies to numbers and to each component of float3/int3.
+/// Applies to numbers and to each component of float2/float3/int3.
 struct Range {
     double min = 0.0, max = 0.0;
     bool min_open = true, max_open = true;
@@ -71,6 +82,7 @@ struct Key {
     static Key boolean(std::string name, std::string doc);
     static Key string(std::string name, std::string doc);
     static Key enumeration(std::string name, std::vector<std::string> values, std::string doc);
+    static Key float2(std::string name, std::string unit, std::string doc);
     static Key float3(std::string name, std::string unit, std::string doc);
     static Key int3(std::string name, std::string_view range, std::string doc);
     static Key bool3(std::string name, std::string doc);
@@ -189,6 +201,7 @@ double get_float(const toml::table& t, std::string_view key);
 std::int64_t get_int(const toml::table& t, std::string_view key);
 bool get_bool(const toml::table& t, std::string_view key);
 std::string get_string(const toml::table& t, std::string_view key);
+std::array<double, 2> get_float2(const toml::table& t, std::string_view key);
 std::array<double, 3> get_float3(const toml::table& t, std::string_view key);
 std::array<std::int64_t, 3> get_int3(const toml::table& t, std::string_view key);
 std::array<bool, 3> get_bool3(const toml::table& t, std::string_view key);

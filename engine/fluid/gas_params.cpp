@@ -2,6 +2,7 @@
 
 #include "base/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -110,14 +111,16 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
             throw InputError(where.str() + " on face " + name + ": the face is " +
                              std::string(gas_bc_name(bc.at(m.axis, m.side).type)) +
                              "; mass inlets are allowed on no_slip_wall and free_slip_wall faces");
-        if (!std::isfinite(m.mass_flux))
-            throw InputError(where.str() + " on face " + name + ": mass flux must be finite");
-        int tang[2], c = 0;
-        for (int e = 0; e < 3; ++e)
-            if (e != m.axis) tang[c++] = e;
+        if (!(m.mass_flow > 0.0) || !std::isfinite(m.mass_flow)) {
+            std::ostringstream os;
+            os << where.str() << " on face " << name << ": mass flow " << m.mass_flow
+               << " kg/s must be positive and finite (allowed (0, inf) kg/s)";
+            throw InputError(os.str());
+        }
+        const PatchFaces pf = patch_faces(m, geom);
         for (int t = 0; t < 2; ++t) {
-            const int e = tang[t];
             const auto ut = static_cast<std::size_t>(t);
+            const int e = pf.axis[ut];
             if (!(m.lo[ut] < m.hi[ut]) || m.lo[ut] < geom.lo[e] || m.hi[ut] > geom.hi[e]) {
                 std::ostringstream os;
                 os << where.str() << " on face " << name << ": the rectangle along "
@@ -126,6 +129,18 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
                    << "] m";
                 throw InputError(os.str());
             }
+        }
+        if (pf.count() == 0) {
+            std::ostringstream os;
+            os << where.str() << " on face " << name << ": the rectangle "
+               << "xyz"[pf.axis[0]] << " [" << m.lo[0] << ", " << m.hi[0] << "] m, "
+               << "xyz"[pf.axis[1]] << " [" << m.lo[1] << ", " << m.hi[1]
+               << "] m contains no face centre (centres at "
+               << "xyz"[pf.axis[0]] << " = " << geom.centre(pf.axis[0], 0) << " + "
+               << geom.spacing(pf.axis[0]) << " i, "
+               << "xyz"[pf.axis[1]] << " = " << geom.centre(pf.axis[1], 0) << " + "
+               << geom.spacing(pf.axis[1]) << " j); enlarge it to hold at least one";
+            throw InputError(os.str());
         }
         for (std::size_t q = 0; q < n; ++q) {
             const MassInletPatch& o = bc.mass_inlets[q];
@@ -139,6 +154,28 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
             }
         }
     }
+}
+
+PatchFaces patch_faces(const MassInletPatch& p, const grid::GridGeometry& geom) {
+    PatchFaces pf;
+    int t = 0;
+    for (int e = 0; e < 3; ++e) {
+        if (e == p.axis) continue;
+        const auto ut = static_cast<std::size_t>(t++);
+        const int n = geom.n[static_cast<std::size_t>(e)];
+        pf.axis[ut] = e;
+        pf.first[ut] = n;
+        pf.last[ut] = 0;
+        for (int i = 0; i < n; ++i) { // centres increase with i: the hits are contiguous
+            const double x = geom.centre(e, i);
+            if (x >= p.lo[ut] && x < p.hi[ut]) {
+                pf.first[ut] = std::min(pf.first[ut], i);
+                pf.last[ut] = i + 1;
+            }
+        }
+        pf.last[ut] = std::max(pf.last[ut], pf.first[ut]);
+    }
+    return pf;
 }
 
 PressureBcs pressure_bcs(const GasBoundaryConditions& bc) {

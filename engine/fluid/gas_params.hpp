@@ -11,9 +11,10 @@
 //   free_slip_wall   normal u = 0, zero normal gradient of the tangential components
 //   periodic         both sides of the axis, and only on the layout's periodic axes
 // Mass-inlet patches sit on wall faces: a rectangle of the face (in its two tangential
-// coordinates, ascending axis order) through which gas enters with a given mass flux
-// (kg/m²/s, into the domain), e.g. the carrier gas of the biomass feeder. A face belongs to a
-// patch when its centre lies inside the rectangle.
+// coordinates, ascending axis order) through which a given gas mass flow ṁ (kg/s) enters, e.g.
+// the carrier gas of the biomass feeder. A boundary face belongs to a patch when its centre lies
+// in the rectangle, lo <= x < hi. Each of the patch's N faces carries the same mass flux
+// ṁ/(N A_face), so Σ ρ_f ε_f u_n A_face = ṁ exactly; the tangential velocity is zero there.
 #include "base/vec3.hpp"
 #include "fluid/pressure_solver.hpp"
 #include "grid/grid_geometry.hpp"
@@ -70,8 +71,19 @@ struct MassInletPatch {
     int side = -1;              // -1: lo face, +1: hi face
     std::array<double, 2> lo{}; // rectangle in the two other axes (ascending axis order), m
     std::array<double, 2> hi{};
-    double mass_flux = 0.0; // kg/m²/s into the domain
+    double mass_flow = 0.0; // ṁ, kg/s into the domain through the whole patch
 };
+
+/// The boundary faces of a patch: along the two tangential axes (ascending) the face-index
+/// ranges [first[t], last[t]) whose centres lie in [lo, hi). Empty ranges: no face centre.
+struct PatchFaces {
+    std::array<int, 2> axis{}; // the tangential axes
+    std::array<int, 2> first{}, last{};
+    long long count() const {
+        return static_cast<long long>(last[0] - first[0]) * (last[1] - first[1]);
+    }
+};
+PatchFaces patch_faces(const MassInletPatch& p, const grid::GridGeometry& geom);
 
 struct GasBoundaryConditions {
     std::array<std::array<GasFaceBc, 2>, 3> face{}; // face[axis][0 = lo, 1 = hi]
@@ -92,7 +104,8 @@ bool is_wall(GasBcType t);
 
 /// InputError naming the face (or parameter) and what is allowed: missing BCs, one-sided or
 /// mismatched periodic axes (periodic = the layout's periodic axes), non-finite values, patches
-/// off a wall face or outside it or overlapping, non-positive μ, M, T, p_thermo, Δt.
+/// off a wall face, outside it, covering no face centre, overlapping, or with ṁ <= 0,
+/// non-positive μ, M, T, p_thermo, Δt.
 void validate(const GasParams& params, const GasBoundaryConditions& bc,
               const grid::GridGeometry& geom, std::array<bool, 3> periodic);
 

@@ -104,6 +104,15 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
     }
     m_rhs = Field(layout, grid::Stagger::cell);
     m_p_gauge = Field(layout, grid::Stagger::cell);
+    for (const MassInletPatch& p : m_bc.mass_inlets)
+        m_patch_faces.push_back(patch_faces(p, layout.geometry()));
+}
+
+void GasSolver::set_mass_inlet_flow(std::size_t patch, double mass_flow) {
+    PYROBED_VERIFY(patch < m_bc.mass_inlets.size(), "set_mass_inlet_flow: no such patch");
+    PYROBED_VERIFY(mass_flow >= 0.0 && std::isfinite(mass_flow),
+                   "set_mass_inlet_flow: the mass flow must be finite and >= 0");
+    m_bc.mass_inlets[patch].mass_flow = mass_flow;
 }
 
 void GasSolver::set_inlet_velocity(int axis, int side, double velocity) {
@@ -176,6 +185,7 @@ void GasSolver::mirror_face(Field& f) const {
             } else { // tangential component: ghost cells beyond the wall
                 const bool odd =
                     type == GasBcType::no_slip_wall || type == GasBcType::velocity_inlet;
+                const bool patches = type == GasBcType::free_slip_wall && !m_patch_faces.empty();
                 if (side < 0)
                     box.hi[ud(e)] = 0;
                 else
@@ -184,31 +194,37 @@ void GasSolver::mirror_face(Field& f) const {
                     Index3 gc{i, j, k};
                     Index3 mc = gc;
                     mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
-                    f(gc) = odd ? -f(mc) : f(mc);
+                    f(gc) = odd || (patches && on_patch(e, side, d, gc)) ? -f(mc) : f(mc);
                 });
             }
         }
 }
 
-double GasSolver::mass_inlet_flux(int axis, int side, const Index3& face) const {
+bool GasSolver::on_patch(int wall_axis, int side, int component, const Index3& ghost) const {
+    // A tangential ghost of a free-slip wall is odd (u = 0 on the wall) where it lies on a
+    // patch: its cell index in [first, last) or, along its own axis, its face index touching a
+    // patch face, first <= i <= last.
     const auto& geom = m_layout.geometry();
-    for (const MassInletPatch& p : m_bc.mass_inlets) {
-        if (p.axis != axis || p.side != side) continue;
+    for (std::size_t q = 0; q < m_patch_faces.size(); ++q) {
+        const MassInletPatch& p = m_bc.mass_inlets[q];
+        if (p.axis != wall_axis || p.side != side) continue;
+        const PatchFaces& pf = m_patch_faces[q];
         bool inside = true;
-        int t = 0;
-        for (int e = 0; e < 3; ++e) {
-            if (e == axis) continue;
-            const double x = geom.centre(e, face[ud(e)]);
-            inside = inside && x >= p.lo[ud(t)] && x < p.hi[ud(t)];
-            ++t;
+        for (std::size_t t = 0; t < 2; ++t) {
+            const int e = pf.axis[t], ne = geom.n[ud(e)];
+            int i = ghost[ud(e)];
+            if (m_layout.periodic()[ud(e)]) i = ((i % ne) + ne) % ne;
+            inside =
+                inside && i >= pf.first[t] && (e == component ? i <= pf.last[t] : i < pf.last[t]);
         }
-        if (inside) return p.mass_flux;
+        if (inside) return true;
     }
-    return 0.0;
+    return false;
 }
 
 void GasSolver::apply_velocity_bcs(GasState& s) const {
-    const auto& n = m_layout.geometry().n;
+    const auto& geom = m_layout.geometry();
+    const auto& n = geom.n;
     for (int d = 0; d < 3; ++d) {
         Field& u = s.u[ud(d)];
         for (int side : {-1, +1}) {
@@ -221,19 +237,33 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
             CellBox box = m_layout.owned_faces(d);
             box.lo[ud(d)] = fw;
             box.hi[ud(d)] = fw + 1;
+            const bool inlet = bc.type == GasBcType::velocity_inlet;
             Field::for_each(box, [&](int i, int j, int k) {
-                const Index3 f{i, j, k};
-                Index3 c = f;
+                Index3 c{i, j, k};
                 c[ud(d)] = cell;
-                double v = 0.0;
-                if (bc.type == GasBcType::velocity_inlet)
-                    v = into * bc.velocity / s.eps_f(c);
-                else if (!m_bc.mass_inlets.empty()) {
-                    const double flux = mass_inlet_flux(d, side, f);
-                    if (flux != 0.0) v = into * flux / (s.rho_f(c) * s.eps_f(c));
-                }
-                u(f) = v;
+                u(i, j, k) = inlet ? into * bc.velocity / s.eps_f(c) : 0.0;
             });
+            // Mass-inlet patches: each of the N faces carries G = ṁ / (N A_face), and
+            // u_n = G / (ρ_f ε_f) of the boundary cell, which is exactly the (ρ_f ε_f)_face of
+            // the fluxes (average with the mirrored ghost), so Σ ρ_f ε_f u_n A_face = ṁ.
+            const double area = geom.cell_volume() / geom.spacing(d);
+            for (std::size_t q = 0; q < m_patch_faces.size(); ++q) {
+                const MassInletPatch& p = m_bc.mass_inlets[q];
+                if (p.axis != d || p.side != side) continue;
+                const PatchFaces& pf = m_patch_faces[q];
+                CellBox pb = box; // the owned faces of the patch
+                for (std::size_t t = 0; t < 2; ++t) {
+                    const auto e = ud(pf.axis[t]);
+                    pb.lo[e] = std::max(pb.lo[e], pf.first[t]);
+                    pb.hi[e] = std::min(pb.hi[e], pf.last[t]);
+                }
+                const double G = p.mass_flow / (static_cast<double>(pf.count()) * area);
+                Field::for_each(pb, [&](int i, int j, int k) {
+                    Index3 c{i, j, k};
+                    c[ud(d)] = cell;
+                    u(i, j, k) = into * G / (s.rho_f(c) * s.eps_f(c));
+                });
+            }
         }
         grid::exchange(u);
         mirror_face(u);

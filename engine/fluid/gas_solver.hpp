@@ -26,6 +26,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace pyrobed::fluid {
 
@@ -94,6 +95,9 @@ public:
     /// Changes the superficial velocity of a velocity_inlet face (e.g. a start-up ramp); the
     /// next step uses it. InternalError if the face is not an inlet.
     void set_inlet_velocity(int axis, int side, double velocity);
+    /// Changes the mass flow ṁ (kg/s, >= 0) of mass-inlet patch `patch` (a start-up ramp); the
+    /// next step uses it. InternalError for a bad index or value.
+    void set_mass_inlet_flow(std::size_t patch, double mass_flow);
     const GasBoundaryConditions& boundary_conditions() const { return m_bc; }
     const grid::Layout& layout() const { return m_layout; }
 
@@ -102,12 +106,13 @@ private:
     void apply_velocity_bcs(GasState& s) const;
     void mirror_cell(grid::Field& f, bool pressure) const;
     void mirror_face(grid::Field& f) const;
-    double mass_inlet_flux(int axis, int side, const grid::Index3& face) const;
+    bool on_patch(int wall_axis, int side, int component, const grid::Index3& ghost) const;
 
     grid::Layout m_layout;
     GasParams m_params;
     GasBoundaryConditions m_bc;
     double m_p_ref = 0.0; // the pressure solve works on p - p_ref (first outlet's pressure)
+    std::vector<PatchFaces> m_patch_faces; // per mass-inlet patch (global face ranges)
     PressureSolver m_psolve;
     // work fields
     std::array<grid::Field, 3> m_mass_flux, m_ustar, m_coef;

@@ -67,6 +67,8 @@ struct GasCase {
     /// Start-up ramp of each velocity inlet [axis][side]: the velocity grows linearly from 0
     /// over this time (s; 0 = full velocity at once).
     std::array<std::array<double, 2>, 3> inlet_ramp_s{};
+    /// Start-up ramp of each mass-inlet patch (bc.mass_inlets[i]), s; 0 = full flow at once.
+    std::vector<double> mass_inlet_ramp_s;
 };
 
 struct Case {

@@ -196,6 +196,30 @@ config::Schema build_schema() {
             Key::floating(f + "_pressure_pa", "Pa", "(-inf, inf)", "pressure on the " + f + " face")
                 .when(f, {"pressure_outlet"}));
     }
+    auto& inlets = s.add_section(
+        "gas.mass_inlets",
+        "Mass-inlet patches on wall faces (docs/fluid.md), e.g. a feeder's carrier gas: the mass "
+        "flow enters through a rectangle of a no_slip or free_slip face, shared evenly by the "
+        "gas-grid faces whose centres lie in it (lo <= centre < hi); the tangential velocity is "
+        "zero on the patch. Only with model = \"isothermal\"; patches on one face must not "
+        "overlap.",
+        SectionKind::array, Presence::optional);
+    inlets.add(Key::enumeration("face", {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"},
+                                "the face holding the patch; its gas.<face> is no_slip or "
+                                "free_slip"));
+    inlets.add(Key::float2("lo_m", "m",
+                           "lower corner of the rectangle in the face's two other coordinates, "
+                           "in axis order: (y, z) on x faces, (x, z) on y faces, (x, y) on z "
+                           "faces; inside the face"));
+    inlets.add(Key::float2("hi_m", "m",
+                           "upper corner of the rectangle, above lo_m on both axes and inside "
+                           "the face; the rectangle holds at least one face centre"));
+    inlets.add(Key::floating("mass_flow_kg_s", "kg/s", "(0, inf)",
+                             "gas mass flow into the domain through the patch"));
+    inlets.add(Key::floating("ramp_s", "s", "[0, inf)",
+                             "the mass flow grows linearly from 0 over this time (a gentle "
+                             "start-up); 0 = full flow at once")
+                   .with_default("0.0"));
 
     auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
     output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
@@ -578,7 +602,13 @@ private:
 
     void gas(Case& c) {
         const toml::table& t = sub_table(root_, "gas");
-        if (config::get_string(t, "model") == "none") return;
+        if (config::get_string(t, "model") == "none") {
+            const auto inlets = config::get_tables(t, "mass_inlets");
+            if (!inlets.empty())
+                error(*inlets[0], "[[gas.mass_inlets]] needs gas.model = \"isothermal\" (the "
+                                  "gas model is \"none\")");
+            return;
+        }
         auto& g = c.gas;
         g.enabled = true;
         const auto cells = config::get_int3(t, "cells");
@@ -634,6 +664,88 @@ private:
                                           "must be \"periodic\""
                                         : "\"periodic\" needs domain.periodic on this axis"));
             }
+        mass_inlets(c, t);
+    }
+
+    /// [[gas.mass_inlets]]: on a wall face, non-empty, inside the face, holding at least one
+    /// face centre of the gas grid, not overlapping an earlier patch of the same face.
+    void mass_inlets(Case& c, const toml::table& gas) {
+        const auto tables = config::get_tables(gas, "mass_inlets");
+        auto& g = c.gas;
+        const grid::GridGeometry geom{c.domain.lo_m, c.domain.hi_m, g.cells};
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            const std::string path = "gas.mass_inlets[" + std::to_string(i) + "]";
+            const std::string face = config::get_string(t, "face");
+            fluid::MassInletPatch p;
+            p.axis = face[0] - 'x';
+            p.side = face.substr(2) == "lo" ? -1 : +1;
+            p.lo = config::get_float2(t, "lo_m");
+            p.hi = config::get_float2(t, "hi_m");
+            p.mass_flow = config::get_float(t, "mass_flow_kg_s");
+            const toml::node& lo = *t.get("lo_m");
+            const toml::node& hi = *t.get("hi_m");
+            const std::string shown_lo = path + ".lo_m = " + config::format_value(lo);
+            const std::string shown_hi = path + ".hi_m = " + config::format_value(hi);
+            const std::string kind = config::get_string(gas, face);
+            if (kind != "no_slip" && kind != "free_slip") {
+                error(*t.get("face"), path + ".face = \"" + face + "\" is a " + kind +
+                                          " face (gas." + face + " = \"" + kind +
+                                          "\"); allowed: a no_slip or free_slip face");
+                continue;
+            }
+            const int ax[2] = {p.axis == 0 ? 1 : 0, p.axis == 2 ? 1 : 2}; // tangential axes
+            std::string allowed; // "y in [0, 0.002], z in [0, 0.024]"
+            for (int a = 0; a < 2; ++a)
+                allowed += std::string(a ? ", " : "") + axis_name(ax[a]) + " in [" +
+                           num(geom.lo[ax[a]]) + ", " + num(geom.hi[ax[a]]) + "]";
+            bool ok = true;
+            for (std::size_t a = 0; a < 2 && ok; ++a)
+                if (!(p.hi[a] > p.lo[a])) {
+                    error(hi, shown_hi + " (m) must exceed " + shown_lo + " on both axes; " +
+                                  axis_name(ax[a]) + ": " + num(p.hi[a]) + " <= " + num(p.lo[a]));
+                    ok = false;
+                }
+            for (std::size_t a = 0; a < 2 && ok && domain_ok_; ++a) {
+                const int e = ax[a];
+                const bool below = p.lo[a]<geom.lo[e], above = p.hi[a]> geom.hi[e];
+                if (below || above) {
+                    error(below ? lo : hi, (below ? shown_lo : shown_hi) + " (m) is outside the " +
+                                               face + " face; " + axis_name(e) + ": " +
+                                               (below ? num(p.lo[a]) + " < " + num(geom.lo[e])
+                                                      : num(p.hi[a]) + " > " + num(geom.hi[e])) +
+                                               "; allowed " + allowed + " (m)");
+                    ok = false;
+                }
+            }
+            if (!ok || !domain_ok_) continue;
+            if (fluid::patch_faces(p, geom).count() == 0) {
+                std::string centres;
+                for (int a = 0; a < 2; ++a)
+                    centres += std::string(a ? ", " : "") + axis_name(ax[a]) + " = " +
+                               num(geom.centre(ax[a], 0)) + " + " + num(geom.spacing(ax[a])) +
+                               (a ? " j" : " i");
+                error(lo, shown_lo + ", hi_m = " + config::format_value(hi) +
+                              " (m) hold no centre of a gas-grid face of " + face + " (" + centres +
+                              "); allowed: a rectangle holding at least one");
+                continue;
+            }
+            for (std::size_t q = 0; q < g.bc.mass_inlets.size(); ++q) {
+                const fluid::MassInletPatch& o = g.bc.mass_inlets[q];
+                if (o.axis != p.axis || o.side != p.side) continue;
+                if (p.lo[0] < o.hi[0] && o.lo[0] < p.hi[0] && p.lo[1] < o.hi[1] &&
+                    o.lo[1] < p.hi[1]) {
+                    error(t, path + " overlaps the patch at " + doc_.where(*inlet_node_[q]) +
+                                 " on face " + face + "; allowed: disjoint patches");
+                    ok = false;
+                    break;
+                }
+            }
+            if (!ok) continue;
+            g.bc.mass_inlets.push_back(p);
+            g.mass_inlet_ramp_s.push_back(config::get_float(t, "ramp_s"));
+            inlet_node_.push_back(&t);
+        }
     }
 
     struct Use {
@@ -651,6 +763,7 @@ private:
     std::vector<std::string> material_names_;
     std::map<std::pair<std::string, std::string>, const toml::table*> pair_node_;
     std::vector<Use> used_;
+    std::vector<const toml::table*> inlet_node_; // per accepted mass-inlet patch
 };
 
 } // namespace

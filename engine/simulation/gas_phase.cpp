@@ -40,6 +40,13 @@ void GasPhase::apply_ramps() {
             const double f = ramp > 0 ? std::min(1.0, t / ramp) : 1.0;
             m_solver.set_inlet_velocity(a, side == 0 ? -1 : +1, f * bc.velocity);
         }
+    // mass-inlet patches: the same linear ramp of ṁ; recomputed from the case every step, so a
+    // restart needs no extra state
+    for (std::size_t q = 0; q < m_case.bc.mass_inlets.size(); ++q) {
+        const double ramp = m_case.mass_inlet_ramp_s[q];
+        const double f = ramp > 0 ? std::min(1.0, t / ramp) : 1.0;
+        m_solver.set_mass_inlet_flow(q, f * m_case.bc.mass_inlets[q].mass_flow);
+    }
 }
 
 void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {

@@ -33,7 +33,7 @@ Run run(MPI_Comm comm, const grid::GridGeometry& geom) {
     bc.at(2, -1) = test::inlet(0.3);
     bc.at(2, +1) = test::outlet(101325.0);
     bc.at(0, -1).type = GasBcType::free_slip_wall;
-    bc.mass_inlets.push_back({0, +1, {0.002, 0.003}, {0.004, 0.006}, 0.2});
+    bc.mass_inlets.push_back({0, +1, {0.002, 0.003}, {0.004, 0.006}, 1.2e-6}); // 6 faces
     GasSolver solver(L, prm, bc);
     Run r{solver.make_state(1.0, 101325.0)};
     GasState& s = r.state;
