@@ -137,7 +137,7 @@ GasState GasSolver::make_state(double eps_f, double pressure) const {
 
 // ---- boundary conditions in the wall ghosts ----
 
-void GasSolver::mirror_cell(Field& f, bool pressure) const {
+void GasSolver::mirror_cell(Field& f, bool pressure, double offset) const {
     const auto& n = m_layout.geometry().n;
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
@@ -154,7 +154,7 @@ void GasSolver::mirror_cell(Field& f, bool pressure) const {
                 Index3 gc{i, j, k};
                 Index3 mc = gc;
                 mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
-                f(gc) = dirichlet ? 2.0 * bc.pressure - f(mc) : f(mc);
+                f(gc) = dirichlet ? 2.0 * (bc.pressure - offset) - f(mc) : f(mc);
             });
         }
 }
@@ -421,8 +421,12 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
                     [&](int i, int j, int k) { s.p(i, j, k) = m_p_gauge(i, j, k) + m_p_ref; });
     grid::exchange(s.p);
     mirror_cell(s.p, true);
+    grid::exchange(m_p_gauge);
+    mirror_cell(m_p_gauge, true, m_p_ref);
 
-    // Correction on the computed faces; boundary values and ghosts after.
+    // Correction on the computed faces with ∇(p - p_ref): the differences of the absolute p
+    // (~1e5 Pa) would lose ~1e-11 Pa, i.e. 1e-12 of the outlet mass flow. Boundary values and
+    // ghosts after.
     for (int d = 0; d < 3; ++d) {
         Field& u = s.u[ud(d)];
         const Field& us = m_ustar[ud(d)];
@@ -432,7 +436,7 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
             const Index3 c{i, j, k};
             if (fixed_face(d, c)) return;
             const double m = favg(rho, c, d) * favg(eps, c, d);
-            u(c) = us(c) - a(c) / m * (s.p(c) - s.p(sh(c, d, -1))) / dxd;
+            u(c) = us(c) - a(c) / m * (m_p_gauge(c) - m_p_gauge(sh(c, d, -1))) / dxd;
         });
     }
     apply_velocity_bcs(s);

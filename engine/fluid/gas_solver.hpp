@@ -104,7 +104,8 @@ public:
 private:
     enum class FaceKind { computed, fixed };
     void apply_velocity_bcs(GasState& s) const;
-    void mirror_cell(grid::Field& f, bool pressure) const;
+    /// pressure: Dirichlet ghosts 2 (p_b - offset) - p_c at outlets (offset p_ref for p - p_ref).
+    void mirror_cell(grid::Field& f, bool pressure, double offset = 0.0) const;
     void mirror_face(grid::Field& f) const;
     bool on_patch(int wall_axis, int side, int component, const grid::Index3& ghost) const;
 

@@ -1,5 +1,6 @@
 // Bad input: missing and contradictory boundary conditions, periodic mismatch, patches off a
-// wall, and a time step beyond the CFL limit, each with a message naming face and remedy.
+// wall (outside it, over no face centre, overlapping, ṁ <= 0), and a time step beyond the CFL
+// limit, each with a message naming face and remedy.
 #include "fluid_test_support.hpp"
 
 #include "base/error.hpp"
@@ -42,6 +43,24 @@ TEST_CASE("bad gas boundary conditions are rejected with clear messages", "[unit
     patch.mass_inlets[0] = {1, -1, {0.0, 0.0}, {0.005, 0.03}, 0.1};
     CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
                       Contains("the rectangle along z [0, 0.03] m must be non-empty and inside"));
+    patch.mass_inlets[0] = {1, -1, {0.0, 0.0}, {0.005, 0.02}, 0.0};
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("on face y-lo: mass flow 0 kg/s must be positive and finite "
+                               "(allowed (0, inf) kg/s)"));
+    patch.mass_inlets[0].mass_flow = -1e-6;
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("mass flow -1e-06 kg/s must be positive"));
+    patch.mass_inlets[0] = {1, -1, {0.0026, 0.0}, {0.0036, 0.02}, 1e-6}; // between centres
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("on face y-lo: the rectangle x [0.0026, 0.0036] m, z [0, 0.02] m "
+                               "contains no face centre (centres at x = 0.00125 + 0.0025 i, z = "
+                               "0.00125 + 0.0025 j)"));
+    patch.mass_inlets[0] = {1, -1, {0.0, 0.0}, {0.005, 0.02}, 1e-6};
+    patch.mass_inlets.push_back({1, -1, {0.004, 0.01}, {0.01, 0.02}, 1e-6});
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {true, false, false}),
+                      Contains("gas mass-inlet patch 1 overlaps patch 0 on face y-lo"));
+    patch.mass_inlets.pop_back();
+    CHECK_NOTHROW(validate(prm, patch, geom, {true, false, false}));
 
     GasParams bad = prm;
     bad.viscosity = 0.0;
