@@ -726,8 +726,9 @@ private:
                                num(geom.centre(ax[a], 0)) + " + " + num(geom.spacing(ax[a])) +
                                (a ? " j" : " i");
                 error(lo, shown_lo + ", hi_m = " + config::format_value(hi) +
-                              " (m) hold no centre of a gas-grid face of " + face + " (" + centres +
-                              "); allowed: a rectangle holding at least one");
+                              " (m) hold no face centre of the " + face +
+                              " face on the gas grid (centres at " + centres +
+                              "); allowed: a rectangle holding at least one centre");
                 continue;
             }
             for (std::size_t q = 0; q < g.bc.mass_inlets.size(); ++q) {

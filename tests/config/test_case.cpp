@@ -178,6 +178,40 @@ TEST_CASE("file inserts resolve paths relative to the case file", "[unit]") {
     CHECK(c.inserts[2].file == "tests/config/good_case.toml");
 }
 
+TEST_CASE("mass-inlet patches are read from [[gas.mass_inlets]]", "[unit]") {
+    const std::string text = slurp("cases/verify/small_bed.toml") +
+                             "\n[[gas.mass_inlets]]\nface = \"x_hi\"\nlo_m = [0.0, 0.01]\n"
+                             "hi_m = [0.002, 0.012]\nmass_flow_kg_s = 2e-6\nramp_s = 0.01\n"
+                             "\n[[gas.mass_inlets]]\nface = \"y_lo\"\nlo_m = [0.001, 0.0]\n"
+                             "hi_m = [0.003, 0.002]\nmass_flow_kg_s = 1e-6\n";
+    const Case c = simulation::parse_case(text, "inline.toml", {});
+    REQUIRE(c.gas.bc.mass_inlets.size() == 2);
+    const auto& a = c.gas.bc.mass_inlets[0];
+    CHECK(a.axis == 0);
+    CHECK(a.side == +1);
+    CHECK(a.lo == std::array<double, 2>{0.0, 0.01});
+    CHECK(a.hi == std::array<double, 2>{0.002, 0.012});
+    CHECK(a.mass_flow == 2e-6);
+    const auto& b = c.gas.bc.mass_inlets[1];
+    CHECK(b.axis == 1);
+    CHECK(b.side == -1);
+    CHECK(c.gas.mass_inlet_ramp_s == std::vector<double>{0.01, 0.0});
+    // float2 overrides, and patches without a gas model
+    const Case o =
+        simulation::parse_case(text, "inline.toml", {"gas.mass_inlets[1].hi_m=[0.004, 0.002]"});
+    CHECK(o.gas.bc.mass_inlets[1].hi[0] == 0.004);
+    const std::string dem_only = text.substr(0, text.find("[gas]")) + "[gas]\nmodel = \"none\"\n" +
+                                 text.substr(text.find("[[gas.mass_inlets]]"));
+    std::string msg;
+    try {
+        simulation::parse_case(dem_only, "inline.toml", {});
+    } catch (const InputError& e) {
+        msg = e.what();
+    }
+    CHECK(msg == "inline.toml:49:1: [[gas.mass_inlets]] needs gas.model = \"isothermal\" (the gas "
+                 "model is \"none\")");
+}
+
 TEST_CASE("bad-input corpus: each file gives exactly its expected error", "[unit]") {
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator("tests/config/bad_input"))
