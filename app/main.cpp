@@ -1,6 +1,7 @@
 // pyrobed: the command line (ARCHITECTURE.md §8).
 //   pyrobed run CASE.toml [--out DIR] [--set key=value ...] [--analysis-ranks K] [--max-hours H]
 //   pyrobed resume RUN [--max-hours H] [--analysis-ranks K] [--set key=value ...]
+//                      [--restart-analysis]
 //   pyrobed check CASE.toml [--ranks P] [--set key=value ...]
 //   pyrobed inspect FILE.h5
 //   pyrobed export-vtk FILE.h5|RUN [--out DIR]
@@ -79,6 +80,7 @@ struct RunRequest {
     int analysis_ranks = 0;
     double max_hours = 0;
     bool resume = false;
+    bool restart_analysis = false;
 };
 
 int cmd_run(RunRequest q) {
@@ -112,6 +114,7 @@ int cmd_run(RunRequest q) {
     o.run_dir = q.out_dir;
     o.max_hours = q.max_hours;
     o.resume = q.resume;
+    o.restart_analysis = q.restart_analysis;
     // Errors that every simulation rank raises together (input, numerical, checkpoint) end the
     // job with one code on every rank: the analysis ranks, released by the run service, learn
     // it here. Anything else may be local to a rank and goes straight to MPI_Abort in main().
@@ -233,7 +236,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> overrides;
     int analysis_ranks = 0, ranks = 1;
     double max_hours = 0, refresh = 2;
-    bool once = false;
+    bool once = false, restart_analysis = false;
 
     auto* run = cli.add_subcommand("run", "run a case");
     run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -261,6 +264,10 @@ int main(int argc, char** argv) {
         ->add_option("--set", overrides,
                      "override a key of RUN/case.toml, e.g. --set time.steps=200000 to extend")
         ->take_all();
+    resume->add_flag("--restart-analysis", restart_analysis,
+                     "drop the checkpoint's analysis state and start the in-situ analysis afresh "
+                     "at the resume step (needed after changing [analysis] keys or updating to a "
+                     "build with other tasks); the old results move to RUN/analysis.until_<step>/");
 
     auto* check = cli.add_subcommand("check", "validate a case and print what it would do");
     check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -308,6 +315,7 @@ int main(int argc, char** argv) {
             q.analysis_ranks = analysis_ranks;
             q.max_hours = max_hours;
             q.resume = resume->parsed();
+            q.restart_analysis = restart_analysis;
             return cmd_run(q);
         }
         if (*inspect) return cmd_inspect(target);

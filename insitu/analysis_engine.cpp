@@ -176,7 +176,8 @@ void AnalysisEngine::restore(std::span<const std::byte> blob) {
         throw InputError("analysis state was written with another analysis configuration:\n"
                          "  saved:   " +
                          saved + "\n  current: " + fingerprint(m_config) +
-                         "\n(these keys cannot change on resume)");
+                         "\n(these keys cannot change on resume; 'pyrobed resume RUN "
+                         "--restart-analysis' starts the analysis afresh at the resume step)");
     const auto history = in.get_vector<std::byte>();
     const auto open = in.get_vector<std::byte>();
     if (!in.done()) throw InputError("analysis state: trailing bytes");

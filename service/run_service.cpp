@@ -254,6 +254,21 @@ private:
             log::info("resume: from " + found.found->path.string() + " (step " +
                       std::to_string(found.found->step) + ")");
             read_checkpoint(found.found->path, m_registry, m_comms.sim);
+            if (m_opt.restart_analysis) {
+                const std::string old = m_opt.run_dir + "/analysis";
+                const std::string kept = old + ".until_" + std::to_string(m_sim.step_count());
+                if (m_comms.sim_rank == 0 && fs::exists(old)) {
+                    fs::remove_all(kept);
+                    fs::rename(old, kept);
+                }
+                MPI_Barrier(m_comms.sim);
+                log::info("resume: the analysis starts afresh at step " +
+                          std::to_string(m_sim.step_count()) +
+                          " (--restart-analysis); results "
+                          "before it are in " +
+                          kept);
+                m_restored_blob.clear();
+            }
             m_link->restore_state(m_restored_blob);
             m_last_ckpt_step = m_sim.step_count();
             if (m_comms.sim_rank == 0) {

@@ -20,6 +20,10 @@ struct RunOptions {
     std::string run_dir;
     double max_hours = 0; // stop with a checkpoint at 0.99 x this wall time; 0 = no limit
     bool resume = false;  // continue from the newest valid checkpoint in run_dir/checkpoints
+    // resume only: drop the checkpoint's analysis state and start the analysis afresh at the
+    // resume step (after a change of the analysis configuration); the old results are kept
+    // in run_dir/analysis.until_<step>/
+    bool restart_analysis = false;
 };
 
 enum class RunEnd {

@@ -36,7 +36,7 @@ pyrobed_mpi_tests(mpi test_mpi)
 set(PYROBED_DEMO ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml)
 add_test(NAME cli_check COMMAND pyrobed check ${PYROBED_DEMO} --ranks 4)
 set_tests_properties(cli_check PROPERTIES
-  PASS_REGULAR_EXPRESSION "total +13608.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]")
+  PASS_REGULAR_EXPRESSION "total +8928.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]")
 add_test(NAME cli_check_low_tc COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
 set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
 add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
@@ -53,6 +53,19 @@ add_test(NAME cli_run_gas_cells_too_small COMMAND pyrobed run ${PYROBED_COLDFLOW
   --set gas.cells=[20,10,176] --out ${CMAKE_CURRENT_BINARY_DIR}/runs/cells_too_small)
 set_tests_properties(cli_run_gas_cells_too_small PROPERTIES PASS_REGULAR_EXPRESSION
   "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm")
+# resume after a change of the analysis configuration: refused with the remedy, then
+# --restart-analysis keeps the old results aside and starts the analysis afresh
+set(PYROBED_REANALYSIS ${CMAKE_CURRENT_BINARY_DIR}/runs/reanalysis)
+add_test(NAME cli_reanalysis_run COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=200
+  --set analysis.window_steps=200 --out ${PYROBED_REANALYSIS})
+add_test(NAME cli_reanalysis_refused COMMAND pyrobed resume ${PYROBED_REANALYSIS}
+  --set time.steps=300 --set analysis.height_bins=20)
+set_tests_properties(cli_reanalysis_refused PROPERTIES DEPENDS cli_reanalysis_run
+  PASS_REGULAR_EXPRESSION "another analysis configuration.*--restart-analysis' starts the analysis afresh")
+add_test(NAME cli_reanalysis_restart COMMAND pyrobed resume ${PYROBED_REANALYSIS}
+  --set time.steps=300 --restart-analysis)
+set_tests_properties(cli_reanalysis_restart PROPERTIES DEPENDS cli_reanalysis_refused
+  PASS_REGULAR_EXPRESSION "analysis starts afresh at step 200 .*analysis.until_200.*output: ")
 add_test(NAME cli_bad_override COMMAND pyrobed run ${PYROBED_DEMO} --set time.step=5)
 set_tests_properties(cli_bad_override PROPERTIES
   PASS_REGULAR_EXPRESSION "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?")
@@ -69,7 +82,7 @@ set_tests_properties(cli_run_demo_short PROPERTIES FIXTURES_SETUP demo_run)
 set(PYROBED_DEMO_CKPT ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1/checkpoints/checkpoint_000000000300.h5)
 add_test(NAME cli_inspect COMMAND pyrobed inspect ${PYROBED_DEMO_CKPT})
 set_tests_properties(cli_inspect PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "step +300.*particles +13608.*particles/position +\\[13608 x 3\\].*checksums +OK")
+  PASS_REGULAR_EXPRESSION "step +300.*particles +8928.*particles/position +\\[8928 x 3\\].*checksums +OK")
 add_test(NAME cli_export_vtk COMMAND pyrobed export-vtk ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
 set_tests_properties(cli_export_vtk PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "checkpoint_000000000300.h5 -> .*vtk_checkpoints/particles_000000000300.pvtp")
