@@ -17,19 +17,15 @@ more than 1 %.
 """
 import glob
 import math
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 
+from verify_run import run_case  # noqa: E402  (tests/verify/verify_run.py)
+
 pyrobed, case, work = sys.argv[1:4]
-cmd = [pyrobed, "run", case, "--out", work]
-if len(sys.argv) > 5:
-    cmd = [sys.argv[4], "--oversubscribe", "-np", sys.argv[5]] + cmd
-r = subprocess.run(cmd, capture_output=True, text=True)
-if r.returncode != 0:
-    sys.exit(f"run failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
+run_case(pyrobed, case, work, *sys.argv[4:6])
 
 ckpt = sorted(glob.glob(work + "/checkpoints/checkpoint_*.h5"))[-1]
 with h5py.File(ckpt, "r") as f:

@@ -3,18 +3,14 @@
 within 2 % of Schiller-Naumann (0.0986385 m/s, computed by coupling::terminal_velocity; PHYSICS.md
 §5 gives 0.0986). usage: settling.py PYROBED CASE WORKDIR [MPIEXEC NP]"""
 import glob
-import subprocess
 import sys
 
 import h5py
 
+from verify_run import run_case  # noqa: E402  (tests/verify/verify_run.py)
+
 pyrobed, case, work = sys.argv[1:4]
-cmd = [pyrobed, "run", case, "--out", work]
-if len(sys.argv) > 5:
-    cmd = [sys.argv[4], "--oversubscribe", "-np", sys.argv[5]] + cmd
-r = subprocess.run(cmd, capture_output=True, text=True)
-if r.returncode != 0:
-    sys.exit(f"run failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
+run_case(pyrobed, case, work, *sys.argv[4:6])
 with h5py.File(sorted(glob.glob(work + "/checkpoints/checkpoint_*.h5"))[-1], "r") as f:
     v = -f["particles/velocity"][()][0, 2]
 ref = 0.0986385
