@@ -156,6 +156,9 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
             out << " " << c.domain.lo_m[d] + L[d] * cb / h.bins[static_cast<std::size_t>(d)];
         out << "\n";
     }
+    if (c.gas.enabled)
+        out << "  (with the gas phase the run balances on bins of whole gas cells, at least 3 per "
+               "block and axis, so its cuts differ slightly)\n";
     return status;
 }
 
