@@ -1,8 +1,10 @@
 #include "simulation/gas_phase.hpp"
 
 #include "base/error.hpp"
+#include "grid/redistribute.hpp"
 
 #include <algorithm>
+#include <vector>
 
 namespace pyrobed::simulation {
 
@@ -78,6 +80,29 @@ void GasPhase::start(particles::ParticleStore& p) {
 void GasPhase::restart() {
     apply_ramps();
     m_solver.complete_ghosts(m_state);
+}
+
+void GasPhase::take_state(const GasPhase& old) {
+    const fluid::GasState& a = old.m_state;
+    fluid::GasState& b = m_state;
+    b.scalars.clear();
+    for (const auto& sc : a.scalars)
+        b.scalars.push_back({sc.name, grid::Field(m_layout, grid::Stagger::cell),
+                             grid::Field(m_layout, grid::Stagger::cell)});
+    std::vector<const grid::Field*> from{&a.eps_f, &a.eps_f_prev, &a.rho_f, &a.rho_f_prev,
+                                         &a.p,     &a.u[0],       &a.u[1],  &a.u[2]};
+    std::vector<grid::Field*> to{&b.eps_f, &b.eps_f_prev, &b.rho_f, &b.rho_f_prev,
+                                 &b.p,     &b.u[0],       &b.u[1],  &b.u[2]};
+    for (std::size_t q = 0; q < a.scalars.size(); ++q) {
+        from.push_back(&a.scalars[q].value);
+        from.push_back(&a.scalars[q].previous);
+        to.push_back(&b.scalars[q].value);
+        to.push_back(&b.scalars[q].previous);
+    }
+    grid::redistribute(from, to);
+    b.time = a.time;
+    b.step = a.step;
+    restart();
 }
 
 double GasPhase::pressure_drop(int d) const {

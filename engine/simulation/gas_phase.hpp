@@ -31,6 +31,12 @@ public:
     /// are particle fields, restored with the particles).
     fluid::GasState& state() { return m_state; }
     void restart();
+    /// After a rebalance, on a gas phase just built on the new decomposition: take `old`'s
+    /// state (the same grid on other cuts). Every field's owned entries move to their new
+    /// owners bit for bit (grid::redistribute), time and step carry over (so do the inlet
+    /// ramps, functions of the time), then restart() completes the ghosts: the same as a
+    /// checkpoint restart, so runs continue as they would after a resume. Collective.
+    void take_state(const GasPhase& old);
     const fluid::GasSolver& solver() const { return m_solver; }
     const grid::Layout& layout() const { return m_layout; }
     int substeps() const { return m_substeps; }

@@ -136,9 +136,6 @@ void Simulation::setup() {
         m_gas = std::make_unique<GasPhase>(
             m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec);
         m_gas->start(m_p);
-        if (m_size > 1)
-            log::info("gas phase: cut planes stay as balanced at the start (moving the gas "
-                      "fields with rebalanced cuts comes later)");
     }
     compute_forces();
     check_health();
@@ -210,9 +207,12 @@ void Simulation::rebuild() {
     }
     m_p.clear_ghosts();
 
-    // 2. periodic wrap; rebalance when the imbalance exceeds the threshold
+    // 2. periodic wrap; rebalance when the imbalance exceeds the threshold. With the gas on the
+    // bins are groups of whole gas cells (grid::make_decomposition), so the new cuts lie on cell
+    // faces and every block stays >= 2 r_max + skin and >= 3 cells wide; the gas phase is then
+    // rebuilt on the new cuts and its fields move to their new owners.
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_p.x[i] = m_dec.wrap(m_p.x[i]);
-    if (m_size > 1 && !m_gas && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
+    if (m_size > 1 && m_rebuilds % m_case.parallel.rebalance_check_every == 0) {
         double c_local = std::accumulate(cost.begin(), cost.end(), 0.0), c_max = 0, c_sum = 0;
         MPI_Allreduce(&c_local, &c_max, 1, MPI_DOUBLE, MPI_MAX, m_comm);
         MPI_Allreduce(&c_local, &c_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm);
@@ -221,10 +221,20 @@ void Simulation::rebuild() {
         if (imb > m_case.parallel.rebalance_threshold) {
             const auto h = m_dec.histogram(m_p.x, m_p.n_owned(), /*reduce=*/true, &cost);
             auto cuts = m_dec.plan(h, m_case.parallel.ranks_per_axis);
-            if (cuts.imbalance < imb) {
+            if (cuts.imbalance < imb && cuts.cut_bins != m_dec.balanced_cuts().cut_bins) {
                 m_dec.set_cuts(cuts);
+                ++m_rebalances;
+                std::string gas;
+                if (m_gas) {
+                    const double t0 = MPI_Wtime();
+                    auto moved =
+                        std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(), m_dec);
+                    moved->take_state(*m_gas);
+                    m_gas = std::move(moved);
+                    gas = " (gas grid moved, " + fmt_g(MPI_Wtime() - t0, 3) + " s)";
+                }
                 log::info("rebalanced at step " + std::to_string(m_step) + ": cost imbalance " +
-                          fmt_g(imb, 3) + " -> " + fmt_g(cuts.imbalance, 3));
+                          fmt_g(imb, 3) + " -> " + fmt_g(cuts.imbalance, 3) + gas);
             }
         }
     }

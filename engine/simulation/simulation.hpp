@@ -94,6 +94,8 @@ public:
     std::int64_t global_particles() const;
     double loop_seconds() const { return m_loop_seconds; }
     std::int64_t rebuilds() const { return m_rebuilds; }
+    /// Cut-plane changes by the load balancer since setup() or resume() (not checkpointed).
+    std::int64_t rebalances() const { return m_rebalances; }
     const TaskTimers& timers() const { return m_timers; }
     TaskTimers& timers() { return m_timers; } // services add their tasks to the same table
     const std::vector<std::string>& material_names() const { return m_material_names; }
@@ -138,7 +140,7 @@ private:
     Thermo m_last_thermo;
 
     double m_dt = 0, m_skin = 0, m_range = 0, m_rmax = 0;
-    std::int64_t m_step = 0, m_rebuilds = 0;
+    std::int64_t m_step = 0, m_rebuilds = 0, m_rebalances = 0;
     double m_time = 0, m_loop_seconds = 0;
     bool m_need_rebuild = false;
     int m_request_local = 0, m_request_global = 0;
