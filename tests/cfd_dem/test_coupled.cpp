@@ -7,7 +7,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 using namespace pyrobed;
 
@@ -97,4 +99,96 @@ TEST_CASE("gas mass in a closed box stays constant while particles move", "[mpi]
     }
     WARN("largest relative gas-mass change per fluid step: " << worst);
     CHECK(worst < 1e-12);
+}
+
+namespace {
+
+/// The bed of bed() with a cost imbalance the particle count does not see: a dense lattice at
+/// the bottom (0.2 % overlaps, ~6 contacts per particle) below a sparse one of about as many
+/// particles moving at random. The first cuts balance the count; the first load-balance check
+/// finds the contacts (cost 1 + 1.25 per contact end) and moves the cuts, gas grid included.
+testing::Scene rebalancing_bed(long steps) {
+    testing::Scene s = bed(steps, 0.3);
+    s.skin = 2e-5; // frequent rebuilds, so the check comes while the contacts last
+    const double dlo[3] = {1e-4, 1e-4, 1e-4}, dhi[3] = {0.00575, 0.00175, 0.003};
+    const double slo[3] = {1e-4, 1e-4, 0.0032}, shi[3] = {0.00575, 0.00175, 0.012};
+    s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
+    s.inserts += "box_lo_m = " + testing::vec(dlo) + "\nbox_hi_m = " + testing::vec(dhi);
+    s.inserts += "\nspacing_m = 0.000499\nvelocity = \"zero\"\n";
+    s.inserts += "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
+    s.inserts += "box_lo_m = " + testing::vec(slo) + "\nbox_hi_m = " + testing::vec(shi);
+    s.inserts += "\nspacing_m = 0.00075\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.1\n";
+    s.extra += "[parallel]\nrebalance_threshold = 1.01\nrebalance_check_every = 1\n";
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank", "[mpi]") {
+    // 40 fluid steps; the cuts move early (the dense bottom's contacts) and maybe again later.
+    // The gas fields move bit for bit, so the gas mass is the same right before and after each
+    // rebalance (to the round-off of its sum over other blocks), and the run agrees with the
+    // 1-rank run (which never rebalances) to the round-off of the partition, as without
+    // rebalancing.
+    const auto c = testing::make_case(rebalancing_bed(400));
+    simulation::GatheredState ref;
+    double ref_mass = 0, ref_dp = 0;
+    std::int64_t rebalanced_runs = 0;
+    for (int ranks = 1; ranks <= world_size(); ++ranks) {
+        MPI_Comm sub = MPI_COMM_NULL;
+        MPI_Comm_split(MPI_COMM_WORLD, world_rank() < ranks ? 0 : MPI_UNDEFINED, world_rank(),
+                       &sub);
+        simulation::GatheredState g;
+        std::int64_t rebalances = 0, checked = 0;
+        double mass = 0, dp = 0, worst_move = 0;
+        if (sub != MPI_COMM_NULL) {
+            simulation::Simulation sim(c, sub);
+            sim.setup();
+            REQUIRE(sim.gas() != nullptr);
+            const std::int64_t at_setup = sim.rebalances();
+            for (long k = 0; k < c.time.steps; ++k) {
+                const std::int64_t before = sim.rebalances();
+                const double m0 = sim.gas()->solver().gas_mass(sim.gas()->state());
+                const double dp0 = sim.gas()->pressure_drop();
+                sim.step();
+                // the gas is unchanged in a step without a fluid step, wherever it lives
+                if (sim.rebalances() == before || sim.step_count() % sim.gas()->substeps() == 0)
+                    continue;
+                const double m1 = sim.gas()->solver().gas_mass(sim.gas()->state());
+                const double dp1 = sim.gas()->pressure_drop();
+                worst_move = std::max(
+                    {worst_move, std::abs(m1 - m0) / m0, std::abs(dp1 - dp0) / std::abs(dp0)});
+                ++checked;
+            }
+            rebalances = sim.rebalances() - at_setup;
+            mass = sim.gas()->solver().gas_mass(sim.gas()->state());
+            dp = sim.gas()->pressure_drop();
+            g = sim.gather();
+            MPI_Comm_free(&sub);
+        }
+        if (world_rank() != 0) continue;
+        CHECK(g.id.size() > 300);
+        if (ranks == 1) {
+            CHECK(rebalances == 0);
+            ref = g;
+            ref_mass = mass;
+            ref_dp = dp;
+            continue;
+        }
+        const double ex = testing::max_rel(ref.x, g.x), ev = testing::max_rel(ref.v, g.v);
+        const double em = std::abs(mass - ref_mass) / ref_mass;
+        const double ep = std::abs(dp - ref_dp) / std::abs(ref_dp);
+        WARN(ranks << " ranks: " << rebalances << " rebalance(s) with the gas on (" << checked
+                   << " between fluid steps, gas mass / bed dP moved to " << worst_move
+                   << "); vs 1 rank: x " << ex << ", v " << ev << ", gas mass " << em << ", bed dP "
+                   << ep);
+        if (ranks == 2) CHECK(rebalances >= 1);
+        if (rebalances > 0) ++rebalanced_runs;
+        CHECK(worst_move < 1e-13);
+        CHECK(ex < 1e-8);
+        CHECK(ev < 1e-8);
+        CHECK(em < 1e-8);
+        CHECK(ep < 1e-8);
+    }
+    if (world_rank() == 0 && world_size() > 1) CHECK(rebalanced_runs >= 1);
 }

@@ -4,6 +4,7 @@ add_executable(test_grid
   ../support/mpi_main.cpp
   test_grid_decomposition.cpp
   test_halo.cpp
+  test_redistribute.cpp
   test_pressure_solver.cpp)
 target_include_directories(test_grid PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_grid PRIVATE pyrobed::fluid pyrobed::grid Catch2::Catch2 pyrobed_warnings)
