@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 using namespace pyrobed;
 
@@ -103,21 +104,26 @@ TEST_CASE("gas mass in a closed box stays constant while particles move", "[mpi]
 
 namespace {
 
-/// The bed of bed() with a cost imbalance the particle count does not see: a dense lattice at
-/// the bottom (0.2 % overlaps, ~6 contacts per particle) below a sparse one of about as many
-/// particles moving at random. The first cuts balance the count; the first load-balance check
-/// finds the contacts (cost 1 + 1.25 per contact end) and moves the cuts, gas grid included.
+/// A 4 x 2 x 24 mm column (4 x 2 x 24 cells, so the cuts can only move along z, on the 3-cell
+/// bins) with a cost imbalance the particle count does not see: a static lattice bed at the
+/// bottom, touching (vertical contacts from its weight, cost 1 + 1.25 per contact end), below
+/// a loose lattice of more particles moving at random; gas at 0.1 m/s (below U_mf). The first
+/// cuts balance the count; the first load-balance check finds the contacts and moves the cuts
+/// down, at 2, 3 and 4 ranks.
 testing::Scene rebalancing_bed(long steps) {
-    testing::Scene s = bed(steps, 0.3);
-    s.skin = 2e-5; // frequent rebuilds, so the check comes while the contacts last
-    const double dlo[3] = {1e-4, 1e-4, 1e-4}, dhi[3] = {0.00575, 0.00175, 0.003};
-    const double slo[3] = {1e-4, 1e-4, 0.0032}, shi[3] = {0.00575, 0.00175, 0.012};
+    testing::Scene s = bed(steps, 0.1);
+    s.hi[0] = 0.004;
+    const std::string cells = "cells = [6, 2, 24]";
+    s.extra.replace(s.extra.find(cells), cells.size(), "cells = [4, 2, 24]");
+    s.skin = 2e-5; // frequent rebuilds
+    const double dlo[3] = {0, 0, 0}, dhi[3] = {0.004, 0.002, 0.003};
+    const double slo[3] = {0, 0, 0.0062}, shi[3] = {0.004, 0.002, 0.024};
     s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
     s.inserts += "box_lo_m = " + testing::vec(dlo) + "\nbox_hi_m = " + testing::vec(dhi);
-    s.inserts += "\nspacing_m = 0.000499\nvelocity = \"zero\"\n";
+    s.inserts += "\nspacing_m = 0.0005\nvelocity = \"zero\"\n";
     s.inserts += "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
     s.inserts += "box_lo_m = " + testing::vec(slo) + "\nbox_hi_m = " + testing::vec(shi);
-    s.inserts += "\nspacing_m = 0.00075\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.1\n";
+    s.inserts += "\nspacing_m = 0.000625\nvelocity = \"gaussian\"\nvelocity_sigma_m_s = 0.1\n";
     s.extra += "[parallel]\nrebalance_threshold = 1.01\nrebalance_check_every = 1\n";
     return s;
 }
@@ -133,7 +139,6 @@ TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank"
     const auto c = testing::make_case(rebalancing_bed(400));
     simulation::GatheredState ref;
     double ref_mass = 0, ref_dp = 0;
-    std::int64_t rebalanced_runs = 0;
     for (int ranks = 1; ranks <= world_size(); ++ranks) {
         MPI_Comm sub = MPI_COMM_NULL;
         MPI_Comm_split(MPI_COMM_WORLD, world_rank() < ranks ? 0 : MPI_UNDEFINED, world_rank(),
@@ -167,7 +172,7 @@ TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank"
             MPI_Comm_free(&sub);
         }
         if (world_rank() != 0) continue;
-        CHECK(g.id.size() > 300);
+        CHECK(g.id.size() == 696);
         if (ranks == 1) {
             CHECK(rebalances == 0);
             ref = g;
@@ -182,13 +187,11 @@ TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank"
                    << " between fluid steps, gas mass / bed dP moved to " << worst_move
                    << "); vs 1 rank: x " << ex << ", v " << ev << ", gas mass " << em << ", bed dP "
                    << ep);
-        if (ranks == 2) CHECK(rebalances >= 1);
-        if (rebalances > 0) ++rebalanced_runs;
+        CHECK(rebalances >= 1);
         CHECK(worst_move < 1e-13);
         CHECK(ex < 1e-8);
         CHECK(ev < 1e-8);
         CHECK(em < 1e-8);
         CHECK(ep < 1e-8);
     }
-    if (world_rank() == 0 && world_size() > 1) CHECK(rebalanced_runs >= 1);
 }
