@@ -105,18 +105,18 @@ TEST_CASE("gas mass in a closed box stays constant while particles move", "[mpi]
 namespace {
 
 /// A 4 x 2 x 24 mm column (4 x 2 x 24 cells, so the cuts can only move along z, on the 3-cell
-/// bins) with a cost imbalance the particle count does not see: a static lattice bed at the
-/// bottom, touching (vertical contacts from its weight, cost 1 + 1.25 per contact end), below
-/// a loose lattice of more particles moving at random; gas at 0.1 m/s (below U_mf). The first
-/// cuts balance the count; the first load-balance check finds the contacts and moves the cuts
-/// down, at 2, 3 and 4 ranks.
+/// bins) with a cost imbalance the particle count does not see: a static, touching lattice bed
+/// in the two bottom bins (vertical contacts from its weight; cost 1 + 1.25 per contact end)
+/// below a loose lattice of more particles moving at random; gas at 0.1 m/s (below U_mf). The
+/// first cuts balance the count; the first load-balance checks find the contacts and move the
+/// cuts down, at 2, 3 and 4 ranks.
 testing::Scene rebalancing_bed(long steps) {
     testing::Scene s = bed(steps, 0.1);
     s.hi[0] = 0.004;
     const std::string cells = "cells = [6, 2, 24]";
     s.extra.replace(s.extra.find(cells), cells.size(), "cells = [4, 2, 24]");
     s.skin = 2e-5; // frequent rebuilds
-    const double dlo[3] = {0, 0, 0}, dhi[3] = {0.004, 0.002, 0.003};
+    const double dlo[3] = {0, 0, 0}, dhi[3] = {0.004, 0.002, 0.006};
     const double slo[3] = {0, 0, 0.0062}, shi[3] = {0.004, 0.002, 0.024};
     s.inserts = "[[insert]]\nkind = \"lattice\"\nmaterial = \"grain\"\ndiameter_m = 0.0005\n";
     s.inserts += "box_lo_m = " + testing::vec(dlo) + "\nbox_hi_m = " + testing::vec(dhi);
@@ -172,7 +172,7 @@ TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank"
             MPI_Comm_free(&sub);
         }
         if (world_rank() != 0) continue;
-        CHECK(g.id.size() == 696);
+        CHECK(g.id.size() == 888);
         if (ranks == 1) {
             CHECK(rebalances == 0);
             ref = g;
