@@ -52,3 +52,12 @@ foreach(cfg "1;0" "3;1")
   set_tests_properties(continuation_gas_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi)
 endforeach()
+# ... with cut planes that move while the gas is on (the checkpoints store the cuts; the
+# resumed run rebuilds the same gas layout and rebalances at the same steps)
+add_test(NAME continuation_gas_rebalance_np3_k1
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_gas_rebalance_np3_k1
+    ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml parallel.rebalance_threshold=1.01
+    parallel.rebalance_check_every=1)
+set_tests_properties(continuation_gas_rebalance_np3_k1 PROPERTIES
+  ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)

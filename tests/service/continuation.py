@@ -6,7 +6,10 @@ every particle dataset of the final checkpoints and every analysis result must b
 Then the k-step checkpoint resumed on another rank count: positions and velocities after 100 more
 steps agree with the uninterrupted run to 1e-10 relative.
 
-usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE
+With SET... (case overrides, e.g. parallel.rebalance_threshold=1.01 for a run whose cut planes
+move, gas grid included) the runs use them, and the whole run must have rebalanced.
+
+usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...]
 """
 import os
 import shutil
@@ -21,6 +24,8 @@ N, K_STEPS, OTHER = 600, 250, 350
 common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=100",
           "--set", "analysis.sample_every=10", "--set", "analysis.window_steps=200",
           "--set", "checkpoint.every_hours=0"]
+for override in sys.argv[7:]:
+    common += ["--set", override]
 
 
 def run(args, ranks=np_ranks, analysis=k_ranks):
@@ -49,15 +54,20 @@ def by_id(path):
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 a, b = os.path.join(work, "whole"), os.path.join(work, "split")
-run(["run", case, "--out", a, "--set", f"time.steps={N}",
-     "--set", f"checkpoint.every_steps={OTHER}"] + common)
-run(["run", case, "--out", b, "--set", f"time.steps={K_STEPS}"] + common)
+whole = run(["run", case, "--out", a, "--set", f"time.steps={N}",
+             "--set", f"checkpoint.every_steps={OTHER}"] + common)
+first = run(["run", case, "--out", b, "--set", f"time.steps={K_STEPS}"] + common)
 c = os.path.join(work, "other")
 shutil.copytree(b, c)
-run(["resume", b, "--set", f"time.steps={N}"])
+second = run(["resume", b, "--set", f"time.steps={N}"])
+moves = [out.count("rebalanced at step") for out in (whole, first, second)]
+print(f"rebalances: {moves[0]} in the whole run, {moves[1]} + {moves[2]} in the split one")
+fails = 0
+if len(sys.argv) > 7 and (moves[0] == 0 or moves[0] != moves[1] + moves[2]):
+    print("FAILED: the overrides were meant to rebalance (the same times in both runs)")
+    fails += 1
 
 ckpt = lambda d, s: os.path.join(d, "checkpoints", f"checkpoint_{s:012d}.h5")
-fails = 0
 pa, pb = datasets(ckpt(a, N), "particles"), datasets(ckpt(b, N), "particles")
 with h5py.File(ckpt(a, N), "r") as f:
     has_gas = "gas" in f
