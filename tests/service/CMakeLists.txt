@@ -52,12 +52,16 @@ foreach(cfg "1;0" "3;1")
   set_tests_properties(continuation_gas_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi)
 endforeach()
-# ... with cut planes that move while the gas is on (the checkpoints store the cuts; the
-# resumed run rebuilds the same gas layout and rebalances at the same steps)
-add_test(NAME continuation_gas_rebalance_np3_k1
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
-    ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_gas_rebalance_np3_k1
-    ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml parallel.rebalance_threshold=1.01
-    parallel.rebalance_check_every=1)
-set_tests_properties(continuation_gas_rebalance_np3_k1 PROPERTIES
-  ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+# ... with cut planes that move while the gas is on (at step 503 at 2 simulation ranks): split
+# before the move (the resumed run moves at the same step) and after it (the checkpoint holds the
+# moved cuts; the resumed run rebuilds the same gas layout)
+foreach(split 250,350 520,560)
+  string(REPLACE "," "_" tag ${split})
+  add_test(NAME continuation_gas_rebalance_np3_k1_s${tag}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_gas_rebalance_s${tag}
+      ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml parallel.rebalance_threshold=1.01
+      parallel.rebalance_check_every=1 split=${split})
+  set_tests_properties(continuation_gas_rebalance_np3_k1_s${tag} PROPERTIES
+    ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+endforeach()

@@ -7,9 +7,10 @@ Then the k-step checkpoint resumed on another rank count: positions and velociti
 steps agree with the uninterrupted run to 1e-10 relative.
 
 With SET... (case overrides, e.g. parallel.rebalance_threshold=1.01 for a run whose cut planes
-move, gas grid included) the runs use them, and the whole run must have rebalanced.
+move, gas grid included) the runs use them, and the whole run must have rebalanced; split=K,M
+moves the split from step 250 to K and the other-rank comparison from step 350 to M.
 
-usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...]
+usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...] [split=K,M]
 """
 import os
 import shutil
@@ -24,8 +25,12 @@ N, K_STEPS, OTHER = 600, 250, 350
 common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=100",
           "--set", "analysis.sample_every=10", "--set", "analysis.window_steps=200",
           "--set", "checkpoint.every_hours=0"]
-for override in sys.argv[7:]:
-    common += ["--set", override]
+overrides = sys.argv[7:]
+for override in overrides:
+    if override.startswith("split="):
+        K_STEPS, OTHER = (int(v) for v in override[len("split="):].split(","))
+    else:
+        common += ["--set", override]
 
 
 def run(args, ranks=np_ranks, analysis=k_ranks):
@@ -63,7 +68,7 @@ second = run(["resume", b, "--set", f"time.steps={N}"])
 moves = [out.count("rebalanced at step") for out in (whole, first, second)]
 print(f"rebalances: {moves[0]} in the whole run, {moves[1]} + {moves[2]} in the split one")
 fails = 0
-if len(sys.argv) > 7 and (moves[0] == 0 or moves[0] != moves[1] + moves[2]):
+if overrides and (moves[0] == 0 or moves[0] != moves[1] + moves[2]):
     print("FAILED: the overrides were meant to rebalance (the same times in both runs)")
     fails += 1
 
