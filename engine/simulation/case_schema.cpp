@@ -785,6 +785,16 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     for (const std::string& o : overrides) doc.apply_override(case_schema(), o);
     doc.validate(case_schema());
     Case c = Builder(doc).build();
+    // the resolved case lives in the run directory: insertion files by absolute path, so that
+    // `resume` (which reads RUN/case.toml) finds them from there
+    if (auto* inserts = doc.table()["insert"].as_array()) {
+        PYROBED_VERIFY(inserts->size() == c.inserts.size(), "insert tables vs regions");
+        for (std::size_t i = 0; i < c.inserts.size(); ++i)
+            if (c.inserts[i].kind == particles::InsertRegion::Kind::file) {
+                c.inserts[i].file = std::filesystem::absolute(c.inserts[i].file).string();
+                inserts->at(i).as_table()->insert_or_assign("file", c.inserts[i].file);
+            }
+    }
     c.resolved_toml = doc.to_toml();
     return c;
 }

@@ -37,13 +37,13 @@ p = subprocess.Popen(cmd(["run", case, "--out", run1] + long_run), stdout=subpro
                      stderr=subprocess.STDOUT, text=True)
 status = os.path.join(run1, "live", "status.json")
 t0 = time.time()
-# signal after the first periodic checkpoint (step 2000), so that the stop leaves two: part 3
+# signal after a periodic checkpoint (every 2000 steps), so that the stop leaves two: part 3
 # needs an older one to fall back to (waiting for a step count alone was flaky on a busy machine)
-first = os.path.join(run1, "checkpoints", "checkpoint_000000002000.h5")
 while time.time() - t0 < 120:
     try:
         with open(status) as f:
-            if json.load(f)["step"] > 2200 and os.path.exists(first):
+            if json.load(f)["step"] > 2200 and \
+                    glob.glob(os.path.join(run1, "checkpoints", "checkpoint_*.h5")):
                 break
     except (OSError, ValueError, KeyError):
         pass
