@@ -168,14 +168,18 @@ TEST_CASE("unreadable case files name the file", "[unit]") {
     CHECK(read_error("tests/config") == "cannot read case file 'tests/config': it is a directory");
 }
 
-TEST_CASE("file inserts resolve paths relative to the case file", "[unit]") {
+TEST_CASE("file inserts resolve paths relative to the case file, absolute in the resolved case",
+          "[unit]") {
     const std::string text = slurp(good_path);
     const std::string with_file = text + "\n[[insert]]\nkind = \"file\"\nmaterial = \"sand\"\n"
                                          "diameter_m = 0.002\nfile = \"good_case.toml\"\n";
     const Case c = simulation::parse_case(with_file, "tests/config/case.toml", {});
     REQUIRE(c.inserts.size() == 3);
     CHECK(c.inserts[2].kind == particles::InsertRegion::Kind::file);
-    CHECK(c.inserts[2].file == "tests/config/good_case.toml");
+    // absolute: the resolved case is RUN/case.toml, which resume reads from the run directory
+    const std::string expected = std::filesystem::absolute("tests/config/good_case.toml").string();
+    CHECK(c.inserts[2].file == expected);
+    CHECK_THAT(c.resolved_toml, Catch::Contains("file = '" + expected + "'"));
 }
 
 TEST_CASE("mass-inlet patches are read from [[gas.mass_inlets]]", "[unit]") {
