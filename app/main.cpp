@@ -1,5 +1,6 @@
 // pyrobed: the command line (ARCHITECTURE.md §8).
 //   pyrobed run CASE.toml [--out DIR] [--set key=value ...] [--analysis-ranks K] [--max-hours H]
+//                         [--overwrite]
 //   pyrobed resume RUN [--max-hours H] [--analysis-ranks K] [--set key=value ...]
 //                      [--restart-analysis]
 //   pyrobed check CASE.toml [--ranks P] [--set key=value ...]
@@ -21,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -81,7 +83,30 @@ struct RunRequest {
     double max_hours = 0;
     bool resume = false;
     bool restart_analysis = false;
+    bool overwrite = false; // run: delete an earlier run's outputs in out_dir first
 };
+
+/// A new run must not mix with an earlier run's checkpoints in the same directory (resume would
+/// pick the newest of either, and rotation would delete the new ones): refuse, or with
+/// --overwrite delete the earlier run's outputs (world rank 0; the others wait).
+void claim_run_directory(const std::string& dir, bool overwrite) {
+    std::vector<fs::path> found;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir + "/checkpoints", ec))
+        if (e.path().extension() == ".h5") found.push_back(e.path());
+    if (!found.empty() && !overwrite) {
+        std::sort(found.begin(), found.end());
+        throw InputError(dir + " holds the checkpoints of an earlier run (" +
+                         std::to_string(found.size()) + " files, e.g. " +
+                         found.back().filename().string() + "): 'pyrobed resume " + dir +
+                         "' continues it, --out chooses another directory, --overwrite deletes "
+                         "the earlier run's outputs and starts afresh");
+    }
+    if (overwrite && comm_rank(MPI_COMM_WORLD) == 0)
+        for (const char* sub : {"checkpoints", "analysis", "vtk", "vtk_checkpoints", "live"})
+            fs::remove_all(dir + "/" + sub);
+    MPI_Barrier(MPI_COMM_WORLD);
+}
 
 int cmd_run(RunRequest q) {
     Comms comms = split_world(q.analysis_ranks);
@@ -96,6 +121,7 @@ int cmd_run(RunRequest q) {
     } else {
         c = read_case_collective(q.case_path, q.overrides);
         if (q.out_dir.empty()) q.out_dir = "runs/" + fs::path(q.case_path).stem().string();
+        claim_run_directory(q.out_dir, q.overwrite);
     }
     log::set_rank(comms.is_simulation() ? comms.sim_rank : comms.world_rank);
     if (comms.world_rank == 0) {
@@ -236,11 +262,14 @@ int main(int argc, char** argv) {
     std::vector<std::string> overrides;
     int analysis_ranks = 0, ranks = 1;
     double max_hours = 0, refresh = 2;
-    bool once = false, restart_analysis = false;
+    bool once = false, restart_analysis = false, overwrite = false;
 
     auto* run = cli.add_subcommand("run", "run a case");
     run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
     run->add_option("--out", out_dir, "run directory (default runs/<case name>)");
+    run->add_flag("--overwrite", overwrite,
+                  "the run directory may hold an earlier run: delete its checkpoints, analysis, "
+                  "VTK and live status first (without it such a directory is refused)");
     run->add_option("--set", overrides, "override a case key, e.g. --set time.steps=100")
         ->take_all();
     run->add_option("--analysis-ranks", analysis_ranks,
@@ -267,7 +296,8 @@ int main(int argc, char** argv) {
     resume->add_flag("--restart-analysis", restart_analysis,
                      "drop the checkpoint's analysis state and start the in-situ analysis afresh "
                      "at the resume step (needed after changing [analysis] keys or updating to a "
-                     "build with other tasks); the old results move to RUN/analysis.until_<step>/");
+                     "build with other tasks); the old results move to RUN/analysis.until_<step>/ "
+                     "(never overwritten)");
 
     auto* check = cli.add_subcommand("check", "validate a case and print what it would do");
     check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -316,6 +346,7 @@ int main(int argc, char** argv) {
             q.max_hours = max_hours;
             q.resume = resume->parsed();
             q.restart_analysis = restart_analysis;
+            q.overwrite = overwrite;
             return cmd_run(q);
         }
         if (*inspect) return cmd_inspect(target);

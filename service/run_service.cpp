@@ -255,18 +255,19 @@ private:
                       std::to_string(found.found->step) + ")");
             read_checkpoint(found.found->path, m_registry, m_comms.sim);
             if (m_opt.restart_analysis) {
+                // keep the old results: never overwrite an earlier analysis.until_<step>
                 const std::string old = m_opt.run_dir + "/analysis";
-                const std::string kept = old + ".until_" + std::to_string(m_sim.step_count());
-                if (m_comms.sim_rank == 0 && fs::exists(old)) {
-                    fs::remove_all(kept);
-                    fs::rename(old, kept);
+                // (rank 0 names and moves it; the log is rank 0's)
+                const std::string base = old + ".until_" + std::to_string(m_sim.step_count());
+                std::string kept = base;
+                if (m_comms.sim_rank == 0) {
+                    for (int n = 2; fs::exists(kept); ++n) kept = base + "." + std::to_string(n);
+                    if (fs::exists(old)) fs::rename(old, kept);
                 }
                 MPI_Barrier(m_comms.sim);
-                log::info("resume: the analysis starts afresh at step " +
-                          std::to_string(m_sim.step_count()) +
-                          " (--restart-analysis); results "
-                          "before it are in " +
-                          kept);
+                const std::string at = std::to_string(m_sim.step_count());
+                log::info("resume: the analysis starts afresh at step " + at +
+                          " (--restart-analysis); results before it are in " + kept);
                 m_restored_blob.clear();
             }
             m_link->restore_state(m_restored_blob);

@@ -56,7 +56,7 @@ set_tests_properties(cli_run_gas_cells_too_small PROPERTIES PASS_REGULAR_EXPRESS
 # resume after a change of the analysis configuration: refused with the remedy, then
 # --restart-analysis keeps the old results aside and starts the analysis afresh
 set(PYROBED_REANALYSIS ${CMAKE_CURRENT_BINARY_DIR}/runs/reanalysis)
-add_test(NAME cli_reanalysis_run COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=200
+add_test(NAME cli_reanalysis_run COMMAND pyrobed run ${PYROBED_DEMO} --overwrite --set time.steps=200
   --set analysis.window_steps=200 --out ${PYROBED_REANALYSIS})
 add_test(NAME cli_reanalysis_refused COMMAND pyrobed resume ${PYROBED_REANALYSIS}
   --set time.steps=300 --set analysis.height_bins=20)
@@ -66,15 +66,20 @@ add_test(NAME cli_reanalysis_restart COMMAND pyrobed resume ${PYROBED_REANALYSIS
   --set time.steps=300 --restart-analysis)
 set_tests_properties(cli_reanalysis_restart PROPERTIES DEPENDS cli_reanalysis_refused
   PASS_REGULAR_EXPRESSION "analysis starts afresh at step 200 .*analysis.until_200.*output: ")
+# a new run into a directory with an earlier run's checkpoints is refused (resume would mix them)
+add_test(NAME cli_run_into_earlier_run COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=10
+  --out ${PYROBED_REANALYSIS})
+set_tests_properties(cli_run_into_earlier_run PROPERTIES DEPENDS cli_reanalysis_restart
+  PASS_REGULAR_EXPRESSION "holds the checkpoints of an earlier run .*'pyrobed resume .*--overwrite deletes")
 add_test(NAME cli_bad_override COMMAND pyrobed run ${PYROBED_DEMO} --set time.step=5)
 set_tests_properties(cli_bad_override PROPERTIES
   PASS_REGULAR_EXPRESSION "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?")
-add_test(NAME cli_run_demo_short COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=300
+add_test(NAME cli_run_demo_short COMMAND pyrobed run ${PYROBED_DEMO} --overwrite --set time.steps=300
   --set output.thermo_every=100 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
 set_tests_properties(cli_run_demo_short PROPERTIES
   PASS_REGULAR_EXPRESSION "       300 .*per-core|output: .*runs/demo1 \\(log.txt")
 add_test(NAME cli_run_demo_mpi COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
-  run ${PYROBED_DEMO} --set time.steps=300 --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo2)
+  run ${PYROBED_DEMO} --overwrite --set time.steps=300 --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo2)
 set_tests_properties(cli_run_demo_mpi PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "on 2 simulation rank\\(s\\), 1 analysis rank\\(s\\).*output: ")
 
@@ -118,7 +123,7 @@ set_tests_properties(verify_min_fluidization_np1 PROPERTIES ENVIRONMENT "${PYROB
 # The paper's bed in cold flow, reduced (issue 4): coupled run on 2 simulation ranks + 1
 # analysis rank, with gas VTK, checkpoints and the pressure drop in the thermo lines.
 add_test(NAME cli_coldflow_ci COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
-  run ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow_ci.toml --analysis-ranks 1
+  run ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow_ci.toml --overwrite --analysis-ranks 1
   --out ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
 set_tests_properties(cli_coldflow_ci PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   PASS_REGULAR_EXPRESSION "bed_dP\\(Pa\\).*      2000 .*checkpoint \\(final\\).*output: ")

@@ -37,7 +37,7 @@ KNEE_TOL = 0.10
 
 
 def run(cmd_prefix, pyrobed, case, out, extra=()):
-    cmd = cmd_prefix + [pyrobed, "run", case, "--out", out] + list(extra)
+    cmd = cmd_prefix + [pyrobed, "run", case, "--out", out, "--overwrite"] + list(extra)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         print(f"run failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}\n{r.stderr}")
