@@ -87,22 +87,15 @@ public:
                                                   "of the top cell layer")},
                        {"pressure_resolution", std::ldexp(1.0, -pressure_bits)}},
                       {}};
-        std::vector<std::int64_t> step, window;
-        std::vector<double> time, drop, bottom, top;
+        const std::uint64_t n = add_sample_datasets(g, windows);
+        std::vector<double> drop, bottom, top;
         for (const Window& w : windows)
             for (const auto& [s, t] : w.samples) {
                 const Row r = row(w, task, s);
-                step.push_back(s);
-                time.push_back(t);
-                window.push_back(w.index);
                 drop.push_back(r.drop);
                 bottom.push_back(r.bottom);
                 top.push_back(r.top);
             }
-        const std::uint64_t n = step.size();
-        g.datasets.push_back(ints("step", {n}, step));
-        g.datasets.push_back(reals("time", {n}, time, "s"));
-        g.datasets.push_back(ints("window", {n}, window));
         g.datasets.push_back(reals("pressure_drop", {n}, drop, "Pa"));
         g.datasets.push_back(reals("p_bottom", {n}, bottom, "Pa"));
         g.datasets.push_back(reals("p_top", {n}, top, "Pa"));
@@ -218,23 +211,17 @@ public:
                                     "below bed_surface_solid_fraction; centroid_height: twice the "
                                     "solids' centroid height; both above z_bottom")}},
                       {}};
-        std::vector<std::int64_t> step, window;
-        std::vector<double> time, surface, centroid, profile;
+        const std::uint64_t n = add_sample_datasets(g, windows);
+        std::vector<double> surface, centroid, profile;
         for (const Window& w : windows)
             for (const auto& [s, t] : w.samples) {
                 const Row r = row(w, task, s);
-                step.push_back(s);
-                time.push_back(t);
-                window.push_back(w.index);
                 surface.push_back(r.surface);
                 centroid.push_back(r.centroid);
                 profile.insert(profile.end(), r.solid.begin(), r.solid.end());
             }
-        const std::uint64_t n = step.size(), nzu = static_cast<std::uint64_t>(nz());
+        const auto nzu = static_cast<std::uint64_t>(nz());
         g.datasets.push_back(reals("z_center", {nzu}, m_grid.centres(2), "m"));
-        g.datasets.push_back(ints("step", {n}, step));
-        g.datasets.push_back(reals("time", {n}, time, "s"));
-        g.datasets.push_back(ints("window", {n}, window));
         g.datasets.push_back(reals("surface_height", {n}, surface, "m"));
         g.datasets.push_back(reals("centroid_height", {n}, centroid, "m"));
         g.datasets.push_back(reals("solid_fraction", {n, nzu}, profile));

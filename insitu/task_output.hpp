@@ -3,6 +3,7 @@
 // formatting, dataset constructors and the per-window bookkeeping columns.
 #include <cstdio>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,24 @@ inline void add_window_datasets(ResultGroup& g, std::span<const Window> windows)
     g.datasets.push_back(ints("step_end", dims, end));
     g.datasets.push_back(ints("n_samples", dims, n));
     g.datasets.push_back(ints("complete", dims, complete));
+}
+
+/// step, time (s) and window of every complete sample step of the windows, [n_samples]; returns
+/// n_samples. Per-sample tasks add their columns in the same order (windows, then steps).
+inline std::uint64_t add_sample_datasets(ResultGroup& g, std::span<const Window> windows) {
+    std::vector<std::int64_t> step, window;
+    std::vector<double> time;
+    for (const Window& w : windows)
+        for (const auto& [s, t] : w.samples) {
+            step.push_back(s);
+            time.push_back(t);
+            window.push_back(w.index);
+        }
+    const std::uint64_t n = step.size();
+    g.datasets.push_back(ints("step", {n}, step));
+    g.datasets.push_back(reals("time", {n}, time, "s"));
+    g.datasets.push_back(ints("window", {n}, window));
+    return n;
 }
 
 inline std::string window_csv_prefix(const Window& w) {

@@ -44,13 +44,10 @@ public:
                        {"columns", std::string("count[:, m] for material m < material_count, "
                                                "then other materials")}},
                       {}};
-        std::vector<std::int64_t> step, window, count, total;
-        std::vector<double> time;
+        const std::uint64_t n = add_sample_datasets(g, windows);
+        std::vector<std::int64_t> count, total;
         for (const Window& w : windows)
             for (const auto& [s, t] : w.samples) {
-                step.push_back(s);
-                time.push_back(t);
-                window.push_back(w.index);
                 std::int64_t sum = 0;
                 for (std::size_t k = 0; k < width(); ++k) {
                     count.push_back(to_i64(w.acc[task][cell(w, s, k)]));
@@ -58,10 +55,6 @@ public:
                 }
                 total.push_back(sum);
             }
-        const std::uint64_t n = step.size();
-        g.datasets.push_back(ints("step", {n}, step));
-        g.datasets.push_back(reals("time", {n}, time, "s"));
-        g.datasets.push_back(ints("window", {n}, window));
         g.datasets.push_back(ints("count", {n, width()}, count));
         g.datasets.push_back(ints("total", {n}, total));
         return g;
