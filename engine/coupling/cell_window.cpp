@@ -2,6 +2,8 @@
 
 #include "base/error.hpp"
 
+#include <cstdlib>
+
 namespace pyrobed::coupling {
 
 CellWindow CellWindow::contiguous(const grid::CellBox& box, const Index3& period) {
@@ -12,15 +14,14 @@ CellWindow CellWindow::contiguous(const grid::CellBox& box, const Index3& period
     return w;
 }
 
-std::ptrdiff_t CellWindow::at(const Index3& c) const {
-    const std::ptrdiff_t k = find(c);
-    PYROBED_VERIFY(k >= 0, "coupling: cell (" << c[0] << ", " << c[1] << ", " << c[2]
-                                              << ") is outside the local window [" << box.lo[0]
-                                              << ", " << box.hi[0] << ") x [" << box.lo[1] << ", "
-                                              << box.hi[1] << ") x [" << box.lo[2] << ", "
-                                              << box.hi[2] << ") (particle not owned here, or "
-                                              << "too few ghost layers)");
-    return k;
+void CellWindow::missing(const Index3& c) const {
+    PYROBED_VERIFY(false, "coupling: cell ("
+                              << c[0] << ", " << c[1] << ", " << c[2]
+                              << ") is outside the local window [" << box.lo[0] << ", " << box.hi[0]
+                              << ") x [" << box.lo[1] << ", " << box.hi[1] << ") x [" << box.lo[2]
+                              << ", " << box.hi[2]
+                              << ") (particle not owned here, or too few ghost layers)");
+    std::abort(); // not reached: PYROBED_VERIFY(false, ...) throws
 }
 
 } // namespace pyrobed::coupling

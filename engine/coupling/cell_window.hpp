@@ -48,8 +48,17 @@ struct CellWindow {
         return k;
     }
     /// find(), throwing InternalError if the window misses c (a particle deposits or reads
-    /// beyond the ghost layers: not owned, or the ghost layer is too thin).
-    std::ptrdiff_t at(const Index3& c) const;
+    /// beyond the ghost layers: not owned, or the ghost layer is too thin). Inline: the
+    /// deposits and the sampling call it for every stencil cell.
+    std::ptrdiff_t at(const Index3& c) const {
+        const std::ptrdiff_t k = find(c);
+        if (k < 0) [[unlikely]]
+            missing(c);
+        return k;
+    }
+
+private:
+    [[noreturn]] void missing(const Index3& c) const;
 };
 
 /// Adds to a scalar field stored in `data` through `window`.

@@ -6,6 +6,8 @@
 #include "grid/halo.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <sstream>
 
 namespace pyrobed::coupling {
 
@@ -37,8 +39,12 @@ ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law
     , m_mapper(layout.geometry(), layout.periodic())
     , m_law(law)
     , m_substeps(substeps)
-    , m_mu(viscosity) {
+    , m_mu(viscosity)
+    , m_k_cell(layout, grid::Stagger::cell)
+    , m_s_cell{grid::Field(layout, grid::Stagger::cell), grid::Field(layout, grid::Stagger::cell),
+               grid::Field(layout, grid::Stagger::cell)} {
     PYROBED_VERIFY(substeps >= 1, "coupling: " << substeps << " sub-steps per fluid step");
+    check_drag_input({0.5, 1.0, viscosity, 1.0, 0.0}, "coupling: gas viscosity"); // μ_f > 0
 }
 
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
@@ -125,13 +131,26 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
     }
 }
 
-void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
+namespace {
+
+/// The sub-step loop of add_forces() for one drag law (dispatched once per call, so the law
+/// inlines). The input check is one cheap test per particle; only a failing particle pays for
+/// check_drag_input()'s message, which then names it.
+template <class Law> void add_forces_with(const Law& law, double mu, particles::ParticleStore& p) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
         const Vec3 slip = p.gas_velocity[i] - p.v[i];
         const double r = p.radius[i];
         const double vol = sphere_volume(r);
-        const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], m_mu, 2 * r, norm(slip)};
-        const double k = evaluate_drag(m_law, in, vol).particle_coefficient;
+        const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * r, norm(slip)};
+        if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
+              in.d_p > 0.0 && in.d_p < inf && in.slip < inf)) [[unlikely]] {
+            std::ostringstream what;
+            what << "drag on particle " << p.id[i] << " at (" << p.x[i].x << ", " << p.x[i].y
+                 << ", " << p.x[i].z << ") m";
+            check_drag_input(in, what.str());
+        }
+        const double k = vol * law.beta_over_eps_s(in); // evaluate_drag()'s K, same bits
         const Vec3 drag = k * slip;
         p.force[i] += drag - vol * p.gas_pressure_gradient[i];
         p.drag_coefficient_sum[i] += k;
@@ -140,22 +159,39 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
     }
 }
 
+} // namespace
+
+void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
+    std::visit([&](const auto& law) { add_forces_with(law, m_mu, p); }, m_law);
+}
+
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
                                            std::array<grid::Field, 3>& K_face,
                                            std::array<grid::Field, 3>& S_face) {
     const std::size_t n = m_stencils.size();
     const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
-    grid::Field k_cell(m_layout, grid::Stagger::cell);
-    std::array<grid::Field, 3> s_cell{grid::Field(m_layout, grid::Stagger::cell),
-                                      grid::Field(m_layout, grid::Stagger::cell),
-                                      grid::Field(m_layout, grid::Stagger::cell)};
-    deposit_scalar(m_stencils, std::span<const double>(p.drag_coefficient_sum.data(), n), w,
-                   sink_of(k_cell));
-    VectorSink vs{window_of(k_cell),
-                  {s_cell[0].data(), s_cell[0].size()},
-                  {s_cell[1].data(), s_cell[1].size()},
-                  {s_cell[2].data(), s_cell[2].size()}};
-    deposit_vector(m_stencils, std::span<const Vec3>(p.drag_momentum_sum.data(), n), w, vs);
+    grid::Field& k_cell = m_k_cell;
+    std::array<grid::Field, 3>& s_cell = m_s_cell;
+    k_cell.fill(0.0);
+    for (auto& f : s_cell) f.fill(0.0);
+    // deposit_scalar() of Σ K and deposit_vector() of Σ K v fused into one pass over the
+    // stencils (the same products and sums in the same order)
+    const CellWindow wc = window_of(k_cell);
+    double* kc = k_cell.data();
+    double* sc[3] = {s_cell[0].data(), s_cell[1].data(), s_cell[2].data()};
+    for (std::size_t i = 0; i < n; ++i) {
+        const DpvmStencil& st = m_stencils[i];
+        const double kv = w * p.drag_coefficient_sum[i];
+        const Vec3 mv = w * p.drag_momentum_sum[i];
+        for (int k = 0; k < st.count; ++k) {
+            const auto c = static_cast<std::size_t>(wc.at(st.cell[static_cast<std::size_t>(k)]));
+            const double W = st.weight[static_cast<std::size_t>(k)];
+            kc[c] += W * kv;
+            sc[0][c] += W * mv.x;
+            sc[1][c] += W * mv.y;
+            sc[2][c] += W * mv.z;
+        }
+    }
     m_mean_drag = {};
     for (std::size_t i = 0; i < n; ++i) m_mean_drag += (1.0 / m_substeps) * p.drag_force_sum[i];
     std::fill(p.drag_coefficient_sum.begin(),

@@ -60,6 +60,8 @@ private:
     int m_substeps = 1;
     double m_mu = 0;
     std::vector<DpvmStencil> m_stencils;
+    grid::Field m_k_cell;                // deposit_exchange(): Σ K W / V_cell per cell
+    std::array<grid::Field, 3> m_s_cell; // and Σ K v W / V_cell
     Vec3 m_mean_drag{};
 };
 

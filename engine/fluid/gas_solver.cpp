@@ -141,7 +141,7 @@ void GasSolver::mirror_cell(Field& f, bool pressure, double offset) const {
     const auto& n = m_layout.geometry().n;
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
-            if (!m_layout.at_wall(e, side)) continue;
+            if (!f.layout().at_wall(e, side)) continue;
             const GasFaceBc& bc = m_bc.at(e, side);
             const bool dirichlet = pressure && bc.type == GasBcType::pressure_outlet;
             CellBox box = f.allocated();
@@ -164,7 +164,7 @@ void GasSolver::mirror_face(Field& f) const {
     const int d = f.normal_axis();
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
-            if (!m_layout.at_wall(e, side)) continue;
+            if (!f.layout().at_wall(e, side)) continue;
             const GasBcType type = m_bc.at(e, side).type;
             const int ne = n[ud(e)];
             CellBox box = f.allocated();
@@ -280,6 +280,20 @@ void GasSolver::complete_ghosts(GasState& s) const {
     apply_velocity_bcs(s);
 }
 
+void GasSolver::complete_copy_ghosts(Field& eps_f, Field& rho_f, Field& p,
+                                     std::array<Field, 3>& u) const {
+    for (Field* f : {&eps_f, &rho_f}) {
+        grid::exchange(*f);
+        mirror_cell(*f, false);
+    }
+    grid::exchange(p);
+    mirror_cell(p, true);
+    for (Field& f : u) {
+        grid::exchange(f);
+        mirror_face(f);
+    }
+}
+
 void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
     grid::exchange(cell);
     mirror_cell(cell, false);
@@ -295,10 +309,26 @@ void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
 
 // ---- the step ----
 
+bool GasSolver::is_fixed_face(int d, const Index3& c) const {
+    // a boundary face whose normal velocity is set (walls, inlets), not computed
+    if (m_layout.periodic()[ud(d)]) return false;
+    const int n = m_layout.geometry().n[ud(d)];
+    if (c[ud(d)] == 0) return m_bc.at(d, -1).type != GasBcType::pressure_outlet;
+    if (c[ud(d)] == n) return m_bc.at(d, +1).type != GasBcType::pressure_outlet;
+    return false;
+}
+
 GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
+    predict(s, in);
+    const PressureSolveResult pressure = project(s);
+    GasStepReport report = correct(s, in);
+    report.pressure = pressure;
+    return report;
+}
+
+void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     complete_ghosts(s);
     const auto& geom = m_layout.geometry();
-    const auto& n = geom.n;
     const double dt = m_params.dt, mu = m_params.viscosity;
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
@@ -322,12 +352,7 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
         });
     }
 
-    auto fixed_face = [&](int d, const Index3& c) {
-        if (m_layout.periodic()[ud(d)]) return false;
-        if (c[ud(d)] == 0) return m_bc.at(d, -1).type != GasBcType::pressure_outlet;
-        if (c[ud(d)] == n[ud(d)]) return m_bc.at(d, +1).type != GasBcType::pressure_outlet;
-        return false;
-    };
+    auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
 
     // Predictor: u* and the face coefficients a of the pressure equation.
     for (int d = 0; d < 3; ++d) {
@@ -412,17 +437,33 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
         if (in.mass_source) r -= (*in.mass_source)(c);
         m_rhs(c) = r;
     });
-    GasStepReport report;
+}
+
+PressureSolveResult GasSolver::project(GasState& s) {
     m_psolve.set_coefficients(m_coef);
     Field::for_each(s.p.owned(),
                     [&](int i, int j, int k) { m_p_gauge(i, j, k) = s.p(i, j, k) - m_p_ref; });
-    report.pressure = m_psolve.solve(m_p_gauge, m_rhs);
+    const PressureSolveResult result = m_psolve.solve(m_p_gauge, m_rhs);
     Field::for_each(s.p.owned(),
                     [&](int i, int j, int k) { s.p(i, j, k) = m_p_gauge(i, j, k) + m_p_ref; });
     grid::exchange(s.p);
     mirror_cell(s.p, true);
     grid::exchange(m_p_gauge);
     mirror_cell(m_p_gauge, true, m_p_ref);
+    return result;
+}
+
+GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
+    const auto& geom = m_layout.geometry();
+    const auto& n = geom.n;
+    const double dt = m_params.dt;
+    const double inv_dt = 1.0 / dt;
+    const Field& eps = s.eps_f;
+    const Field& rho = s.rho_f;
+    auto favg = [](const Field& f, const Index3& c, int d) {
+        return 0.5 * (f(sh(c, d, -1)) + f(c));
+    };
+    auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
 
     // Correction on the computed faces with ∇(p - p_ref): the differences of the absolute p
     // (~1e5 Pa) would lose ~1e-11 Pa, i.e. 1e-12 of the outlet mass flow. Boundary values and
@@ -471,6 +512,7 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
             });
         }
     const MPI_Comm comm = m_layout.comm();
+    GasStepReport report;
     report.continuity_residual = allreduce(worst, MPI_MAX, comm);
     report.net_outflow = allreduce(outflow, MPI_SUM, comm);
 

@@ -75,9 +75,23 @@ public:
     /// reflection / Dirichlet for p). Collective. step() calls it first.
     void complete_ghosts(GasState& s) const;
 
+    /// The ghosts of copies of final gas fields on another layout of the same grid (the
+    /// coupling's blocks): halo exchange, then the wall ghosts as complete_ghosts() makes them.
+    /// The owned values, boundary faces included, are used as they are. Collective over the
+    /// copies' layout.
+    void complete_copy_ghosts(grid::Field& eps_f, grid::Field& rho_f, grid::Field& p,
+                              std::array<grid::Field, 3>& u) const;
+
     /// One fluid step from t to t + Δt (see the header comment). Collective. Throws
     /// NumericalError from the pressure solver.
     GasStepReport step(GasState& s, const CouplingInputs& in = {});
+    /// step() in its three phases, for callers that time them apart (the same results):
+    /// predict() the velocities u* and the coefficients and right-hand side of the pressure
+    /// equation; project() solves it (hypre) for the new p; correct() the velocities with ∇p,
+    /// the boundary values, the diagnostics, and advances the time. Collective.
+    void predict(GasState& s, const CouplingInputs& in = {});
+    PressureSolveResult project(GasState& s);
+    GasStepReport correct(GasState& s, const CouplingInputs& in = {});
 
     /// CFL and viscous numbers of the state for params().dt. Collective.
     TimeStepCheck check_time_step(const GasState& s) const;
@@ -108,6 +122,8 @@ private:
     void mirror_cell(grid::Field& f, bool pressure, double offset = 0.0) const;
     void mirror_face(grid::Field& f) const;
     bool on_patch(int wall_axis, int side, int component, const grid::Index3& ghost) const;
+    /// A boundary face whose normal velocity is set (walls, inlets) rather than computed.
+    bool is_fixed_face(int d, const grid::Index3& c) const;
 
     grid::Layout m_layout;
     GasParams m_params;

@@ -22,6 +22,23 @@ decomposition::Decomposition make_decomposition(const GridGeometry& geom,
     return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, k, comm);
 }
 
+Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, MPI_Comm comm,
+                       int ghost_width) {
+    const int k = ghost_width + 1;
+    decomposition::Decomposition dec(geom.lo, geom.hi, periodic, geom.n, {k, k, k}, comm);
+    decomposition::CostHistogram h;
+    h.bins = dec.bins();
+    h.cost.resize(static_cast<std::size_t>(h.bins[0]) * h.bins[1] * h.bins[2]);
+    auto width = [&](int d, int b) { return dec.bin_cell(d, b + 1) - dec.bin_cell(d, b); };
+    for (int z = 0; z < h.bins[2]; ++z)
+        for (int y = 0; y < h.bins[1]; ++y)
+            for (int x = 0; x < h.bins[0]; ++x)
+                h.cost[static_cast<std::size_t>((z * h.bins[1] + y) * h.bins[0] + x)] =
+                    static_cast<double>(width(0, x)) * width(1, y) * width(2, z);
+    if (dec.size() > 1) dec.set_cuts(dec.plan(h, {0, 0, 0}));
+    return Layout(geom, dec, ghost_width);
+}
+
 Layout::Layout(const GridGeometry& geom, const decomposition::Decomposition& dec, int ghost_width)
     : m_geom(geom)
     , m_ghost(ghost_width)

@@ -22,6 +22,15 @@ decomposition::Decomposition make_decomposition(const GridGeometry& geom,
                                                 double particle_ghost_range, MPI_Comm comm,
                                                 int min_block_cells = 3);
 
+class Layout;
+
+/// The gas phase's own layout (docs/design-decisions.md, "The gas on its own blocks"): blocks of
+/// near-equal cell counts, cuts on cell faces, every block >= ghost_width + 1 cells wide, found
+/// by the particle balancer with one unit of cost per cell. It depends only on the grid and the
+/// rank count, not on where the particles are. Collective over comm.
+Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, MPI_Comm comm,
+                       int ghost_width = 2);
+
 class Layout {
 public:
     Layout() = default;

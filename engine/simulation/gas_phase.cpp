@@ -15,17 +15,38 @@ std::array<grid::Field, 3> face_fields(const grid::Layout& l) {
 }
 } // namespace
 
+namespace {
+/// Do the two layouts give every rank the same cells? (Then the coupling works on the gas
+/// state itself and nothing moves.) Collective.
+bool same_blocks(const grid::Layout& a, const grid::Layout& b) {
+    int same = a.owned_cells().lo == b.owned_cells().lo && a.owned_cells().hi == b.owned_cells().hi;
+    MPI_Allreduce(MPI_IN_PLACE, &same, 1, MPI_INT, MPI_LAND, a.comm());
+    return same != 0;
+}
+} // namespace
+
 GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
                    const decomposition::Decomposition& dec)
-    : m_layout(geometry, dec, 2)
+    : m_layout(grid::balanced_layout(geometry, dec.periodic(), dec.comm(), 2))
+    , m_coupling_layout(geometry, dec, 2)
+    , m_shared(same_blocks(m_layout, m_coupling_layout))
     , m_solver(m_layout, c.params, c.bc)
     , m_state(m_solver.make_state(1.0, 0.0))
-    , m_coupling(m_layout, coupling::drag_law_from_name(c.drag), c.substeps, c.params.viscosity)
-    , m_eps_s(m_layout, grid::Stagger::cell)
-    , m_k(face_fields(m_layout))
-    , m_s(face_fields(m_layout))
+    , m_coupling(m_coupling_layout, coupling::drag_law_from_name(c.drag), c.substeps,
+                 c.params.viscosity)
+    , m_eps_s(m_coupling_layout, grid::Stagger::cell)
+    , m_k(face_fields(m_coupling_layout))
+    , m_s(face_fields(m_coupling_layout))
     , m_substeps(c.substeps)
     , m_case(c) {
+    if (!m_shared) {
+        m_k_gas = face_fields(m_layout);
+        m_s_gas = face_fields(m_layout);
+        m_eps_f_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
+        m_rho_f_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
+        m_p_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
+        m_u_c = face_fields(m_coupling_layout);
+    }
     apply_ramps();
 }
 
@@ -54,7 +75,8 @@ void GasPhase::apply_ramps() {
 void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
     m_coupling.map(p);
     m_coupling.deposit_solid_fraction(p, m_eps_s);
-    grid::Field::for_each(m_layout.owned_cells(), [&](int i, int j, int k) {
+    grid::Field& eps_f = m_shared ? m_state.eps_f : m_eps_f_c;
+    grid::Field::for_each(m_coupling_layout.owned_cells(), [&](int i, int j, int k) {
         const double eps = 1.0 - m_eps_s(i, j, k);
         if (!(eps > 0.0))
             throw NumericalError("gas volume fraction " + std::to_string(eps) + " in cell (" +
@@ -63,18 +85,26 @@ void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
                                  "): the particles in it fill more than the cell. Likely "
                                  "cause: cells too small for the particles or an extreme "
                                  "overlap; remedy: coarser gas.cells");
-        m_state.eps_f(i, j, k) = eps;
+        eps_f(i, j, k) = eps;
     });
+}
+
+void GasPhase::to_gas_blocks() {
+    if (m_shared) return;
+    grid::redistribute({&m_eps_f_c, &m_k[0], &m_k[1], &m_k[2], &m_s[0], &m_s[1], &m_s[2]},
+                       {&m_state.eps_f, &m_k_gas[0], &m_k_gas[1], &m_k_gas[2], &m_s_gas[0],
+                        &m_s_gas[1], &m_s_gas[2]});
 }
 
 void GasPhase::start(particles::ParticleStore& p) {
     update_volume_fraction(p);
+    to_gas_blocks();
     // both levels of ε_f start equal: no spurious ∂ε_f/∂t in the first step
     m_state.eps_f_prev = m_state.eps_f;
     m_solver.complete_ghosts(m_state);
     const auto check = m_solver.check_time_step(m_state);
     if (!check.ok()) throw InputError("gas.dt_s: " + fluid::describe_time_step(check));
-    m_coupling.sample_gas(p, m_state.eps_f, m_state.rho_f, m_state.p, m_state.u);
+    sample(p);
 }
 
 void GasPhase::restart() {
@@ -118,16 +148,38 @@ double GasPhase::pressure_drop(int d) const {
     return sums[0] / sums[1] - sums[2] / sums[3];
 }
 
-fluid::GasStepReport GasPhase::fluid_step(particles::ParticleStore& p) {
+void GasPhase::receive_particles(particles::ParticleStore& p) {
     update_volume_fraction(p);                // stencils and ε_f at the new positions
     m_coupling.deposit_exchange(p, m_k, m_s); // averages of the sub-steps just done
-    fluid::CouplingInputs in;
-    in.drag_coefficient = &m_k;
-    in.drag_source = &m_s;
+    to_gas_blocks();
     apply_ramps();
-    const auto report = m_solver.step(m_state, in);
-    m_coupling.sample_gas(p, m_state.eps_f, m_state.rho_f, m_state.p, m_state.u);
-    return report;
+}
+
+void GasPhase::predict() {
+    fluid::CouplingInputs in;
+    in.drag_coefficient = m_shared ? &m_k : &m_k_gas;
+    in.drag_source = m_shared ? &m_s : &m_s_gas;
+    m_solver.predict(m_state, in);
+}
+
+fluid::PressureSolveResult GasPhase::project() {
+    return m_solver.project(m_state);
+}
+
+fluid::GasStepReport GasPhase::correct() {
+    return m_solver.correct(m_state, {});
+}
+
+void GasPhase::sample(particles::ParticleStore& p) {
+    const fluid::GasState& s = m_state;
+    if (m_shared) {
+        m_coupling.sample_gas(p, s.eps_f, s.rho_f, s.p, s.u);
+        return;
+    }
+    grid::redistribute({&s.eps_f, &s.rho_f, &s.p, &s.u[0], &s.u[1], &s.u[2]},
+                       {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]});
+    m_solver.complete_copy_ghosts(m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
+    m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
 }
 
 } // namespace pyrobed::simulation

@@ -22,8 +22,16 @@ public:
     void start(particles::ParticleStore& p);
     /// Drag and pressure-gradient forces on the owned particles (every DEM sub-step).
     void add_forces(particles::ParticleStore& p) const { m_coupling.add_forces(p); }
-    /// One fluid step after the sub-steps; returns the solver's report.
-    fluid::GasStepReport fluid_step(particles::ParticleStore& p);
+    /// One fluid step after the sub-steps, in the order the step pipeline runs (and times)
+    /// them: receive_particles() maps the particles (DPVM), sets ε_f and the sub-step averages
+    /// of the drag exchange and the inlet ramps; predict(), project() (the pressure solve) and
+    /// correct() advance the gas (fluid::GasSolver); sample() freezes the new gas at the
+    /// particles for the next sub-steps.
+    void receive_particles(particles::ParticleStore& p);
+    void predict();
+    fluid::PressureSolveResult project();
+    fluid::GasStepReport correct();
+    void sample(particles::ParticleStore& p);
 
     const fluid::GasState& state() const { return m_state; }
     /// Checkpoint restore: the caller fills the owned entries of state(), then calls
@@ -46,17 +54,32 @@ public:
     /// This rank's Σ drag on owned particles averaged over the last fluid step's sub-steps (N).
     Vec3 mean_drag() const { return m_coupling.mean_drag(); }
 
+    /// The gas solver's blocks (balanced by cell count) and the particles' blocks, on which
+    /// the coupling maps, deposits and samples; when every rank has the same cells in both the
+    /// coupling works on the gas state directly.
+    const grid::Layout& coupling_layout() const { return m_coupling_layout; }
+    bool shares_blocks() const { return m_shared; }
+
 private:
     void update_volume_fraction(const particles::ParticleStore& p);
+    /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
+    /// MPI_Alltoallv; nothing when the blocks are shared).
+    void to_gas_blocks();
     /// Inlet velocities of the ramps at the gas time of the next step.
     void apply_ramps();
 
-    grid::Layout m_layout;
+    grid::Layout m_layout;          // the gas solver's blocks
+    grid::Layout m_coupling_layout; // the particles' blocks
+    bool m_shared = true;           // the same cells on every rank in both
     fluid::GasSolver m_solver;
     fluid::GasState m_state;
     coupling::ParticleGasCoupling m_coupling;
     grid::Field m_eps_s;
-    std::array<grid::Field, 3> m_k, m_s;
+    std::array<grid::Field, 3> m_k, m_s; // drag exchange on the particles' blocks
+    // not shared: the drag exchange on the gas blocks, and the gas copied to the particles'
+    // blocks for sampling (ε_f there first, from the particles)
+    std::array<grid::Field, 3> m_k_gas, m_s_gas, m_u_c;
+    grid::Field m_eps_f_c, m_rho_f_c, m_p_c;
     int m_substeps = 1;
     GasCase m_case;
 };

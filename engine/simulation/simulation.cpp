@@ -50,6 +50,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     if (c.gas.enabled) {
         t_coupling = m_timers.id("coupling");
         t_fluid = m_timers.id("fluid");
+        t_pressure = m_timers.id("pressure");
     }
 }
 
@@ -166,8 +167,15 @@ void Simulation::step() {
     });
     ++m_step;
     m_time += m_dt;
-    if (m_gas && m_step % m_gas->substeps() == 0)
-        task(t_fluid, [&] { m_gas_report = m_gas->fluid_step(m_p); });
+    if (m_gas && m_step % m_gas->substeps() == 0) { // one fluid step after n sub-steps
+        task(t_coupling, [&] { m_gas->receive_particles(m_p); });
+        task(t_fluid, [&] { m_gas->predict(); });
+        fluid::PressureSolveResult pressure;
+        task(t_pressure, [&] { pressure = m_gas->project(); });
+        task(t_fluid, [&] { m_gas_report = m_gas->correct(); });
+        m_gas_report.pressure = pressure;
+        task(t_coupling, [&] { m_gas->sample(m_p); });
+    }
 }
 
 void Simulation::compute_forces() {

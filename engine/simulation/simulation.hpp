@@ -148,7 +148,8 @@ private:
     double m_overlap_warned = 0;
 
     TaskTimers m_timers;
-    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output, t_coupling, t_fluid;
+    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output, t_coupling, t_fluid,
+        t_pressure;
 };
 
 } // namespace pyrobed::simulation
