@@ -65,6 +65,9 @@ TEST_CASE("a fluidized bed gives the same particle states on 1..4 ranks", "[mpi]
         if (sub != MPI_COMM_NULL) {
             simulation::Simulation sim(c, sub);
             sim.setup();
+            // the bed piles at the bottom, so on several ranks the particles' blocks differ
+            // from the gas solver's cell-balanced ones: the coupling moves fields between them
+            if (ranks > 1) CHECK_FALSE(sim.gas()->shares_blocks());
             for (long k = 0; k < c.time.steps; ++k) sim.step();
             g = sim.gather();
             MPI_Comm_free(&sub);

@@ -135,3 +135,25 @@ TEST_CASE("Layout: cut planes off the cell faces are input errors", "[mpi]") {
     odd.set_cuts(odd.plan(odd.histogram(pts, pts.size(), false), {P, 1, 1}));
     CHECK_THROWS_AS(Layout(g, odd, 2), InputError);
 }
+
+TEST_CASE("balanced_layout: near-equal cell counts, tiling the grid, independent of particles",
+          "[mpi]") {
+    // The gas solver's blocks: cost = cells, bins of ghost_width + 1 = 3 cells. On the paper
+    // grid with P ranks the largest block may exceed the mean by at most one bin layer of the
+    // cut axis (the planner cuts whole bins), e.g. 3 of 176 z-layers: within 3 * P / 176 + 1 %.
+    const GridGeometry g = paper_like();
+    const Layout L = balanced_layout(g, {false, false, false}, MPI_COMM_WORLD, 2);
+    const auto& b = L.owned_cells();
+    long long cells = b.cells(), total = 0, most = 0;
+    MPI_Allreduce(&cells, &total, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Allreduce(&cells, &most, 1, MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+    CHECK(total == 20LL * 4 * 176);
+    const int P = test::world_size();
+    const double mean = static_cast<double>(total) / P;
+    CHECK(static_cast<double>(most) / mean <= 1.0 + 3.0 * P / 176.0 + 0.01);
+    for (int d = 0; d < 3; ++d) CHECK(b.extent(d) >= 3); // >= ghost width + 1 on every rank
+    // the same blocks as a second call: a pure function of the grid and the rank count
+    const Layout again = balanced_layout(g, {false, false, false}, MPI_COMM_WORLD, 2);
+    CHECK(again.owned_cells().lo == b.lo);
+    CHECK(again.owned_cells().hi == b.hi);
+}
