@@ -67,67 +67,68 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
 
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
                                      const grid::Field& rho_f, const grid::Field& pressure,
-                                     const std::array<grid::Field, 3>& u) const {
-    // Every cell field of a layout has the same storage, so one flat offset per stencil cell
-    // serves ε_f, ρ_f and p; a face field along d has its own, and face c + e_d lies one
-    // stride(d) further (also for a periodic image). The sums are those of
-    // interpolate_scalar(): base + Σ_k w_k (φ_k − base), exact for constant fields.
-    const CellWindow wc = window_of(eps_f);
-    const CellWindow wf[3] = {window_of(u[0]), window_of(u[1]), window_of(u[2])};
-    const double *e = eps_f.data(), *rho = rho_f.data(), *pr = pressure.data();
-    const double* uf[3] = {u[0].data(), u[1].data(), u[2].data()};
-    const Vec3 h = m_layout.geometry().spacing();
-    const auto& n = m_layout.geometry().n;
+                                     const std::array<grid::Field, 3>& u) {
+    // 1. The table: for every cell a stencil can touch (the owned cells and one ghost layer:
+    //    an owned particle's centre is at most half the skin outside its block, so its
+    //    stencil never reaches the second layer), the eight values the particles read,
+    //    interleaved so that one stencil cell is one cache line: ε_f, ρ_f, u_f at the cell
+    //    centre (the mean of its two d-faces) and ∇p (the mean of the gradients on its two
+    //    d-faces, (p(c) − p(c − e_d)) / h_d). A face on a non-periodic domain boundary takes
+    //    the gradient of the cell's other face: the wall and inlet ghosts hold the mirrored p
+    //    of the pressure correction (zero normal gradient), not the physical pressure, which
+    //    would halve −V ∇p in the boundary cells (the bottom layer of a bed at an inlet would
+    //    never fluidize).
+    const auto& geom = m_layout.geometry();
+    const auto& n = geom.n;
     const auto& periodic = m_layout.periodic();
-    const std::ptrdiff_t cstride[3] = {1, static_cast<std::ptrdiff_t>(eps_f.stride(1)),
-                                       static_cast<std::ptrdiff_t>(eps_f.stride(2))};
-    std::ptrdiff_t fstride[3];
-    for (int d = 0; d < 3; ++d)
-        fstride[d] =
-            d == 0 ? 1 : static_cast<std::ptrdiff_t>(u[static_cast<std::size_t>(d)].stride(d));
+    grid::CellBox box = m_layout.owned_cells();
+    for (std::size_t d = 0; d < 3; ++d) box.lo[d] -= 1, box.hi[d] += 1;
+    const CellWindow tw = CellWindow::contiguous(box, window_of(eps_f).period);
+    m_table.resize(table_width * tw.size());
+    double* T = m_table.data();
+    const Vec3 h = geom.spacing();
+    std::size_t row = 0;
+    grid::Field::for_each(box, [&](int i, int j, int k) {
+        const Index3 c{i, j, k};
+        double* t = T + table_width * row++;
+        t[0] = eps_f(c);
+        t[1] = rho_f(c);
+        for (int d = 0; d < 3; ++d) {
+            const auto ud = static_cast<std::size_t>(d);
+            Index3 up = c, down = c;
+            up[ud] += 1;
+            down[ud] -= 1;
+            t[2 + d] = 0.5 * (u[ud](c) + u[ud](up));
+            const double inv_h = 1.0 / h[d];
+            double g_lo = (pressure(c) - pressure(down)) * inv_h;
+            double g_hi = (pressure(up) - pressure(c)) * inv_h;
+            const bool bounded = !periodic[ud] && n[ud] > 1;
+            if (bounded && c[ud] == 0) g_lo = g_hi;
+            if (bounded && c[ud] == n[ud] - 1) g_hi = g_lo;
+            t[5 + d] = 0.5 * (g_lo + g_hi);
+        }
+    });
+    // 2. Every particle: the sums of interpolate_scalar(), base + Σ_k w_k (φ_k − base), exact
+    //    for constant fields, over the table rows of its stencil cells.
     for (std::size_t i = 0; i < m_stencils.size(); ++i) {
         const DpvmStencil& s = m_stencils[i];
-        const int m = s.count;
-        std::ptrdiff_t oc[DpvmStencil::max_cells] = {}, of[3][DpvmStencil::max_cells] = {};
-        for (int k = 0; k < m; ++k) {
-            const Index3& c = s.cell[static_cast<std::size_t>(k)];
-            oc[k] = wc.at(c);
-            for (int d = 0; d < 3; ++d) of[d][k] = wf[d].at(c);
-        }
-        const int last = m - 1;
-        auto interp = [&](auto&& value) {
-            const double base = value(last);
+        const int last = s.count - 1;
+        const double* rows[DpvmStencil::max_cells];
+        for (int k = 0; k <= last; ++k)
+            rows[k] = T + table_width *
+                              static_cast<std::size_t>(tw.at(s.cell[static_cast<std::size_t>(k)]));
+        double v[table_width];
+        for (int q = 0; q < table_width; ++q) {
+            const double base = rows[last][q];
             double acc = 0.0;
             for (int k = 0; k < last; ++k)
-                acc += s.weight[static_cast<std::size_t>(k)] * (value(k) - base);
-            return base + acc;
-        };
-        p.gas_volume_fraction[i] = interp([&](int k) { return e[oc[k]]; });
-        p.gas_density[i] = interp([&](int k) { return rho[oc[k]]; });
-        for (int d = 0; d < 3; ++d) {
-            const double* ud = uf[d];
-            const std::ptrdiff_t fs = fstride[d], cs = cstride[d];
-            // u_d at the cell centre: the mean of its two d-faces
-            p.gas_velocity[i][d] =
-                interp([&](int k) { return 0.5 * (ud[of[d][k]] + ud[of[d][k] + fs]); });
-            // ∇p on the two d-faces of the cell, (p(c) − p(c − e_d)) / h_d, averaged likewise.
-            // A face on a non-periodic domain boundary takes the gradient of the cell's other
-            // face: the wall and inlet ghosts hold the mirrored p of the pressure correction
-            // (zero normal gradient), not the physical pressure, which would halve −V ∇p in the
-            // boundary cells (the bottom layer of a bed at an inlet would never fluidize).
-            const double inv_h = 1.0 / h[d];
-            const int nd = n[static_cast<std::size_t>(d)];
-            const bool bounded = !periodic[static_cast<std::size_t>(d)] && nd > 1;
-            p.gas_pressure_gradient[i][d] = interp([&](int k) {
-                const std::ptrdiff_t c0 = oc[k];
-                const int cd = s.cell[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)];
-                double g_lo = (pr[c0] - pr[c0 - cs]) * inv_h;
-                double g_hi = (pr[c0 + cs] - pr[c0]) * inv_h;
-                if (bounded && cd == 0) g_lo = g_hi;
-                if (bounded && cd == nd - 1) g_hi = g_lo;
-                return 0.5 * (g_lo + g_hi);
-            });
+                acc += s.weight[static_cast<std::size_t>(k)] * (rows[k][q] - base);
+            v[q] = base + acc;
         }
+        p.gas_volume_fraction[i] = v[0];
+        p.gas_density[i] = v[1];
+        p.gas_velocity[i] = {v[2], v[3], v[4]};
+        p.gas_pressure_gradient[i] = {v[5], v[6], v[7]};
     }
 }
 

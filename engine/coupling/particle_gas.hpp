@@ -37,7 +37,7 @@ public:
     /// Gas fields at the owned particles into their gas_* fields (ghost layers of the fields
     /// must be current; p's wall ghosts hold the boundary values).
     void sample_gas(particles::ParticleStore& p, const grid::Field& eps_f, const grid::Field& rho_f,
-                    const grid::Field& pressure, const std::array<grid::Field, 3>& u) const;
+                    const grid::Field& pressure, const std::array<grid::Field, 3>& u);
     /// One DEM sub-step: adds drag and pressure-gradient forces to the owned particles and
     /// accumulates their drag sums. NumericalError on non-physical gas values.
     void add_forces(particles::ParticleStore& p) const;
@@ -63,6 +63,8 @@ private:
     grid::Field m_k_cell;                // deposit_exchange(): Σ K W / V_cell per cell
     std::array<grid::Field, 3> m_s_cell; // and Σ K v W / V_cell
     Vec3 m_mean_drag{};
+    static constexpr int table_width = 8; // sample_gas(): ε_f, ρ_f, u_f (3), ∇p (3) per cell
+    std::vector<double> m_table;
 };
 
 } // namespace pyrobed::coupling
