@@ -46,6 +46,10 @@ set(PYROBED_COLDFLOW ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
 add_test(NAME cli_check_gas COMMAND pyrobed check ${PYROBED_COLDFLOW})
 set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION
   "grid 20 x 4 x 176 cells of 1.905 x 1.25 x 1.948 mm.*smallest cell / largest diameter 2.4 \\(ok.*10 DEM steps.*inlet z_lo: 0.36 m/s after a ramp of 0.05 s")
+# the gas solver's own blocks: 176 z-layers in 3-cell bins over 3 ranks, 60 / 57 / 59 layers
+add_test(NAME cli_check_gas_blocks COMMAND pyrobed check ${PYROBED_COLDFLOW} --ranks 3)
+set_tests_properties(cli_check_gas_blocks PROPERTIES PASS_REGULAR_EXPRESSION
+  "gas solver: its own blocks 1 x 1 x 3 balanced by cell count \\(max/mean cells 1.023\\), cuts in cells: z 0 60 117 176")
 add_test(NAME cli_check_gas_cells_too_small COMMAND pyrobed check ${PYROBED_COLDFLOW}
   --set gas.cells=[20,10,176])
 set_tests_properties(cli_check_gas_cells_too_small PROPERTIES WILL_FAIL ON)

@@ -22,10 +22,9 @@ decomposition::Decomposition make_decomposition(const GridGeometry& geom,
     return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, k, comm);
 }
 
-Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, MPI_Comm comm,
-                       int ghost_width) {
-    const int k = ghost_width + 1;
-    decomposition::Decomposition dec(geom.lo, geom.hi, periodic, geom.n, {k, k, k}, comm);
+namespace {
+/// One unit of cost per cell, on bins of ghost_width + 1 cells.
+decomposition::CostHistogram cell_histogram(const decomposition::Decomposition& dec) {
     decomposition::CostHistogram h;
     h.bins = dec.bins();
     h.cost.resize(static_cast<std::size_t>(h.bins[0]) * h.bins[1] * h.bins[2]);
@@ -35,8 +34,36 @@ Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, M
             for (int x = 0; x < h.bins[0]; ++x)
                 h.cost[static_cast<std::size_t>((z * h.bins[1] + y) * h.bins[0] + x)] =
                     static_cast<double>(width(0, x)) * width(1, y) * width(2, z);
-    if (dec.size() > 1) dec.set_cuts(dec.plan(h, {0, 0, 0}));
+    return h;
+}
+decomposition::Decomposition cell_bins(const GridGeometry& geom, std::array<bool, 3> periodic,
+                                       MPI_Comm comm, int ghost_width) {
+    const int k = ghost_width + 1;
+    return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, {k, k, k}, comm);
+}
+} // namespace
+
+Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, MPI_Comm comm,
+                       int ghost_width) {
+    decomposition::Decomposition dec = cell_bins(geom, periodic, comm, ghost_width);
+    if (dec.size() > 1) dec.set_cuts(dec.plan(cell_histogram(dec), {0, 0, 0}));
     return Layout(geom, dec, ghost_width);
+}
+
+BalancedCellCuts balanced_cell_cuts(const GridGeometry& geom, std::array<bool, 3> periodic,
+                                    int ranks, int ghost_width) {
+    const decomposition::Decomposition dec = cell_bins(geom, periodic, MPI_COMM_SELF, ghost_width);
+    const auto h = cell_histogram(dec);
+    BalancedCellCuts out;
+    if (h.bins[0] * h.bins[1] * h.bins[2] < ranks) return out; // no layout (cuts empty)
+    const auto bc = decomposition::balance(
+        h, ranks, {0, 0, 0}, {geom.hi.x - geom.lo.x, geom.hi.y - geom.lo.y, geom.hi.z - geom.lo.z});
+    out.dims = bc.dims;
+    out.imbalance = bc.imbalance;
+    for (int d = 0; d < 3; ++d)
+        for (int b : bc.cut_bins[static_cast<std::size_t>(d)])
+            out.cells[static_cast<std::size_t>(d)].push_back(dec.bin_cell(d, b));
+    return out;
 }
 
 Layout::Layout(const GridGeometry& geom, const decomposition::Decomposition& dec, int ghost_width)

@@ -9,6 +9,7 @@
 #include <mpi.h>
 
 #include <array>
+#include <vector>
 
 namespace pyrobed::grid {
 
@@ -30,6 +31,17 @@ class Layout;
 /// rank count, not on where the particles are. Collective over comm.
 Layout balanced_layout(const GridGeometry& geom, std::array<bool, 3> periodic, MPI_Comm comm,
                        int ghost_width = 2);
+
+/// The blocks balanced_layout() would give `ranks` ranks, without communication (pyrobed
+/// check): cut planes as cell indices per axis (dims + 1 each; empty if the grid has fewer
+/// bins than ranks) and the max/mean cells per block.
+struct BalancedCellCuts {
+    std::array<int, 3> dims{0, 0, 0};
+    std::array<std::vector<int>, 3> cells;
+    double imbalance = 0.0;
+};
+BalancedCellCuts balanced_cell_cuts(const GridGeometry& geom, std::array<bool, 3> periodic,
+                                    int ranks, int ghost_width = 2);
 
 class Layout {
 public:

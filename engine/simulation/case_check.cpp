@@ -3,6 +3,7 @@
 #include "contact/walls.hpp"
 #include "coupling/dpvm.hpp"
 #include "decomposition/load_balance.hpp"
+#include "grid/layout.hpp"
 #include "simulation/scene.hpp"
 
 #include <algorithm>
@@ -156,9 +157,29 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
             out << " " << c.domain.lo_m[d] + L[d] * cb / h.bins[static_cast<std::size_t>(d)];
         out << "\n";
     }
-    if (c.gas.enabled)
-        out << "  (with the gas phase the run balances on bins of whole gas cells, at least 3 per "
-               "block and axis, so its cuts differ slightly)\n";
+    if (c.gas.enabled) {
+        out << "  (with the gas phase the particles' cuts lie on bins of whole gas cells, at "
+               "least 3 per block and axis, so they differ slightly)\n";
+        const grid::GridGeometry geom{c.domain.lo_m, c.domain.hi_m, c.gas.cells};
+        const auto gas = grid::balanced_cell_cuts(geom, c.domain.periodic, ranks);
+        if (gas.cells[0].empty()) {
+            out << "  ERROR: the gas grid has too few cells for " << ranks
+                << " blocks of at least 3 cells per axis\n";
+            return 2;
+        }
+        std::snprintf(line, sizeof line,
+                      "  gas solver: its own blocks %d x %d x %d balanced by cell count "
+                      "(max/mean cells %.3f), cuts in cells:",
+                      gas.dims[0], gas.dims[1], gas.dims[2], gas.imbalance);
+        out << line;
+        for (int d = 0; d < 3; ++d) {
+            if (gas.dims[static_cast<std::size_t>(d)] == 1) continue;
+            out << " "
+                << "xyz"[d];
+            for (int cell : gas.cells[static_cast<std::size_t>(d)]) out << " " << cell;
+        }
+        out << "\n";
+    }
     return status;
 }
 
