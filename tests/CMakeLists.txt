@@ -136,6 +136,15 @@ add_test(NAME cli_plot_bed COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/
   ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
 set_tests_properties(cli_plot_bed PROPERTIES DEPENDS cli_coldflow_ci
   PASS_REGULAR_EXPRESSION "runs/coldflow_ci/analysis/bed.png")
+# instantaneous snapshots and the bubble count; the tool's own checks (hand-made maps, the VTK
+# reader against the final checkpoint of the same step)
+add_test(NAME cli_plot_snapshots COMMAND /usr/bin/python3
+  ${PROJECT_SOURCE_DIR}/tools/plot_snapshots.py ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
+set_tests_properties(cli_plot_snapshots PROPERTIES DEPENDS cli_coldflow_ci
+  PASS_REGULAR_EXPRESSION "3 snapshots, t = 0 .. 0.002 s.*runs/coldflow_ci/analysis/snapshots.png")
+add_test(NAME tools_snapshots COMMAND /usr/bin/python3
+  ${PROJECT_SOURCE_DIR}/tests/tools/test_snapshots.py ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
+set_tests_properties(tools_snapshots PROPERTIES DEPENDS cli_coldflow_ci)
 
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
