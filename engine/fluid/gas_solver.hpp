@@ -116,7 +116,6 @@ public:
     const grid::Layout& layout() const { return m_layout; }
 
 private:
-    enum class FaceKind { computed, fixed };
     void apply_velocity_bcs(GasState& s) const;
     /// pressure: Dirichlet ghosts 2 (p_b - offset) - p_c at outlets (offset p_ref for p - p_ref).
     void mirror_cell(grid::Field& f, bool pressure, double offset = 0.0) const;

@@ -3,6 +3,9 @@
 // every DEM sub-step the particles feel drag and the pressure gradient of the gas frozen at the
 // last fluid step; every n sub-steps the sub-step-averaged momentum exchange and the new ε_s go
 // to the gas, which takes one fluid step and is sampled at the particles again.
+// Two layouts of the grid: the gas solver works on its own blocks of near-equal cell counts
+// (grid::balanced_layout), the coupling on the particles' blocks, so each rank maps its own
+// particles; the fields cross between them with grid::redistribute (docs/grid.md, "Layouts").
 #include "coupling/particle_gas.hpp"
 #include "fluid/gas_solver.hpp"
 #include "simulation/case.hpp"
