@@ -63,6 +63,10 @@ void save(simulation::Simulation& sim, Writer& w) {
     w.attribute("simulation", "rebuilds", st.rebuilds);
     w.attribute("simulation", "overlap_warned", st.overlap_warned);
     w.attribute("decomposition", "imbalance", st.imbalance);
+    if (st.bins) {
+        const std::vector<std::int32_t> bins(st.bins->begin(), st.bins->end());
+        w.write_replicated<std::int32_t>("decomposition/bins", bins);
+    }
     if (st.cuts)
         for (int d = 0; d < 3; ++d) {
             const auto& cb = st.cuts->cut_bins[static_cast<std::size_t>(d)];
@@ -139,6 +143,10 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
             }
         cuts.imbalance = st.imbalance;
         st.cuts = cuts;
+        if (r.exists("decomposition/bins")) {
+            const auto b = r.read_replicated<std::int32_t>("decomposition/bins");
+            if (b.size() == 3) st.bins = std::array<int, 3>{b[0], b[1], b[2]};
+        }
     }
     sim.resume(st);
 }

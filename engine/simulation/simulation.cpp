@@ -15,6 +15,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <unordered_map>
 
 namespace pyrobed::simulation {
 
@@ -307,6 +308,7 @@ ResumeState Simulation::resume_state() const {
     contact::collect_history(m_p, m_list, m_shear, m_walls, m_wall_contacts, r.history, owners);
     r.cuts = m_dec.balanced_cuts();
     r.imbalance = m_dec.imbalance();
+    r.bins = m_dec.bins();
     return r;
 }
 
@@ -329,7 +331,14 @@ void Simulation::resume(const ResumeState& r) {
     check_time_step();
     contact::HistoryTable table;
     table.assign(r.history);
-    if (r.cuts) {
+    const bool same_bins = !r.bins || *r.bins == m_dec.bins();
+    if (r.cuts && !same_bins)
+        log::info("resume: the checkpoint's cut planes lie on a " + std::to_string((*r.bins)[0]) +
+                  " x " + std::to_string((*r.bins)[1]) + " x " + std::to_string((*r.bins)[2]) +
+                  " bin grid, this build's on " + std::to_string(m_dec.bins()[0]) + " x " +
+                  std::to_string(m_dec.bins()[1]) + " x " + std::to_string(m_dec.bins()[2]) +
+                  ": balancing afresh (the run continues to round-off, not bitwise)");
+    if (r.cuts && same_bins) {
         // exact continuation: rebuild the lists from the positions of the last build (every
         // particle is still on the rank that built them), then restore the current positions
         if (m_size > 1) m_dec.set_cuts(*r.cuts);
@@ -350,6 +359,23 @@ void Simulation::resume(const ResumeState& r) {
             m_dec.set_cuts(m_dec.plan(h, m_case.parallel.ranks_per_axis));
             std::vector<int> dest(m_p.n_owned());
             for (std::size_t i = 0; i < m_p.n_owned(); ++i) dest[i] = m_dec.owner(m_p.x[i]);
+            if (r.cuts) {
+                // read in the checkpoint's own layout (another bin grid): each rank holds the
+                // history of its own particles' pairs only, so it goes with them to the new
+                // owners of either particle (on another rank count every rank read it all)
+                std::unordered_map<std::uint64_t, int> dest_of;
+                for (std::size_t i = 0; i < m_p.n_owned(); ++i) dest_of[m_p.id[i]] = dest[i];
+                std::vector<contact::HistoryRecord> items;
+                std::vector<int> item_dest;
+                for (const auto& rec : r.history) {
+                    const auto a = dest_of.find(rec.a), b = dest_of.find(rec.b);
+                    const int da = a == dest_of.end() ? -1 : a->second;
+                    const int db = b == dest_of.end() ? -1 : b->second;
+                    if (da >= 0) items.push_back(rec), item_dest.push_back(da);
+                    if (db >= 0 && db != da) items.push_back(rec), item_dest.push_back(db);
+                }
+                table.assign(decomposition::exchange(m_comm, items, item_dest));
+            }
             decomposition::migrate(m_p, dest, m_comm);
         }
         task(t_neighbor, [&] { build_lists(table); });

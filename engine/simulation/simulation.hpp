@@ -55,6 +55,9 @@ struct ResumeState {
     /// as if uninterrupted (same cuts, same lists).
     std::optional<decomposition::BalancedCuts> cuts;
     double imbalance = 1;
+    /// The bin grid the cuts index (checkpoints from before it was recorded: absent). When it
+    /// differs from this build's, the cuts mean other planes: resume() then balances afresh.
+    std::optional<std::array<int, 3>> bins;
 };
 
 class Simulation {

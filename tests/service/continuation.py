@@ -3,8 +3,10 @@
 
 N steps in one run against k steps + `pyrobed resume` + N - k steps, at the same rank count:
 every particle dataset of the final checkpoints and every analysis result must be bitwise equal.
-Then the k-step checkpoint resumed on another rank count: positions and velocities after 100 more
-steps agree with the uninterrupted run to 1e-10 relative.
+Then the k-step checkpoint resumed on another rank count, and on the same one with its recorded
+bin grid altered (as if written by a build with other bins: the resume must balance afresh):
+positions and velocities after 100 more steps agree with the uninterrupted run to 1e-10
+relative.
 
 With SET... (case overrides, e.g. parallel.rebalance_threshold=1.01 for a run whose cut planes
 move, gas grid included) the runs use them, and the whole run must have rebalanced; split=K,M
@@ -64,6 +66,8 @@ whole = run(["run", case, "--out", a, "--set", f"time.steps={N}",
 first = run(["run", case, "--out", b, "--set", f"time.steps={K_STEPS}"] + common)
 c = os.path.join(work, "other")
 shutil.copytree(b, c)
+g = os.path.join(work, "other_bins")
+shutil.copytree(b, g)
 second = run(["resume", b, "--set", f"time.steps={N}"])
 moves = [out.count("rebalanced at step") for out in (whole, first, second)]
 print(f"rebalances: {moves[0]} in the whole run, {moves[1]} + {moves[2]} in the split one")
@@ -107,5 +111,21 @@ ev = np.abs(va - vc).max() / np.abs(va).max()
 print(f"resumed on {other_np} ranks: relative difference after {OTHER - K_STEPS} steps: "
       f"x {ex:.3g}, v {ev:.3g} (limit 1e-10)")
 if not np.array_equal(ia, ic) or ex > 1e-10 or ev > 1e-10:
+    fails += 1
+
+# the same rank count, but a checkpoint whose cut planes index another bin grid (as one written
+# by a build with other bins would): the resume must notice, balance afresh and continue to
+# round-off instead of reading the cut bins as planes of this build's grid
+with h5py.File(ckpt(g, K_STEPS), "r+") as f:
+    bins = f["decomposition/bins"]
+    bins[...] = bins[()] + 1
+out = run(["resume", g, "--set", f"time.steps={OTHER}"])
+ig, xg, vg = by_id(ckpt(g, OTHER))
+ex = np.abs(xa - xg).max() / np.abs(xa).max()
+ev = np.abs(va - vg).max() / np.abs(va).max()
+noticed = "balancing afresh" in out
+print(f"checkpoint on another bin grid: noticed {noticed}; relative difference after "
+      f"{OTHER - K_STEPS} steps: x {ex:.3g}, v {ev:.3g} (limit 1e-10)")
+if not noticed or not np.array_equal(ia, ig) or ex > 1e-10 or ev > 1e-10:
     fails += 1
 sys.exit(1 if fails else 0)
