@@ -21,12 +21,13 @@ Decomposition::Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3>
 
 Decomposition::Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic,
                              std::array<int, 3> cells, std::array<int, 3> cells_per_bin,
-                             MPI_Comm comm)
+                             MPI_Comm comm, std::array<int, 3> min_bins)
     : m_lo(lo)
     , m_hi(hi)
     , m_periodic(periodic)
     , m_cells(cells)
     , m_cells_per_bin(cells_per_bin)
+    , m_min_bins(min_bins)
     , m_comm(comm) {
     for (std::size_t d = 0; d < 3; ++d) {
         PYROBED_VERIFY(cells[d] >= 1 && cells_per_bin[d] >= 1,
@@ -89,7 +90,8 @@ CostHistogram Decomposition::histogram(const std::vector<Vec3>& x, std::size_t n
 }
 
 BalancedCuts Decomposition::plan(const CostHistogram& h, std::array<int, 3> fixed_dims) const {
-    return balance(h, m_size, fixed_dims, {m_hi.x - m_lo.x, m_hi.y - m_lo.y, m_hi.z - m_lo.z});
+    return balance(h, m_size, fixed_dims, {m_hi.x - m_lo.x, m_hi.y - m_lo.y, m_hi.z - m_lo.z},
+                   m_min_bins);
 }
 
 void Decomposition::set_cuts(const BalancedCuts& c) {

@@ -7,6 +7,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -21,9 +22,11 @@ public:
     /// Bins on a cell grid (the fluid grid, grid::make_decomposition): axis d has cells[d] cells
     /// of equal width (hi - lo) / cells[d]; every bin is cells_per_bin[d] cells wide except the
     /// last, which also takes the remainder (cells_per_bin[d] .. 2 cells_per_bin[d] - 1 cells),
-    /// so every cut plane lies exactly on a cell face: cut_cells() gives its cell index.
+    /// so every cut plane lies exactly on a cell face: cut_cells() gives its cell index. Blocks
+    /// are at least min_bins[d] bins wide along axes that are cut.
     Decomposition(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic,
-                  std::array<int, 3> cells, std::array<int, 3> cells_per_bin, MPI_Comm comm);
+                  std::array<int, 3> cells, std::array<int, 3> cells_per_bin, MPI_Comm comm,
+                  std::array<int, 3> min_bins = {1, 1, 1});
 
     /// Bin-grid histogram of the cost of x[0, n) (weights[i], or 1 per particle); with reduce,
     /// summed over all ranks (collective).
@@ -57,6 +60,13 @@ public:
     /// Cell counts and cells per bin of a cell-aligned decomposition ({0, 0, 0} otherwise).
     std::array<int, 3> cells() const { return m_cells; }
     std::array<int, 3> cells_per_bin() const { return m_cells_per_bin; }
+    /// Smallest block width in bins along an axis that is cut.
+    std::array<int, 3> min_bins() const { return m_min_bins; }
+    /// Most blocks that fit along axis d.
+    int max_blocks(int d) const {
+        return std::max(1, m_bins[static_cast<std::size_t>(d)] /
+                               m_min_bins[static_cast<std::size_t>(d)]);
+    }
     /// Cell index of the low face of bin b along axis (b = bins: the number of cells).
     /// Cell-aligned decompositions only.
     int bin_cell(int axis, int b) const;
@@ -73,6 +83,7 @@ private:
     std::array<bool, 3> m_periodic{};
     std::array<int, 3> m_bins{1, 1, 1};
     std::array<int, 3> m_cells{0, 0, 0}, m_cells_per_bin{0, 0, 0}; // cell-aligned bins only
+    std::array<int, 3> m_min_bins{1, 1, 1};
     MPI_Comm m_comm = MPI_COMM_NULL;
     int m_rank = 0, m_size = 1;
     std::array<int, 3> m_dims{1, 1, 1}, m_coords{0, 0, 0};

@@ -8,9 +8,10 @@
 
 namespace pyrobed::decomposition {
 
-std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts) {
+std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts, int min_bins) {
     const int n = static_cast<int>(marginal.size());
-    PYROBED_VERIFY(parts >= 1 && parts <= n, "parts " << parts << " bins " << n);
+    PYROBED_VERIFY(parts >= 1 && min_bins >= 1 && parts * min_bins <= n,
+                   "parts " << parts << " of >= " << min_bins << " bins, " << n << " bins");
     std::vector<double> prefix(marginal.size() + 1, 0.0);
     for (std::size_t i = 0; i < marginal.size(); ++i) prefix[i + 1] = prefix[i] + marginal[i];
     const double total = prefix.back();
@@ -19,14 +20,15 @@ std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts) {
     cuts[static_cast<std::size_t>(parts)] = n;
     for (int k = 1; k < parts; ++k) {
         const double target = total * k / parts;
-        // nearest bin face to the target, keeping >= 1 bin per part on both sides
+        // nearest bin face to the target, keeping >= min_bins per part on both sides
         int c = static_cast<int>(std::lower_bound(prefix.begin(), prefix.end(), target) -
                                  prefix.begin());
         if (c > 0 && target - prefix[static_cast<std::size_t>(c - 1)] <
                          prefix[static_cast<std::size_t>(c)] - target)
             --c;
         if (total <= 0) c = static_cast<int>(static_cast<long>(n) * k / parts);
-        c = std::clamp(c, cuts[static_cast<std::size_t>(k - 1)] + 1, n - (parts - k));
+        c = std::clamp(c, cuts[static_cast<std::size_t>(k - 1)] + min_bins,
+                       n - (parts - k) * min_bins);
         cuts[static_cast<std::size_t>(k)] = c;
     }
     return cuts;
@@ -63,7 +65,7 @@ double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3
 }
 
 BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed,
-                     const std::array<double, 3>& extent) {
+                     const std::array<double, 3>& extent, std::array<int, 3> min_bins) {
     std::array<std::vector<double>, 3> marginal;
     for (int d = 0; d < 3; ++d)
         marginal[static_cast<std::size_t>(d)].assign(static_cast<std::size_t>(h.bins[d]), 0.0);
@@ -87,12 +89,13 @@ BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed
             bool ok = true;
             for (std::size_t d = 0; d < 3; ++d) {
                 if (fixed[d] > 0 && fixed[d] != dims[d]) ok = false;
-                if (dims[d] > h.bins[d]) ok = false;
+                if (dims[d] > 1 && dims[d] * min_bins[d] > h.bins[d]) ok = false;
             }
             if (!ok) continue;
             BalancedCuts c;
             c.dims = dims;
-            for (std::size_t d = 0; d < 3; ++d) c.cut_bins[d] = quantile_cuts(marginal[d], dims[d]);
+            for (std::size_t d = 0; d < 3; ++d)
+                c.cut_bins[d] = quantile_cuts(marginal[d], dims[d], dims[d] > 1 ? min_bins[d] : 1);
             c.imbalance = imbalance_of(h, c.cut_bins);
             const double area = (px - 1) * extent[1] * extent[2] +
                                 (py - 1) * extent[0] * extent[2] + (pz - 1) * extent[0] * extent[1];

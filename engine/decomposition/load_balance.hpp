@@ -25,14 +25,16 @@ struct BalancedCuts {
     double imbalance = 1.0;                   // max / mean block cost
 };
 
-/// Cuts along one axis: `parts` contiguous ranges of bins with near-equal cost, each >= 1 bin.
-std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts);
+/// Cuts along one axis: `parts` contiguous ranges of bins with near-equal cost, each >= min_bins
+/// bins (parts * min_bins <= bins).
+std::vector<int> quantile_cuts(const std::vector<double>& marginal, int parts, int min_bins = 1);
 
 /// The best balanced decomposition of `ranks` blocks; fixed_dims entries > 0 are imposed.
-/// Factorisations that give some axis more parts than bins are skipped; among those within
+/// Every block is >= min_bins[d] bins wide along an axis with several parts; factorisations that
+/// do not fit are skipped; among those within
 /// 2 % of the lowest imbalance the smallest internal cut area wins.
 BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed_dims,
-                     const std::array<double, 3>& extent);
+                     const std::array<double, 3>& extent, std::array<int, 3> min_bins = {1, 1, 1});
 
 /// max/mean block cost of given cuts.
 double imbalance_of(const CostHistogram& h, const std::array<std::vector<int>, 3>& cut_bins);

@@ -11,15 +11,16 @@ decomposition::Decomposition make_decomposition(const GridGeometry& geom,
                                                 std::array<bool, 3> periodic,
                                                 double particle_ghost_range, MPI_Comm comm,
                                                 int min_block_cells) {
-    std::array<int, 3> k{};
+    std::array<int, 3> k{}, min_bins{};
     for (int d = 0; d < 3; ++d) {
         const double dx = geom.spacing(d);
         int kd = std::max(1, static_cast<int>(std::ceil(particle_ghost_range / dx)));
         while (kd > 1 && (kd - 1) * dx >= particle_ghost_range) --kd; // smallest k, k dx >= range
         while (kd * dx < particle_ghost_range) ++kd;
-        k[static_cast<std::size_t>(d)] = std::max(kd, min_block_cells);
+        k[static_cast<std::size_t>(d)] = kd;
+        min_bins[static_cast<std::size_t>(d)] = (min_block_cells + kd - 1) / kd;
     }
-    return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, k, comm);
+    return decomposition::Decomposition(geom.lo, geom.hi, periodic, geom.n, k, comm, min_bins);
 }
 
 namespace {

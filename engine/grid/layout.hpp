@@ -14,9 +14,10 @@
 namespace pyrobed::grid {
 
 /// A Decomposition whose bins are whole cells of `geom`: along axis d a bin is k_d cells wide,
-/// k_d the smallest integer with k_d dx_d >= particle_ghost_range and k_d >= min_block_cells
-/// (the last bin takes the remainder). Blocks are whole bins, so every block is at least as
-/// wide as the particle ghost range and holds at least min_block_cells cells per axis.
+/// k_d the smallest integer with k_d dx_d >= particle_ghost_range (the last bin takes the
+/// remainder), and a block is at least ceil(min_block_cells / k_d) bins wide. So every block is
+/// at least as wide as the particle ghost range and holds at least min_block_cells cells per
+/// axis, while the cuts can fall on any k_d-th cell face (one-cell steps on the paper grid).
 /// Collective over comm only through MPI_Comm_rank/size.
 decomposition::Decomposition make_decomposition(const GridGeometry& geom,
                                                 std::array<bool, 3> periodic,

@@ -101,13 +101,13 @@ void Simulation::insert_particles() {
         const auto& fixed = m_case.parallel.ranks_per_axis;
         int prod = 1;
         for (int d = 0; d < 3; ++d) {
-            if (fixed[static_cast<std::size_t>(d)] > m_dec.bins()[static_cast<std::size_t>(d)])
-                throw InputError("parallel.ranks_per_axis asks for " +
-                                 std::to_string(fixed[static_cast<std::size_t>(d)]) +
-                                 " blocks along axis " + "xyz"[d] + " but only " +
-                                 std::to_string(m_dec.bins()[static_cast<std::size_t>(d)]) +
-                                 " fit (each block must be at least 2 r_max + skin = " +
-                                 fmt_g(m_range) + " m wide)");
+            if (fixed[static_cast<std::size_t>(d)] > m_dec.max_blocks(d))
+                throw InputError(
+                    "parallel.ranks_per_axis asks for " +
+                    std::to_string(fixed[static_cast<std::size_t>(d)]) + " blocks along axis " +
+                    "xyz"[d] + " but only " + std::to_string(m_dec.max_blocks(d)) +
+                    " fit (each block must be at least 2 r_max + skin = " + fmt_g(m_range) +
+                    " m wide)");
             prod *= std::max(1, fixed[static_cast<std::size_t>(d)]);
         }
         if (fixed[0] > 0 && fixed[1] > 0 && fixed[2] > 0 && prod != m_size)
@@ -115,11 +115,10 @@ void Simulation::insert_particles() {
                              std::to_string(fixed[1]) + ", " + std::to_string(fixed[2]) +
                              "] needs " + std::to_string(prod) + " simulation ranks, the job has " +
                              std::to_string(m_size));
-        const auto bins = m_dec.bins();
-        if (bins[0] * bins[1] * bins[2] < m_size)
+        const int most = m_dec.max_blocks(0) * m_dec.max_blocks(1) * m_dec.max_blocks(2);
+        if (most < m_size)
             throw InputError("the domain is too small for " + std::to_string(m_size) +
-                             " simulation ranks: at most " +
-                             std::to_string(bins[0] * bins[1] * bins[2]) +
+                             " simulation ranks: at most " + std::to_string(most) +
                              " blocks of width >= 2 r_max + skin = " + fmt_g(m_range) + " m fit");
         m_dec.set_cuts(m_dec.plan(h, fixed));
     }
@@ -331,13 +330,19 @@ void Simulation::resume(const ResumeState& r) {
     check_time_step();
     contact::HistoryTable table;
     table.assign(r.history);
-    const bool same_bins = !r.bins || *r.bins == m_dec.bins();
-    if (r.cuts && !same_bins)
-        log::info("resume: the checkpoint's cut planes lie on a " + std::to_string((*r.bins)[0]) +
-                  " x " + std::to_string((*r.bins)[1]) + " x " + std::to_string((*r.bins)[2]) +
-                  " bin grid, this build's on " + std::to_string(m_dec.bins()[0]) + " x " +
-                  std::to_string(m_dec.bins()[1]) + " x " + std::to_string(m_dec.bins()[2]) +
+    // cut bins mean planes only on the bin grid they were planned on; checkpoints without a
+    // recorded grid come from builds whose gas runs used 3-cell bins: balance those afresh too
+    const bool same_bins = r.bins && *r.bins == m_dec.bins();
+    if (r.cuts && !same_bins) {
+        const auto grid = [](const std::array<int, 3>& b) {
+            return std::to_string(b[0]) + " x " + std::to_string(b[1]) + " x " +
+                   std::to_string(b[2]);
+        };
+        log::info(std::string("resume: the checkpoint's cut planes lie on ") +
+                  (r.bins ? "a " + grid(*r.bins) + " bin grid" : "an unrecorded bin grid") +
+                  ", this build's on " + grid(m_dec.bins()) +
                   ": balancing afresh (the run continues to round-off, not bitwise)");
+    }
     if (r.cuts && same_bins) {
         // exact continuation: rebuild the lists from the positions of the last build (every
         // particle is still on the rank that built them), then restore the current positions

@@ -50,3 +50,21 @@ TEST_CASE("imbalance is max over mean block cost", "[unit]") {
     // blocks: left 7 bins x 10 + 50 = 120, right 80 -> max/mean = 120/100
     CHECK(imbalance_of(h, cuts) == Approx(1.2));
 }
+
+TEST_CASE("quantile cuts keep a minimum block width in bins", "[unit]") {
+    // all the cost in one bin: with >= 1 bin per part the cut hugs it, with >= 3 every part
+    // keeps 3 bins; a factorisation that cannot give each block 3 bins is not offered
+    CHECK(quantile_cuts({0, 0, 0, 0, 0, 100, 0, 0, 0}, 3) == std::vector<int>{0, 5, 6, 9});
+    CHECK(quantile_cuts({0, 0, 0, 0, 0, 100, 0, 0, 0}, 3, 3) == std::vector<int>{0, 3, 6, 9});
+    CHECK(quantile_cuts({1, 1, 1, 1, 1, 1, 1, 1}, 2, 3) == std::vector<int>{0, 4, 8});
+    CostHistogram h;
+    h.bins = {8, 1, 7};
+    h.cost.assign(56, 1.0);
+    const auto c = balance(h, 2, {0, 0, 0}, {1.0, 1.0, 1.0}, {3, 3, 3});
+    for (std::size_t d = 0; d < 3; ++d)
+        for (std::size_t k = 1; c.dims[d] > 1 && k < c.cut_bins[d].size(); ++k)
+            CHECK(c.cut_bins[d][k] - c.cut_bins[d][k - 1] >= 3);
+    CHECK(c.dims[0] * c.dims[1] * c.dims[2] == 2);
+    // 3 blocks of >= 3 bins fit nowhere (8 bins along x, 1 along y, 7 along z)
+    CHECK_THROWS(balance(h, 3, {0, 0, 0}, {1.0, 1.0, 1.0}, {3, 3, 3}));
+}

@@ -32,9 +32,16 @@ TEST_CASE("make_decomposition: bins are whole cells, >= ghost range and min cell
     // exactly k dx = range: k, not k + 1
     auto exact = make_decomposition(g, {false, false, false}, 2 * g.spacing(0), MPI_COMM_SELF, 1);
     CHECK(exact.cells_per_bin()[0] == 2);
-    // the fluid ghost width wins when the particles need less
+    // the fluid ghost width wins when the particles need less: one-cell bins (cuts on any
+    // face) but blocks of at least 3 of them; with 2-cell bins, at least 2 bins
     auto small = make_decomposition(g, {false, false, false}, 1e-4, MPI_COMM_SELF);
-    CHECK((small.cells_per_bin() == std::array<int, 3>{3, 3, 3}));
+    CHECK((small.cells_per_bin() == std::array<int, 3>{1, 1, 1}));
+    CHECK((small.min_bins() == std::array<int, 3>{3, 3, 3}));
+    CHECK((small.bins() == std::array<int, 3>{20, 4, 176}));
+    CHECK(small.max_blocks(1) == 1); // 4 cells: room for one 3-cell block only
+    CHECK((make_decomposition(g, {false, false, false}, 2.0e-3, MPI_COMM_SELF).min_bins() ==
+           std::array<int, 3>{2, 2, 2})); // 2-cell bins on every axis (range 2 mm > dx, dy, dz)
+    CHECK((dec.min_bins() == std::array<int, 3>{1, 1, 1}));
     // one rank: one block, the whole grid
     const Layout L(g, small, 2);
     CHECK((L.owned_cells().lo == Index3{0, 0, 0}));
@@ -44,7 +51,8 @@ TEST_CASE("make_decomposition: bins are whole cells, >= ghost range and min cell
 
 TEST_CASE("make_decomposition: histogram bins follow the cells, cuts lie on faces", "[unit]") {
     const GridGeometry g = paper_like();
-    auto dec = make_decomposition(g, {false, false, false}, 0.0, MPI_COMM_SELF, 3);
+    // ghost range 4.1 mm: bins of 3, 4, 3 cells (as above)
+    auto dec = make_decomposition(g, {false, false, false}, 4.1e-3, MPI_COMM_SELF, 3);
     // a point in cell 19 (x) lands in the last, wider bin 5; one in cell 174 (z) in bin 57
     const std::vector<Vec3> x{{g.centre(0, 19), g.centre(1, 0), g.centre(2, 174)},
                               {g.centre(0, 2), g.centre(1, 3), g.centre(2, 3)}};
@@ -60,6 +68,16 @@ TEST_CASE("make_decomposition: histogram bins follow the cells, cuts lie on face
             const int c = dec.bin_cell(d, b);
             CHECK((c % 3 == 0 || c == g.n[static_cast<std::size_t>(d)]));
         }
+    // one-cell bins with blocks of >= 3: a plan for 8 blocks cuts on any face, every block
+    // keeps >= 3 cells along each cut axis
+    auto fine = make_decomposition(g, {false, false, false}, 1e-4, MPI_COMM_SELF);
+    const auto f = balance(fine.histogram(pts, pts.size(), false), 8, {4, 1, 2},
+                           {g.hi.x, g.hi.y, g.hi.z}, fine.min_bins());
+    for (int d = 0; d < 3; ++d) {
+        const auto& cb = f.cut_bins[static_cast<std::size_t>(d)];
+        for (std::size_t k = 1; f.dims[static_cast<std::size_t>(d)] > 1 && k < cb.size(); ++k)
+            CHECK(fine.bin_cell(d, cb[k]) - fine.bin_cell(d, cb[k - 1]) >= 3);
+    }
 }
 
 TEST_CASE("Layout: owned boxes tile the grid on uneven cuts", "[mpi]") {

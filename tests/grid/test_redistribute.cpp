@@ -31,7 +31,8 @@ TEST_CASE("redistribute moves every owned entry of every staggering to its new o
         const Layout la(g, a, 2);
         for (const auto& dims : fact) {
             auto b = make_decomposition(g, periodic, 0.0, MPI_COMM_WORLD);
-            if (dims[0] > b.bins()[0] || dims[1] > b.bins()[1] || dims[2] > b.bins()[2]) continue;
+            if (dims[0] > b.max_blocks(0) || dims[1] > b.max_blocks(1) || dims[2] > b.max_blocks(2))
+                continue;
             const std::vector<Vec3> none;
             b.set_cuts(b.plan(b.histogram(none, 0, false), dims));
             const Layout lb(g, b, 2);
