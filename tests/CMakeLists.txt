@@ -9,7 +9,8 @@ add_executable(test_dem
   dem/test_granular_gas.cpp
   dem/test_guards.cpp
   dem/test_insertion.cpp
-  dem/test_load_balance.cpp)
+  dem/test_load_balance.cpp
+  dem/test_pair_forces.cpp)
 target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_dem PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
 add_test(NAME dem_verification COMMAND test_dem "[verification]")

@@ -1,6 +1,7 @@
 #include "contact/contact_forces.hpp"
 
 #include "base/error.hpp"
+#include "contact/contact_lanes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,11 +43,16 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
 
 namespace {
 
-/// The pair loop. Uniform = every local particle has the same mass and material (monodisperse
-/// single-material scenes): r_i + r_j, sqrt(m_eff) and the law are loop constants.
+/// The pair loop, one neighbour-list row (particle i and its listed partners j) at a time:
+/// a first pass finds the touching pairs and keeps the history flags, a second feeds the touching
+/// pairs two by two to the 2-lane contact law (contact_lanes.hpp). An odd last pair repeats its
+/// partner in the second lane, whose results are dropped. Uniform = every local particle has the
+/// same mass and material (monodisperse single-material scenes): r_i + r_j, sqrt(m_eff) and the
+/// law are loop constants.
 template <bool Uniform>
 void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
                const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats) {
+    using lanes::D;
     const std::size_t n = p.n_local();
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
     // no aliasing between inputs, accumulators and history: lets the compiler keep loads in
@@ -64,50 +70,96 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     std::uint8_t* __restrict touching = shear.touching.data();
     const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
     const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
-    const LawCoefficients& law_uniform = n > 0 ? model.law(mat[0], mat[0]) : model.pair[0];
+    const lanes::Coefficients law_uniform =
+        lanes::splat(n > 0 ? model.law(mat[0], mat[0]) : model.pair[0]);
+    const D one{1.0, 1.0}, zero{0.0, 0.0};
+    const lanes::Mask both = one > zero, first_only = D{1.0, 0.0} > zero;
 
+    std::vector<std::int32_t> touch; // the touching pairs k of one row, plus one spare
     double contacts = 0, max_ratio = stats.max_overlap_ratio;
     std::int32_t max_i = -1;
     for (std::size_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::int32_t>(ii);
         const std::int32_t k0 = list.first[ii], k1 = list.first[ii + 1];
         if (k0 == k1) continue;
-        const Vec3 xi_pos = x[ii];
+        const Vec3 xp = x[ii];
         const double ri = r[ii];
-        Vec3 fi{}, ti{};
-        bool any = false; // idle homes leave f, t untouched (saves memory traffic)
+        if (touch.size() < static_cast<std::size_t>(k1 - k0 + 1))
+            touch.resize(static_cast<std::size_t>(k1 - k0 + 1));
+        // pass 1: which pairs touch; a pair that stopped touching forgets its spring
+        std::int32_t nt = 0;
         for (std::int32_t k = k0; k < k1; ++k) {
             const std::int32_t j = nbr[k];
-            const Vec3 d = xi_pos - x[j];
+            const Vec3 d = xp - x[j];
             const double rsum = Uniform ? rsum_uniform : ri + r[j];
-            const double d2 = dot(d, d);
-            if (d2 >= rsum * rsum) {
-                if (touching[k]) xi[k] = Vec3{}, touching[k] = 0;
-                continue;
+            const std::uint8_t now = dot(d, d) < rsum * rsum;
+            touch[static_cast<std::size_t>(nt)] = k;
+            nt += now;
+            if (touching[k] != now) { // rare: a contact begins or ends
+                touching[k] = now;
+                if (!now) xi[k] = Vec3{};
             }
-            touching[k] = 1;
-            any = true;
-            const double dist = std::sqrt(d2);
-            const double overlap = rsum - dist;
-            double sqm = sqm_uniform;
-            if constexpr (!Uniform) sqm = std::sqrt(m[ii] * m[j] / (m[ii] + m[j]));
-            const LawCoefficients& c = Uniform ? law_uniform : model.law(mat[ii], mat[j]);
-            const Vec3 vr = v[ii] - v[j];
-            const Vec3 wr = ri * w[ii] + r[j] * w[j];
-            const ContactResult res = spring_dashpot(c, d, dist, overlap, vr, wr, sqm, dt, xi[k]);
-            fi += res.force;
-            ti -= ri * res.n_cross_ft;
-            f[j] -= res.force;
-            t[j] -= r[j] * res.n_cross_ft;
-            contacts += (i < n_owned && j < n_owned) ? 1.0 : 0.5;
-            if (overlap > max_ratio * 2.0 * std::min(ri, r[j])) {
-                max_ratio = overlap / (2.0 * std::min(ri, r[j]));
+        }
+        if (nt == 0) continue;
+        touch[static_cast<std::size_t>(nt)] = touch[static_cast<std::size_t>(nt) - 1];
+
+        // pass 2: the contact law, two pairs at a time
+        const lanes::V3 xs = lanes::splat(xp), vs = lanes::splat(v[ii]);
+        const lanes::V3 ws = lanes::D{ri, ri} * lanes::splat(w[ii]);
+        lanes::V3 fi{zero, zero, zero}, ti{zero, zero, zero};
+        D row_max = zero;
+        for (std::int32_t q = 0; q < nt; q += 2) {
+            const std::int32_t ka = touch[static_cast<std::size_t>(q)];
+            const std::int32_t kb = touch[static_cast<std::size_t>(q) + 1];
+            const bool b_valid = q + 1 < nt;
+            const std::int32_t ja = nbr[ka], jb = nbr[kb];
+            const lanes::V3 d = xs - lanes::gather(x, ja, jb);
+            const D d2 = lanes::dot(d, d);
+            const D rj = D{r[ja], r[jb]};
+            D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
+            lanes::Coefficients c = law_uniform;
+            if constexpr (!Uniform) {
+                const D mi = lanes::splat(m[ii]), mj = D{m[ja], m[jb]};
+                rsum = ri + rj;
+                sqm = lanes::sqrt(mi * mj / (mi + mj));
+                c = lanes::gather(model.law(mat[ii], mat[ja]), model.law(mat[ii], mat[jb]));
+            }
+            const lanes::V3 vr = vs - lanes::gather(v, ja, jb);
+            const lanes::V3 wr = ws + rj * lanes::gather(w, ja, jb);
+            lanes::V3 s = lanes::gather(xi, ka, kb);
+            const lanes::Result res = lanes::spring_dashpot(c, d, d2, rsum, vr, wr, sqm, dt, s);
+
+            const lanes::Mask valid = b_valid ? both : first_only;
+            fi = fi + lanes::select(valid, res.force, lanes::V3{zero, zero, zero});
+            ti = ti - lanes::select(valid, lanes::splat(ri) * res.n_cross_ft,
+                                    lanes::V3{zero, zero, zero});
+            const D rmin =
+                Uniform ? lanes::splat(ri) : lanes::select(rj < ri, rj, lanes::splat(ri));
+            const D ratio = res.overlap / (2.0 * rmin);
+            row_max = lanes::select(valid & (ratio > row_max), ratio, row_max);
+            xi[ka] = lanes::lane(s, 0);
+            f[ja] -= lanes::lane(res.force, 0);
+            t[ja] -= rj[0] * lanes::lane(res.n_cross_ft, 0);
+            contacts += (i < n_owned && ja < n_owned) ? 1.0 : 0.5;
+            if (b_valid) {
+                xi[kb] = lanes::lane(s, 1);
+                f[jb] -= lanes::lane(res.force, 1);
+                t[jb] -= rj[1] * lanes::lane(res.n_cross_ft, 1);
+                contacts += (i < n_owned && jb < n_owned) ? 1.0 : 0.5;
+            }
+        }
+        f[ii] += Vec3{fi.x[0] + fi.x[1], fi.y[0] + fi.y[1], fi.z[0] + fi.z[1]};
+        t[ii] += Vec3{ti.x[0] + ti.x[1], ti.y[0] + ti.y[1], ti.z[0] + ti.z[1]};
+        if (std::max(row_max[0], row_max[1]) > max_ratio) {
+            // a new largest overlap in this row (rare): find its pair
+            for (std::int32_t q = 0; q < nt; ++q) {
+                const std::int32_t j = nbr[touch[static_cast<std::size_t>(q)]];
+                const double ratio = (ri + r[j] - norm(xp - x[j])) / (2.0 * std::min(ri, r[j]));
+                if (ratio <= max_ratio) continue;
+                max_ratio = ratio;
                 max_i = i < n_owned ? i : j;
             }
         }
-        if (!any) continue;
-        f[ii] += fi;
-        t[ii] += ti;
     }
     stats.contacts += contacts;
     if (max_i >= 0) {

@@ -20,6 +20,7 @@ struct LawCoefficients {
     double cn = 0; // η_n / sqrt(m_eff), kg^0.5 / s
     double ct = 0; // η_t / sqrt(m_eff)
     double mu = 0;
+    double inv_kt = 0; // 1 / k_t (0 when k_t = 0)
 };
 
 inline LawCoefficients coefficients(const PairLaw& law) {
@@ -31,6 +32,7 @@ inline LawCoefficients coefficients(const PairLaw& law) {
     c.cn = 2.0 * std::sqrt(c.kn) * le / std::sqrt(pi * pi + le * le);
     c.ct = law.tangential_damping_ratio * c.cn;
     c.mu = law.friction;
+    c.inv_kt = c.kt > 0 ? 1.0 / c.kt : 0.0;
     return c;
 }
 
@@ -46,9 +48,9 @@ struct ContactResult {
     Vec3 n_cross_ft; // n × f_t; torque on i is -r_i (n × f_t), on j -r_j (n × f_t)
 };
 
-/// One touching contact. d = x_i - x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0,
-/// sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j)) (m_i for a wall).
-/// xi: tangential spring displacement (history), updated in place.
+/// One touching contact (the wall loop; pairs use its 2-lane form in contact_lanes.hpp). d = x_i -
+/// x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0, sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j))
+/// (m_i for a wall). xi: tangential spring displacement (history), updated in place.
 inline ContactResult spring_dashpot(const LawCoefficients& c, const Vec3& d, double dist,
                                     double overlap, const Vec3& vr, const Vec3& wr,
                                     double sqrt_m_eff, double dt, Vec3& xi) {
@@ -82,7 +84,7 @@ inline ContactResult spring_dashpot(const LawCoefficients& c, const Vec3& d, dou
         // gross sliding: cap f_t at μ|f_n| and reset the spring to match it
         const double scale = fmax / std::sqrt(ft2);
         ft *= scale;
-        xi = -(1.0 / c.kt) * (ft + eta_t * vtr);
+        xi = -c.inv_kt * (ft + eta_t * vtr);
     }
     return {fn * n + ft, cross(n, ft)};
 }
