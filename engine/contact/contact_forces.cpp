@@ -72,11 +72,17 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
     const lanes::Coefficients law_uniform =
         lanes::splat(n > 0 ? model.law(mat[0], mat[0]) : model.pair[0]);
-    const D one{1.0, 1.0}, zero{0.0, 0.0};
-    const lanes::Mask both = one > zero, first_only = D{1.0, 0.0} > zero;
+    constexpr int W = lanes::W;
+    const D zero = lanes::splat(0.0);
+    const D lane_index = lanes::make([](int l) { return double(l); });
 
-    std::vector<std::int32_t> touch; // the touching pairs k of one row, plus one spare
-    double contacts = 0, max_ratio = stats.max_overlap_ratio;
+    std::int32_t longest = 0;
+    for (std::size_t ii = 0; ii < n; ++ii)
+        longest = std::max(longest, list.first[ii + 1] - list.first[ii]);
+    // the touching pairs k of one row, plus W - 1 spares
+    std::vector<std::int32_t> touch(static_cast<std::size_t>(longest + W));
+    std::int64_t halves = 0; // contacts in halves: a pair with a ghost counts 1/2 on each rank
+    double max_ratio = stats.max_overlap_ratio;
     std::int32_t max_i = -1;
     for (std::size_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::int32_t>(ii);
@@ -84,8 +90,6 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         if (k0 == k1) continue;
         const Vec3 xp = x[ii];
         const double ri = r[ii];
-        if (touch.size() < static_cast<std::size_t>(k1 - k0 + 1))
-            touch.resize(static_cast<std::size_t>(k1 - k0 + 1));
         // pass 1: which pairs touch; a pair that stopped touching forgets its spring
         std::int32_t nt = 0;
         for (std::int32_t k = k0; k < k1; ++k) {
@@ -101,56 +105,56 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
             }
         }
         if (nt == 0) continue;
-        touch[static_cast<std::size_t>(nt)] = touch[static_cast<std::size_t>(nt) - 1];
+        for (int l = 1; l < W; ++l)
+            touch[static_cast<std::size_t>(nt - 1 + l)] = touch[static_cast<std::size_t>(nt) - 1];
 
-        // pass 2: the contact law, two pairs at a time
+        // pass 2: the contact law, W pairs at a time; lanes past the row's end repeat its last
+        // pair and their results are dropped
         const lanes::V3 xs = lanes::splat(xp), vs = lanes::splat(v[ii]);
-        const lanes::V3 ws = lanes::D{ri, ri} * lanes::splat(w[ii]);
+        const lanes::V3 ws = lanes::splat(ri) * lanes::splat(w[ii]);
         lanes::V3 fi{zero, zero, zero}, ti{zero, zero, zero};
         D row_max = zero;
-        for (std::int32_t q = 0; q < nt; q += 2) {
-            const std::int32_t ka = touch[static_cast<std::size_t>(q)];
-            const std::int32_t kb = touch[static_cast<std::size_t>(q) + 1];
-            const bool b_valid = q + 1 < nt;
-            const std::int32_t ja = nbr[ka], jb = nbr[kb];
-            const lanes::V3 d = xs - lanes::gather(x, ja, jb);
+        for (std::int32_t q = 0; q < nt; q += W) {
+            const std::int32_t* kq = &touch[static_cast<std::size_t>(q)];
+            std::int32_t jq[W];
+            for (int l = 0; l < W; ++l) jq[l] = nbr[kq[l]];
+            const lanes::V3 d = xs - lanes::gather(x, jq);
             const D d2 = lanes::dot(d, d);
-            const D rj = D{r[ja], r[jb]};
+            const D rj = lanes::gather(r, jq);
             D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
             lanes::Coefficients c = law_uniform;
             if constexpr (!Uniform) {
-                const D mi = lanes::splat(m[ii]), mj = D{m[ja], m[jb]};
+                const D mi = lanes::splat(m[ii]), mj = lanes::gather(m, jq);
                 rsum = ri + rj;
                 sqm = lanes::sqrt(mi * mj / (mi + mj));
-                c = lanes::gather(model.law(mat[ii], mat[ja]), model.law(mat[ii], mat[jb]));
+                c = lanes::gather([&](int l) -> const LawCoefficients& {
+                    return model.law(mat[ii], mat[jq[l]]);
+                });
             }
-            const lanes::V3 vr = vs - lanes::gather(v, ja, jb);
-            const lanes::V3 wr = ws + rj * lanes::gather(w, ja, jb);
-            lanes::V3 s = lanes::gather(xi, ka, kb);
+            const lanes::V3 vr = vs - lanes::gather(v, jq);
+            const lanes::V3 wr = ws + rj * lanes::gather(w, jq);
+            lanes::V3 s = lanes::gather(xi, kq);
             const lanes::Result res = lanes::spring_dashpot(c, d, d2, rsum, vr, wr, sqm, dt, s);
 
-            const lanes::Mask valid = b_valid ? both : first_only;
-            fi = fi + lanes::select(valid, res.force, lanes::V3{zero, zero, zero});
-            ti = ti - lanes::select(valid, lanes::splat(ri) * res.n_cross_ft,
-                                    lanes::V3{zero, zero, zero});
+            const int n_valid = std::min<std::int32_t>(W, nt - q);
+            const lanes::Mask valid = lane_index < double(n_valid);
+            const lanes::V3 none{zero, zero, zero};
+            fi = fi + lanes::select(valid, res.force, none);
+            ti = ti - lanes::select(valid, lanes::splat(ri) * res.n_cross_ft, none);
             const D rmin =
                 Uniform ? lanes::splat(ri) : lanes::select(rj < ri, rj, lanes::splat(ri));
             const D ratio = res.overlap / (2.0 * rmin);
             row_max = lanes::select(valid & (ratio > row_max), ratio, row_max);
-            xi[ka] = lanes::lane(s, 0);
-            f[ja] -= lanes::lane(res.force, 0);
-            t[ja] -= rj[0] * lanes::lane(res.n_cross_ft, 0);
-            contacts += (i < n_owned && ja < n_owned) ? 1.0 : 0.5;
-            if (b_valid) {
-                xi[kb] = lanes::lane(s, 1);
-                f[jb] -= lanes::lane(res.force, 1);
-                t[jb] -= rj[1] * lanes::lane(res.n_cross_ft, 1);
-                contacts += (i < n_owned && jb < n_owned) ? 1.0 : 0.5;
+            for (int l = 0; l < n_valid; ++l) {
+                xi[kq[l]] = lanes::lane(s, l);
+                f[jq[l]] -= lanes::lane(res.force, l);
+                t[jq[l]] -= rj[l] * lanes::lane(res.n_cross_ft, l);
+                halves += 1 + ((i < n_owned) & (jq[l] < n_owned));
             }
         }
-        f[ii] += Vec3{fi.x[0] + fi.x[1], fi.y[0] + fi.y[1], fi.z[0] + fi.z[1]};
-        t[ii] += Vec3{ti.x[0] + ti.x[1], ti.y[0] + ti.y[1], ti.z[0] + ti.z[1]};
-        if (std::max(row_max[0], row_max[1]) > max_ratio) {
+        f[ii] += lanes::sum(fi);
+        t[ii] += lanes::sum(ti);
+        if (lanes::max(row_max) > max_ratio) {
             // a new largest overlap in this row (rare): find its pair
             for (std::int32_t q = 0; q < nt; ++q) {
                 const std::int32_t j = nbr[touch[static_cast<std::size_t>(q)]];
@@ -161,7 +165,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
             }
         }
     }
-    stats.contacts += contacts;
+    stats.contacts += 0.5 * static_cast<double>(halves);
     if (max_i >= 0) {
         stats.max_overlap_ratio = max_ratio;
         stats.max_overlap_id = p.id[static_cast<std::size_t>(max_i)];

@@ -1,7 +1,7 @@
 #pragma once
-// Two contacts at once: the spring-dashpot law of spring_dashpot.hpp on 2-lane double vectors
-// (GCC/Clang vector extensions: one SSE2 or NEON register per quantity). The pair loop feeds
-// it the touching pairs of one neighbour-list row two by two (contact_forces.cpp).
+// W contacts at once: the spring-dashpot law of spring_dashpot.hpp on W-lane double vectors
+// (GCC/Clang vector extensions; W = 2 fills one SSE2 or NEON register per quantity). The pair loop
+// feeds it the touching pairs of one neighbour-list row two by two (contact_forces.cpp).
 //
 // Why: the scalar law is one long dependency chain (two square roots and up to three divisions)
 // with data-dependent branches; two independent lanes halve the arithmetic instructions and the
@@ -12,29 +12,59 @@
 
 #include <cmath>
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace pyrobed::contact::lanes {
 
-using D = double __attribute__((vector_size(16)));
+#ifndef PYROBED_CONTACT_LANES
+#define PYROBED_CONTACT_LANES 2
+#endif
+inline constexpr int W = PYROBED_CONTACT_LANES; // contacts per vector
+using D = double __attribute__((vector_size(8 * W)));
 using Mask = decltype(D{} < D{});
 
+/// {f(0), ..., f(W-1)}
+template <class F> inline D make(F f) {
+    D r{};
+    for (int l = 0; l < W; ++l) r[l] = f(l);
+    return r;
+}
 inline D splat(double a) {
-    return D{a, a};
+    return make([a](int) { return a; }); // not D{} + a: 0 + a is not a for a = -0
 }
 inline D sqrt(D a) {
-#if defined(__SSE2__)
+#if PYROBED_CONTACT_LANES == 4 && defined(__AVX__)
+    return _mm256_sqrt_pd(a);
+#elif PYROBED_CONTACT_LANES == 2 && defined(__SSE2__)
     return _mm_sqrt_pd(a);
 #else
-    return D{std::sqrt(a[0]), std::sqrt(a[1])};
+    return make([&](int l) { return std::sqrt(a[l]); });
 #endif
 }
 inline bool any(Mask m) {
-    return (m[0] | m[1]) != 0;
+#if PYROBED_CONTACT_LANES == 4 && defined(__AVX__)
+    return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
+#elif PYROBED_CONTACT_LANES == 2 && defined(__SSE2__)
+    return _mm_movemask_pd(reinterpret_cast<__m128d>(m)) != 0;
+#else
+    bool r = false;
+    for (int l = 0; l < W; ++l) r |= m[l] != 0;
+    return r;
+#endif
 }
 inline D select(Mask m, D a, D b) {
     return m ? a : b;
+}
+inline double sum(D a) {
+    double r = a[0];
+    for (int l = 1; l < W; ++l) r += a[l];
+    return r;
+}
+inline double max(D a) {
+    double r = a[0];
+    for (int l = 1; l < W; ++l) r = a[l] > r ? a[l] : r;
+    return r;
 }
 
 struct V3 {
@@ -44,9 +74,16 @@ struct V3 {
 inline V3 splat(const Vec3& a) {
     return {splat(a.x), splat(a.y), splat(a.z)};
 }
-/// {p[a], p[b]} as one 2-lane vector per component.
-inline V3 gather(const Vec3* p, std::int32_t a, std::int32_t b) {
-    return {D{p[a].x, p[b].x}, D{p[a].y, p[b].y}, D{p[a].z, p[b].z}};
+/// {p[idx[0]], ..., p[idx[W-1]]} as one vector per component.
+inline V3 gather(const Vec3* p, const std::int32_t* idx) {
+    return {make([&](int l) { return p[idx[l]].x; }), make([&](int l) { return p[idx[l]].y; }),
+            make([&](int l) { return p[idx[l]].z; })};
+}
+inline D gather(const double* p, const std::int32_t* idx) {
+    return make([&](int l) { return p[idx[l]]; });
+}
+inline Vec3 sum(const V3& a) {
+    return {sum(a.x), sum(a.y), sum(a.z)};
 }
 inline Vec3 lane(const V3& a, int l) {
     return {a.x[l], a.y[l], a.z[l]};
@@ -80,9 +117,11 @@ struct Coefficients {
 inline Coefficients splat(const LawCoefficients& c) {
     return {splat(c.kn), splat(c.kt), splat(c.cn), splat(c.ct), splat(c.mu), splat(c.inv_kt)};
 }
-inline Coefficients gather(const LawCoefficients& a, const LawCoefficients& b) {
-    return {D{a.kn, b.kn}, D{a.kt, b.kt}, D{a.cn, b.cn},
-            D{a.ct, b.ct}, D{a.mu, b.mu}, D{a.inv_kt, b.inv_kt}};
+/// law(l) for every lane l.
+template <class F> inline Coefficients gather(F law) {
+    return {make([&](int l) { return law(l).kn; }), make([&](int l) { return law(l).kt; }),
+            make([&](int l) { return law(l).cn; }), make([&](int l) { return law(l).ct; }),
+            make([&](int l) { return law(l).mu; }), make([&](int l) { return law(l).inv_kt; })};
 }
 
 struct Result {
@@ -91,7 +130,7 @@ struct Result {
     D overlap;
 };
 
-/// spring_dashpot() on two touching contacts (d2 < rsum² in both lanes). xi is updated in place.
+/// spring_dashpot() on W touching contacts (d2 < rsum² in every lane). xi is updated in place.
 inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, const V3& vr,
                              const V3& wr, D sqm, double dt, V3& xi) {
     // rotate the spring into the tangent plane keeping its length (see spring_dashpot.hpp)
