@@ -139,13 +139,11 @@ inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, c
     xi = xi - (along / d2) * d;
     const D mag1 = dot(xi, xi);
     const Mask rotated = (along * along > 1e-14 * mag0 * d2) & (mag1 > 0);
-    if (any(rotated)) {
-        const D e = mag0 / select(rotated, mag1, splat(1.0)) - 1.0;
-        const Mask series = e < 1e-5;
-        D scale = 1.0 + e * (0.5 - 0.125 * e);
-        if (any(~series & rotated)) scale = select(series, scale, sqrt(1.0 + e));
-        xi = select(rotated, scale * xi, xi);
-    }
+    const D e = mag0 / select(rotated, mag1, splat(1.0)) - 1.0;
+    const Mask series = e < 1e-5;
+    D scale = select(rotated, 1.0 + e * (0.5 - 0.125 * e), splat(1.0));
+    if (any(~series & rotated)) scale = select(series, scale, sqrt(1.0 + e)); // rare
+    xi = scale * xi; // (x 1.0 is exact where nothing rotated)
 
     const D dist = sqrt(d2);
     const D overlap = rsum - dist;
@@ -162,13 +160,11 @@ inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, c
     const D ft2 = dot(ft, ft);
     const D fmax = c.mu * select(fn < 0, -fn, fn);
     const Mask sliding = ft2 > fmax * fmax;
-    if (any(sliding)) {
-        // gross sliding: cap f_t at μ|f_n| and reset the spring to match it
-        const D scale = fmax / sqrt(select(sliding, ft2, splat(1.0)));
-        const V3 capped = scale * ft;
-        xi = select(sliding, -c.inv_kt * (capped + eta_t * vtr), xi);
-        ft = select(sliding, capped, ft);
-    }
+    // gross sliding: cap f_t at μ|f_n| and reset the spring to match it (computed in every
+    // lane and selected: a branch on it mispredicts)
+    const D cap = select(sliding, fmax / sqrt(select(sliding, ft2, splat(1.0))), splat(1.0));
+    ft = cap * ft;
+    xi = select(sliding, -c.inv_kt * (ft + eta_t * vtr), xi);
     return {fn * n + ft, cross(n, ft), overlap};
 }
 
