@@ -134,7 +134,9 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
             const lanes::V3 vr = vs - lanes::gather(v, jq);
             const lanes::V3 wr = ws + rj * lanes::gather(w, jq);
             lanes::V3 s = lanes::gather(xi, kq);
-            const lanes::Result res = lanes::spring_dashpot(c, d, d2, rsum, vr, wr, sqm, dt, s);
+            const D dist = lanes::sqrt(d2), overlap = rsum - dist;
+            const lanes::Result res =
+                lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
 
             const int n_valid = std::min<std::int32_t>(W, nt - q);
             const lanes::Mask valid = lane_index < double(n_valid);
@@ -143,7 +145,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
             ti = ti - lanes::select(valid, lanes::splat(ri) * res.n_cross_ft, none);
             const D rmin =
                 Uniform ? lanes::splat(ri) : lanes::select(rj < ri, rj, lanes::splat(ri));
-            const D ratio = res.overlap / (2.0 * rmin);
+            const D ratio = overlap / (2.0 * rmin);
             row_max = lanes::select(valid & (ratio > row_max), ratio, row_max);
             for (int l = 0; l < n_valid; ++l) {
                 xi[kq[l]] = lanes::lane(s, l);

@@ -127,12 +127,11 @@ template <class F> inline Coefficients gather(F law) {
 struct Result {
     V3 force;      // on i (j receives -force)
     V3 n_cross_ft; // n × f_t
-    D overlap;
 };
 
-/// spring_dashpot() on W touching contacts (d2 < rsum² in every lane). xi is updated in place.
-inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, const V3& vr,
-                             const V3& wr, D sqm, double dt, V3& xi) {
+/// spring_dashpot() on W touching contacts: d2 = |d|², dist = |d| > 0, overlap > 0 per lane. xi is updated in place.
+inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D dist, D overlap,
+                             const V3& vr, const V3& wr, D sqm, double dt, V3& xi) {
     // rotate the spring into the tangent plane keeping its length (see spring_dashpot.hpp)
     const D mag0 = dot(xi, xi);
     const D along = dot(xi, d);
@@ -145,8 +144,6 @@ inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, c
     if (any(~series & rotated)) scale = select(series, scale, sqrt(1.0 + e)); // rare
     xi = scale * xi; // (x 1.0 is exact where nothing rotated)
 
-    const D dist = sqrt(d2);
-    const D overlap = rsum - dist;
     const D inv = 1.0 / dist;
     const V3 n = inv * d;
     const D vnn = dot(vr, n);
@@ -165,7 +162,7 @@ inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D rsum, c
     const D cap = select(sliding, fmax / sqrt(select(sliding, ft2, splat(1.0))), splat(1.0));
     ft = cap * ft;
     xi = select(sliding, -c.inv_kt * (ft + eta_t * vtr), xi);
-    return {fn * n + ft, cross(n, ft), overlap};
+    return {fn * n + ft, cross(n, ft)};
 }
 
 } // namespace pyrobed::contact::lanes
