@@ -337,10 +337,10 @@ private:
         const auto vtk_every = m_case.output.vtk_every;
         if (m_sim.gas() && vtk_every > 0 && step % vtk_every == 0)
             write_gas_vtk(m_opt.run_dir + "/vtk", step, m_sim.time(), *m_sim.gas(), m_comms.sim);
-        const auto& p = m_sim.particles();
-        const std::size_t n = p.n_owned();
         for (KindId kind : {KindId::particle_sample, KindId::particle_snapshot}) {
             if (!m_link->due(kind, step)) continue;
+            const auto& p = m_sim.particles(); // only when due: completes the step's last kick
+            const std::size_t n = p.n_owned();
             RecordBatch b(kind, step, m_sim.time(), m_comms.sim_rank, n);
             auto id = b.column<std::uint64_t>("id");
             auto mat = b.column<std::int32_t>("material");

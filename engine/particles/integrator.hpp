@@ -1,7 +1,8 @@
 #pragma once
 // Velocity Verlet for translation and rotation (PHYSICS.md §3): half kick + drift, forces, half
 // kick. Gravity enters as an acceleration in the kicks. The loops are memory bound, so the first
-// kick, the drift, the skin check and the clearing of the force accumulators share one pass,
+// kick, the drift, the skin check and the clearing of the force accumulators share one pass
+// (with the previous step's closing half kick when nobody looked at the velocities in between),
 // and monodisperse single-material scenes (Uniform) use constant 1/m and 1/I.
 #include "base/vec3.hpp"
 #include "particles/particle_store.hpp"
@@ -9,9 +10,11 @@
 namespace pyrobed::particles {
 
 /// v += dt/2 (F/m + g), ω += dt/2 T/I, then F = T = 0 (consumed), x += dt v, for owned
-/// particles. Returns true when some particle has moved more than max_disp since the last
-/// neighbour-list build.
-template <bool Uniform>
+/// particles. Closing: first apply the previous step's closing half kick with the same forces
+/// (the same two roundings as half_kick() then kick_drift(), in one pass over the fields).
+/// Returns true when some particle has moved more than max_disp since the last neighbour-list
+/// build.
+template <bool Uniform, bool Closing = false>
 bool kick_drift(ParticleStore& p, double dt, const Vec3& g, double max_disp) {
     const double h = 0.5 * dt;
     const std::size_t n = p.n_owned();
@@ -24,6 +27,10 @@ bool kick_drift(ParticleStore& p, double dt, const Vec3& g, double max_disp) {
     for (std::size_t i = 0; i < n; ++i) {
         const double im = Uniform ? im0 : p.inv_mass[i];
         const double ii = Uniform ? ii0 : p.inv_inertia[i];
+        if constexpr (Closing) {
+            v[i] += h * (im * f[i] + g);
+            w[i] += (h * ii) * t[i];
+        }
         v[i] += h * (im * f[i] + g);
         w[i] += (h * ii) * t[i];
         f[i] = Vec3{};

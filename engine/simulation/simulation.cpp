@@ -147,8 +147,15 @@ void Simulation::setup() {
 void Simulation::step() {
     const Vec3 g = m_case.domain.gravity_m_s2;
     task(t_integrate, [&] {
-        m_need_rebuild = m_uniform ? particles::kick_drift<true>(m_p, m_dt, g, 0.5 * m_skin)
-                                   : particles::kick_drift<false>(m_p, m_dt, g, 0.5 * m_skin);
+        const double lim = 0.5 * m_skin;
+        using particles::kick_drift;
+        if (m_kick_pending)
+            m_need_rebuild = m_uniform ? kick_drift<true, true>(m_p, m_dt, g, lim)
+                                       : kick_drift<false, true>(m_p, m_dt, g, lim);
+        else
+            m_need_rebuild = m_uniform ? kick_drift<true>(m_p, m_dt, g, lim)
+                                       : kick_drift<false>(m_p, m_dt, g, lim);
+        m_kick_pending = false;
     });
     task(t_comm, [&] {
         // one vote per step: bit 0 = some list needs a rebuild, higher bits = requests
@@ -161,10 +168,9 @@ void Simulation::step() {
     });
     if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });
     compute_forces();
-    task(t_integrate, [&] {
-        m_uniform ? particles::half_kick<true>(m_p, m_dt, g)
-                  : particles::half_kick<false>(m_p, m_dt, g);
-    });
+    // The closing half kick waits: the next kick_drift applies it in its own pass, unless
+    // someone looks at the velocities first (complete_kick()). Nothing below reads them.
+    m_kick_pending = true;
     ++m_step;
     m_time += m_dt;
     if (m_gas && m_step % m_gas->substeps() == 0) { // one fluid step after n sub-steps
@@ -176,6 +182,16 @@ void Simulation::step() {
         m_gas_report.pressure = pressure;
         task(t_coupling, [&] { m_gas->sample(m_p); });
     }
+}
+
+void Simulation::complete_kick() const {
+    if (!m_kick_pending) return;
+    // logically const: observers see the velocities at the end of the step either way
+    auto& p = const_cast<particles::ParticleStore&>(m_p);
+    const Vec3 g = m_case.domain.gravity_m_s2;
+    ScopedTimer t(const_cast<TaskTimers&>(m_timers), t_integrate);
+    m_uniform ? particles::half_kick<true>(p, m_dt, g) : particles::half_kick<false>(p, m_dt, g);
+    m_kick_pending = false;
 }
 
 void Simulation::compute_forces() {
@@ -298,6 +314,7 @@ void Simulation::build_lists(const contact::HistoryTable& table) {
 // ---------------------------------------------------------------- checkpoints
 
 ResumeState Simulation::resume_state() const {
+    complete_kick();
     ResumeState r;
     r.step = m_step;
     r.rebuilds = m_rebuilds;
@@ -405,6 +422,7 @@ void Simulation::raise_if_any(const std::string& local) const {
 }
 
 void Simulation::check_health() {
+    complete_kick();
     ScopedTimer timer(m_timers, t_guards);
     std::string problem;
     const auto& dom = m_case.domain;
@@ -503,6 +521,7 @@ std::int64_t Simulation::global_particles() const {
 }
 
 Thermo Simulation::thermo() {
+    complete_kick();
     Thermo t;
     t.step = m_step;
     t.time = m_time;
@@ -532,6 +551,7 @@ Thermo Simulation::thermo() {
 }
 
 GatheredState Simulation::gather() const {
+    complete_kick();
     const int n = static_cast<int>(m_p.n_owned());
     std::vector<int> counts(static_cast<std::size_t>(m_size)), displs(counts.size() + 1, 0);
     MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, m_comm);

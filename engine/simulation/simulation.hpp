@@ -89,8 +89,15 @@ public:
     std::vector<CollisionTime> collision_times() const;   // collective
     std::string timing_report(double loop_seconds) const; // collective
 
-    const particles::ParticleStore& particles() const { return m_p; }
-    particles::ParticleStore& particles() { return m_p; }
+    /// The particles, with their velocities at the end of the last step (complete_kick()).
+    const particles::ParticleStore& particles() const {
+        complete_kick();
+        return m_p;
+    }
+    particles::ParticleStore& particles() {
+        complete_kick();
+        return m_p;
+    }
     const decomposition::Decomposition& decomposition() const { return m_dec; }
     std::int64_t step_count() const { return m_step; }
     double time() const { return m_time; }
@@ -121,6 +128,9 @@ private:
     /// Ghosts, neighbour and wall lists and their history for the current owned particles.
     void build_lists(const contact::HistoryTable& table);
     void compute_forces();
+    /// Apply the last step's closing half kick if it is still pending (step() leaves it to the
+    /// next kick_drift, which fuses it into its pass over the particles).
+    void complete_kick() const;
     void check_time_step() const;
     void raise_if_any(const std::string& local_problem) const;
 
@@ -146,6 +156,7 @@ private:
     std::int64_t m_step = 0, m_rebuilds = 0, m_rebalances = 0;
     double m_time = 0, m_loop_seconds = 0;
     bool m_need_rebuild = false;
+    mutable bool m_kick_pending = false; // see complete_kick()
     int m_request_local = 0, m_request_global = 0;
     bool m_uniform = false; // all particles share material, radius, mass (fast paths)
     double m_overlap_warned = 0;
