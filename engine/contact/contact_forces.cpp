@@ -43,20 +43,19 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
 
 namespace {
 
-/// The pair loop, one neighbour-list row (particle i and its listed partners j) at a time:
-/// a first pass finds the touching pairs and keeps the history flags, a second feeds the touching
-/// pairs two by two to the 2-lane contact law (contact_lanes.hpp). An odd last pair repeats its
-/// partner in the second lane, whose results are dropped. Uniform = every local particle has the
-/// same mass and material (monodisperse single-material scenes): r_i + r_j, sqrt(m_eff) and the
-/// law are loop constants.
+/// The pair loop in two flat passes over the whole list (no per-row loops, whose exits the
+/// branch predictor cannot know): pass 1 finds the touching pairs and keeps the history flags;
+/// pass 2 feeds the touching pairs W at a time to the lane law (contact_lanes.hpp), whatever
+/// rows they come from, and scatters the forces lane by lane (two lanes may share a particle).
+/// The last group repeats its last pair in the spare lanes, whose results are dropped.
+/// Uniform = every local particle has the same mass and material (monodisperse single-material
+/// scenes): r_i + r_j, sqrt(m_eff) and the law are loop constants.
 template <bool Uniform>
 void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
                const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats) {
     using lanes::D;
     const std::size_t n = p.n_local();
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
-    // no aliasing between inputs, accumulators and history: lets the compiler keep loads in
-    // registers across the scattered force updates
     const Vec3* __restrict x = p.x.data();
     const Vec3* __restrict v = p.v.data();
     const Vec3* __restrict w = p.omega.data();
@@ -66,6 +65,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     Vec3* __restrict f = p.force.data();
     Vec3* __restrict t = p.torque.data();
     const std::int32_t* nbr = list.nbr.data();
+    const std::int32_t* home = list.home.data();
     Vec3* __restrict xi = shear.xi.data();
     std::uint8_t* __restrict touching = shear.touching.data();
     const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
@@ -76,102 +76,76 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     const D zero = lanes::splat(0.0);
     const D lane_index = lanes::make([](int l) { return double(l); });
 
-    std::int32_t longest = 0;
-    for (std::size_t ii = 0; ii < n; ++ii)
-        longest = std::max(longest, list.first[ii + 1] - list.first[ii]);
-    // the touching pairs k of one row, plus W - 1 spares
-    std::vector<std::int32_t> touch(static_cast<std::size_t>(longest + W));
-    std::int64_t halves = 0; // contacts in halves: a pair with a ghost counts 1/2 on each rank
-    double max_ratio = stats.max_overlap_ratio;
-    std::int32_t max_i = -1;
-    for (std::size_t ii = 0; ii < n; ++ii) {
-        const auto i = static_cast<std::int32_t>(ii);
-        const std::int32_t k0 = list.first[ii], k1 = list.first[ii + 1];
-        if (k0 == k1) continue;
-        const Vec3 xp = x[ii];
-        const double ri = r[ii];
-        // pass 1: which pairs touch; a pair that stopped touching forgets its spring
-        std::int32_t nt = 0;
-        for (std::int32_t k = k0; k < k1; ++k) {
-            const std::int32_t j = nbr[k];
-            const Vec3 d = xp - x[j];
-            const double rsum = Uniform ? rsum_uniform : ri + r[j];
-            const std::uint8_t now = dot(d, d) < rsum * rsum;
-            touch[static_cast<std::size_t>(nt)] = k;
-            nt += now;
-            if (touching[k] != now) { // rare: a contact begins or ends
-                touching[k] = now;
-                if (!now) xi[k] = Vec3{};
-            }
+    const auto np = static_cast<std::int32_t>(list.nbr.size());
+    static thread_local std::vector<std::int32_t> touch; // touching pairs k (+ W - 1 spares)
+    touch.resize(static_cast<std::size_t>(np + W));
+    // pass 1: which pairs touch; a pair that stopped touching forgets its spring
+    std::int32_t nt = 0;
+    for (std::int32_t k = 0; k < np; ++k) {
+        const std::int32_t i = home[k], j = nbr[k];
+        const Vec3 d = x[i] - x[j];
+        const double rsum = Uniform ? rsum_uniform : r[i] + r[j];
+        const std::uint8_t now = dot(d, d) < rsum * rsum;
+        touch[static_cast<std::size_t>(nt)] = k;
+        nt += now;
+        if (touching[k] != now) { // rare: a contact begins or ends
+            touching[k] = now;
+            if (!now) xi[k] = Vec3{};
         }
-        if (nt == 0) continue;
-        for (int l = 1; l < W; ++l)
-            touch[static_cast<std::size_t>(nt - 1 + l)] = touch[static_cast<std::size_t>(nt) - 1];
+    }
+    if (nt == 0) return;
+    for (int l = 1; l < W; ++l)
+        touch[static_cast<std::size_t>(nt - 1 + l)] = touch[static_cast<std::size_t>(nt) - 1];
 
-        // pass 2: the contact law, W pairs at a time; lanes past the row's end repeat its last
-        // pair and their results are dropped
-        const lanes::V3 xs = lanes::splat(xp), vs = lanes::splat(v[ii]);
-        const lanes::V3 ws = lanes::splat(ri) * lanes::splat(w[ii]);
-        lanes::V3 fi{zero, zero, zero}, ti{zero, zero, zero};
-        D row_max = zero;
-        for (std::int32_t q = 0; q < nt; q += W) {
-            const std::int32_t* kq = &touch[static_cast<std::size_t>(q)];
-            std::int32_t jq[W];
-            for (int l = 0; l < W; ++l) jq[l] = nbr[kq[l]];
-            const lanes::V3 d = xs - lanes::gather(x, jq);
-            const D d2 = lanes::dot(d, d);
-            const D rj = lanes::gather(r, jq);
-            D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
-            lanes::Coefficients c = law_uniform;
-            if constexpr (!Uniform) {
-                const D mi = lanes::splat(m[ii]), mj = lanes::gather(m, jq);
-                rsum = ri + rj;
-                sqm = lanes::sqrt(mi * mj / (mi + mj));
-                c = lanes::gather([&](int l) -> const LawCoefficients& {
-                    return model.law(mat[ii], mat[jq[l]]);
-                });
-            }
-            const lanes::V3 vr = vs - lanes::gather(v, jq);
-            const lanes::V3 wr = ws + rj * lanes::gather(w, jq);
-            lanes::V3 s = lanes::gather(xi, kq);
-            const D dist = lanes::sqrt(d2), overlap = rsum - dist;
-            const lanes::Result res =
-                lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
-
-            const int n_valid = std::min<std::int32_t>(W, nt - q);
-            const lanes::Mask valid = lane_index < double(n_valid);
-            const lanes::V3 none{zero, zero, zero};
-            fi = fi + lanes::select(valid, res.force, none);
-            ti = ti - lanes::select(valid, lanes::splat(ri) * res.n_cross_ft, none);
-            const D rmin =
-                Uniform ? lanes::splat(ri) : lanes::select(rj < ri, rj, lanes::splat(ri));
-            const D ratio = overlap / (2.0 * rmin);
-            row_max = lanes::select(valid & (ratio > row_max), ratio, row_max);
-            for (int l = 0; l < n_valid; ++l) {
-                xi[kq[l]] = lanes::lane(s, l);
-                f[jq[l]] -= lanes::lane(res.force, l);
-                t[jq[l]] -= rj[l] * lanes::lane(res.n_cross_ft, l);
-                halves += 1 + ((i < n_owned) & (jq[l] < n_owned));
-            }
+    std::int64_t halves = 0;
+    D max_ratio = zero, max_k = zero;
+    for (std::int32_t q = 0; q < nt; q += W) {
+        const std::int32_t* kq = &touch[static_cast<std::size_t>(q)];
+        std::int32_t iq[W], jq[W];
+        for (int l = 0; l < W; ++l) iq[l] = home[kq[l]], jq[l] = nbr[kq[l]];
+        const lanes::V3 d = lanes::gather(x, iq) - lanes::gather(x, jq);
+        const D d2 = lanes::dot(d, d);
+        const D ri = lanes::gather(r, iq), rj = lanes::gather(r, jq);
+        D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
+        lanes::Coefficients c = law_uniform;
+        if constexpr (!Uniform) {
+            const D mi = lanes::gather(m, iq), mj = lanes::gather(m, jq);
+            rsum = ri + rj;
+            sqm = lanes::sqrt(mi * mj / (mi + mj));
+            c = lanes::gather(
+                [&](int l) -> const LawCoefficients& { return model.law(mat[iq[l]], mat[jq[l]]); });
         }
-        f[ii] += lanes::sum(fi);
-        t[ii] += lanes::sum(ti);
-        if (lanes::max(row_max) > max_ratio) {
-            // a new largest overlap in this row (rare): find its pair
-            for (std::int32_t q = 0; q < nt; ++q) {
-                const std::int32_t j = nbr[touch[static_cast<std::size_t>(q)]];
-                const double ratio = (ri + r[j] - norm(xp - x[j])) / (2.0 * std::min(ri, r[j]));
-                if (ratio <= max_ratio) continue;
-                max_ratio = ratio;
-                max_i = i < n_owned ? i : j;
-            }
+        const lanes::V3 vr = lanes::gather(v, iq) - lanes::gather(v, jq);
+        const lanes::V3 wr = ri * lanes::gather(w, iq) + rj * lanes::gather(w, jq);
+        lanes::V3 s = lanes::gather(xi, kq);
+        const D dist = lanes::sqrt(d2), overlap = rsum - dist;
+        const lanes::Result res =
+            lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
+        const int n_valid = std::min<std::int32_t>(W, nt - q);
+        const D rmin = Uniform ? ri : lanes::select(rj < ri, rj, ri);
+        const D ratio = overlap / (2.0 * rmin);
+        const lanes::Mask better = (lane_index < double(n_valid)) & (ratio > max_ratio);
+        max_ratio = lanes::select(better, ratio, max_ratio);
+        max_k = lanes::select(better, lanes::make([&](int l) { return double(kq[l]); }), max_k);
+        for (int l = 0; l < n_valid; ++l) {
+            const Vec3 fl = lanes::lane(res.force, l), tl = lanes::lane(res.n_cross_ft, l);
+            xi[kq[l]] = lanes::lane(s, l);
+            f[iq[l]] += fl;
+            t[iq[l]] -= ri[l] * tl;
+            f[jq[l]] -= fl;
+            t[jq[l]] -= rj[l] * tl;
+            halves += 1 + ((iq[l] < n_owned) & (jq[l] < n_owned));
         }
     }
     stats.contacts += 0.5 * static_cast<double>(halves);
-    if (max_i >= 0) {
-        stats.max_overlap_ratio = max_ratio;
-        stats.max_overlap_id = p.id[static_cast<std::size_t>(max_i)];
-        stats.max_overlap_x = p.x[static_cast<std::size_t>(max_i)];
+    for (int l = 0; l < W; ++l) {
+        if (!(max_ratio[l] > stats.max_overlap_ratio)) continue;
+        const auto k = static_cast<std::size_t>(max_k[l]);
+        const std::int32_t i = home[k], j = nbr[k];
+        stats.max_overlap_ratio = max_ratio[l];
+        const auto o = static_cast<std::size_t>(i < n_owned ? i : j);
+        stats.max_overlap_id = p.id[o];
+        stats.max_overlap_x = p.x[o];
     }
 }
 

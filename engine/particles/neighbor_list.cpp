@@ -86,6 +86,10 @@ void NeighborList::build(const ParticleStore& p, double skin, const Vec3& lo, co
         }
     }
     first[n] = static_cast<std::int32_t>(nbr.size());
+    home.resize(nbr.size());
+    for (std::size_t ii = 0; ii < n; ++ii)
+        std::fill(home.begin() + first[ii], home.begin() + first[ii + 1],
+                  static_cast<std::int32_t>(ii));
 }
 
 } // namespace pyrobed::particles

@@ -22,6 +22,7 @@ public:
     /// CSR: neighbours of home particle i are nbr[first[i] .. first[i+1]).
     std::vector<std::int32_t> first;
     std::vector<std::int32_t> nbr;
+    std::vector<std::int32_t> home; // home[k]: the row (home particle) of pair k
     std::size_t n_pairs() const { return nbr.size(); }
 
 private:
