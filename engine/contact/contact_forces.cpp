@@ -229,8 +229,13 @@ void restore_pair_history(const particles::ParticleStore& p, const particles::Ne
     for (std::size_t ii = 0; ii < n; ++ii) {
         const std::uint64_t a = p.id[ii];
         for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
-            const std::uint64_t b =
-                p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
+            const auto j = static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)]);
+            // a pair apart now would forget its spring at the next force evaluation anyway
+            // (the pair loop's test, same bits): skip its look-up
+            const Vec3 d = p.x[ii] - p.x[j];
+            const double rsum = p.radius[ii] + p.radius[j];
+            if (!(dot(d, d) < rsum * rsum)) continue;
+            const std::uint64_t b = p.id[j];
             const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
             if (!s) continue;
             shear.xi[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
