@@ -74,7 +74,6 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         lanes::splat(n > 0 ? model.law(mat[0], mat[0]) : model.pair[0]);
     constexpr int W = lanes::W;
     const D zero = lanes::splat(0.0);
-    const D lane_index = lanes::make([](int l) { return double(l); });
 
     const auto np = static_cast<std::int32_t>(list.nbr.size());
     static thread_local std::vector<std::int32_t> touch; // touching pairs k (+ W - 1 spares)
@@ -105,7 +104,8 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         for (int l = 0; l < W; ++l) iq[l] = home[kq[l]], jq[l] = nbr[kq[l]];
         const lanes::V3 d = lanes::gather(x, iq) - lanes::gather(x, jq);
         const D d2 = lanes::dot(d, d);
-        const D ri = lanes::gather(r, iq), rj = lanes::gather(r, jq);
+        const D ri = Uniform ? lanes::splat(r[0]) : lanes::gather(r, iq);
+        const D rj = Uniform ? ri : lanes::gather(r, jq);
         D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
         lanes::Coefficients c = law_uniform;
         if constexpr (!Uniform) {
@@ -124,7 +124,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         const int n_valid = std::min<std::int32_t>(W, nt - q);
         const D rmin = Uniform ? ri : lanes::select(rj < ri, rj, ri);
         const D ratio = overlap / (2.0 * rmin);
-        const lanes::Mask better = (lane_index < double(n_valid)) & (ratio > max_ratio);
+        const lanes::Mask better = ratio > max_ratio; // spare lanes repeat a valid pair
         max_ratio = lanes::select(better, ratio, max_ratio);
         max_k = lanes::select(better, lanes::make([&](int l) { return double(kq[l]); }), max_k);
         for (int l = 0; l < n_valid; ++l) {
