@@ -56,35 +56,53 @@ void NeighborList::build(const ParticleStore& p, double skin, const Vec3& lo, co
                                                                  {0, 1, 1},
                                                                  {1, 1, 1}}};
     first.assign(n + 1, 0);
-    nbr.clear();
-    nbr.reserve(n * 8);
+    nbr.resize(std::max<std::size_t>(nbr.size(), n * 8));
     const double* r = p.radius.data();
     const Vec3* x = p.x.data();
-    auto consider = [&](std::int32_t i, std::int32_t j) {
-        if (i >= n_owned && j >= n_owned) return; // ghost-ghost pairs belong to other ranks
+    std::size_t count = 0;
+    // candidates are appended without a branch (most are rejected, unpredictably): the slot is
+    // written, and the count advances only for a listed pair. Ghost-ghost pairs belong to other
+    // ranks.
+    auto consider = [&](std::int32_t i, std::int32_t j, bool i_owned) {
         const Vec3 d = x[i] - x[j];
         const double cut = r[i] + r[j] + skin;
-        if (dot(d, d) < cut * cut) nbr.push_back(j);
+        nbr[count] = j;
+        count += (dot(d, d) < cut * cut) & (i_owned | (j < n_owned));
     };
     for (std::size_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::int32_t>(ii);
-        first[ii] = static_cast<std::int32_t>(nbr.size());
+        const bool i_owned = i < n_owned;
+        first[ii] = static_cast<std::int32_t>(count);
         const int c = m_cell_of[ii];
         const int cx = c % nc[0], cy = (c / nc[0]) % nc[1], cz = c / (nc[0] * nc[1]);
+        // room for every candidate of this row
+        std::size_t candidates = 0;
+        std::array<std::int32_t, 13> cells{};
+        int n_cells_used = 0;
+        for (const auto& o : half) {
+            const int x2 = cx + o[0], y2 = cy + o[1], z2 = cz + o[2];
+            if (x2 < 0 || y2 < 0 || z2 < 0 || x2 >= nc[0] || y2 >= nc[1] || z2 >= nc[2]) continue;
+            const auto c2 = (z2 * nc[1] + y2) * nc[0] + x2;
+            cells[static_cast<std::size_t>(n_cells_used++)] = c2;
+            candidates += static_cast<std::size_t>(m_cell_start[static_cast<std::size_t>(c2) + 1] -
+                                                   m_cell_start[static_cast<std::size_t>(c2)]);
+        }
+        candidates += static_cast<std::size_t>(m_cell_start[static_cast<std::size_t>(c) + 1] -
+                                               m_cell_start[static_cast<std::size_t>(c)]);
+        if (count + candidates > nbr.size()) nbr.resize(2 * (count + candidates));
         // own cell: j after i in cell storage order
         for (std::int32_t k = m_cell_start[static_cast<std::size_t>(c)];
              k < m_cell_start[static_cast<std::size_t>(c) + 1]; ++k) {
             const std::int32_t j = m_cell_items[static_cast<std::size_t>(k)];
-            if (j > i) consider(i, j);
+            if (j > i) consider(i, j, i_owned);
         }
-        for (const auto& o : half) {
-            const int x2 = cx + o[0], y2 = cy + o[1], z2 = cz + o[2];
-            if (x2 < 0 || y2 < 0 || z2 < 0 || x2 >= nc[0] || y2 >= nc[1] || z2 >= nc[2]) continue;
-            const auto c2 = static_cast<std::size_t>((z2 * nc[1] + y2) * nc[0] + x2);
+        for (int q = 0; q < n_cells_used; ++q) {
+            const auto c2 = static_cast<std::size_t>(cells[static_cast<std::size_t>(q)]);
             for (std::int32_t k = m_cell_start[c2]; k < m_cell_start[c2 + 1]; ++k)
-                consider(i, m_cell_items[static_cast<std::size_t>(k)]);
+                consider(i, m_cell_items[static_cast<std::size_t>(k)], i_owned);
         }
     }
+    nbr.resize(count);
     first[n] = static_cast<std::int32_t>(nbr.size());
     home.resize(nbr.size());
     for (std::size_t ii = 0; ii < n; ++ii)
