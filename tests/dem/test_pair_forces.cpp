@@ -196,3 +196,58 @@ TEST_CASE("lane kernel: (j, i) is the exact negation of (i, j), in either lane",
     CHECK(sliding > 20); // both regimes were exercised
     CHECK(sliding < 380);
 }
+
+TEST_CASE("pair loop: a pair listed as (i, j) or as (j, i) gets exactly opposite forces",
+          "[unit]") {
+    // Two ranks that share a pair may list it either way round; their forces, torques and
+    // springs must agree bitwise (docs/design-decisions.md). Both orders, over several steps.
+    for (bool two_sizes : {false, true}) {
+        std::mt19937_64 rng(two_sizes ? 11 : 12);
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        const double r0 = 0.5e-3, ra = r0, rb = two_sizes ? 0.7 * r0 : r0;
+        const Vec3 xa{0, 0, 0}, xb = (0.98 * (ra + rb)) * Vec3{0.6, 0.48, 0.64};
+        Vec3 va{u(rng), u(rng), u(rng)}, vb{u(rng), u(rng), u(rng)};
+        Vec3 wa = 300.0 * Vec3{u(rng), u(rng), u(rng)}, wb = 300.0 * Vec3{u(rng), u(rng), u(rng)};
+        Cluster c[2];
+        for (int order = 0; order < 2; ++order) {
+            auto& p = c[order].p;
+            auto add = [&](int which) {
+                const double r = which ? rb : ra;
+                p.add(static_cast<std::uint64_t>(which + 1), two_sizes ? which : 0, r,
+                      2500 * 4.0 / 3.0 * M_PI * r * r * r, which ? xb : xa, which ? vb : va,
+                      which ? wb : wa);
+            };
+            add(order), add(1 - order);
+            c[order].list.build(p, 0.1 * r0, {-3e-3, -3e-3, -3e-3}, {3e-3, 3e-3, 3e-3}, 6e-3);
+            REQUIRE(c[order].list.n_pairs() == 1);
+            std::vector<std::string> names{"a", "b"};
+            c[order].model = contact::ContactModel::build(
+                names,
+                {law("a", "a", 1600, 0.3), law("a", "b", 900, 0.1), law("b", "b", 400, 0.5)});
+            c[order].shear.xi.assign(1, Vec3{});
+            c[order].shear.touching.assign(1, 0);
+        }
+        for (int step = 0; step < 20; ++step) {
+            Vec3 fa[2], ta[2];
+            for (int order = 0; order < 2; ++order) {
+                auto& p = c[order].p;
+                std::fill(p.force.begin(), p.force.end(), Vec3{});
+                std::fill(p.torque.begin(), p.torque.end(), Vec3{});
+                contact::ContactStats stats;
+                contact::add_pair_forces(p, c[order].list, c[order].model, c[order].shear, 1e-6,
+                                         stats, !two_sizes);
+                const std::size_t a = order == 0 ? 0 : 1; // where particle 'a' sits
+                fa[order] = p.force[a], ta[order] = p.torque[a];
+                CHECK(p.force[1 - a].x == -p.force[a].x);
+                CHECK(p.force[1 - a].z == -p.force[a].z);
+            }
+            CHECK(fa[0].x == fa[1].x);
+            CHECK(fa[0].y == fa[1].y);
+            CHECK(fa[0].z == fa[1].z);
+            CHECK(ta[0].x == ta[1].x);
+            CHECK(ta[0].z == ta[1].z);
+            CHECK(c[0].shear.xi[0].x == -c[1].shear.xi[0].x);
+            CHECK(c[0].shear.xi[0].y == -c[1].shear.xi[0].y);
+        }
+    }
+}
