@@ -118,9 +118,9 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         const lanes::V3 vr = lanes::gather(v, iq) - lanes::gather(v, jq);
         const lanes::V3 wr = ri * lanes::gather(w, iq) + rj * lanes::gather(w, jq);
         lanes::V3 s = lanes::gather(xi, kq);
-        const D dist = lanes::sqrt(d2), overlap = rsum - dist;
+        const D inv_d2 = 1.0 / d2, inv = lanes::sqrt(inv_d2), overlap = rsum - d2 * inv;
         const lanes::Result res =
-            lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
+            lanes::spring_dashpot(c, d, d2, inv_d2, inv, overlap, vr, wr, sqm, dt, s);
         const int n_valid = std::min<std::int32_t>(W, nt - q);
         const D rmin = Uniform ? ri : lanes::select(rj < ri, rj, ri);
         const D ratio = overlap / (2.0 * rmin);
