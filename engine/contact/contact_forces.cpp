@@ -118,9 +118,9 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         const lanes::V3 vr = lanes::gather(v, iq) - lanes::gather(v, jq);
         const lanes::V3 wr = ri * lanes::gather(w, iq) + rj * lanes::gather(w, jq);
         lanes::V3 s = lanes::gather(xi, kq);
-        const D inv_d2 = 1.0 / d2, inv = lanes::sqrt(inv_d2), overlap = rsum - d2 * inv;
+        const D dist = lanes::sqrt(d2), overlap = rsum - dist;
         const lanes::Result res =
-            lanes::spring_dashpot(c, d, d2, inv_d2, inv, overlap, vr, wr, sqm, dt, s);
+            lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
         const int n_valid = std::min<std::int32_t>(W, nt - q);
         const D rmin = Uniform ? ri : lanes::select(rj < ri, rj, ri);
         const D ratio = overlap / (2.0 * rmin);
@@ -161,8 +161,37 @@ void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList&
         pair_loop<false>(p, list, model, shear, dt, stats);
 }
 
+namespace {
+
+/// The spring-dashpot law against an axis-aligned wall (normal n = ±e_axis exactly, from the
+/// wall into the domain; j = wall: v_j = ω_j = 0). The same equations as spring_dashpot(), with
+/// what an exact axis normal makes trivial left out: v_t and the spring have no normal
+/// component (exactly 0: v - (v·n) n cancels it exactly), so the spring never needs rotating,
+/// and n needs no division.
+inline ContactResult wall_law(const LawCoefficients& c, const Vec3& n, double overlap,
+                              const Vec3& v, const Vec3& wr, double sqm, double dt, Vec3& xi) {
+    const double vnn = dot(v, n);
+    const Vec3 vtr = (v - vnn * n) - cross(wr, n);
+    const double fn = c.kn * overlap - c.cn * sqm * vnn;
+    xi += dt * vtr;
+    const double eta_t = c.ct * sqm;
+    Vec3 ft = -(c.kt * xi + eta_t * vtr);
+    const double ft2 = dot(ft, ft);
+    const double fmax = c.mu * std::abs(fn);
+    if (ft2 > fmax * fmax) { // gross sliding
+        ft *= fmax / std::sqrt(ft2);
+        xi = -c.inv_kt * (ft + eta_t * vtr);
+    }
+    return {fn * n + ft, cross(n, ft)};
+}
+
+} // namespace
+
 void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,
                      const ContactModel& model, WallContacts& wc, double dt, ContactStats& stats) {
+    std::array<Vec3, 6> normal{};
+    for (std::size_t w = 0; w < walls.size() && w < normal.size(); ++w)
+        normal[w] = walls[w].normal();
     for (std::size_t k = 0; k < wc.particle.size(); ++k) {
         const auto i = static_cast<std::size_t>(wc.particle[k]);
         const Wall& wall = walls[static_cast<std::size_t>(wc.wall[k])];
@@ -172,13 +201,10 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
             wc.xi[k] = Vec3{};
             continue;
         }
-        const Vec3 nw = wall.normal();
-        const double dist = std::max(s, 1e-3 * p.radius[i]); // centre behind the wall: keep n
-        const Vec3 d = dist * nw;
         const LawCoefficients& c = model.wall[static_cast<std::size_t>(p.material[i])];
         const ContactResult res =
-            spring_dashpot(c, d, dist, overlap, p.v[i], p.radius[i] * p.omega[i],
-                           std::sqrt(p.mass[i]), dt, wc.xi[k]);
+            wall_law(c, normal[static_cast<std::size_t>(wc.wall[k])], overlap, p.v[i],
+                     p.radius[i] * p.omega[i], std::sqrt(p.mass[i]), dt, wc.xi[k]);
         p.force[i] += res.force;
         p.torque[i] -= p.radius[i] * res.n_cross_ft;
         stats.wall_contacts += 1;
@@ -229,13 +255,8 @@ void restore_pair_history(const particles::ParticleStore& p, const particles::Ne
     for (std::size_t ii = 0; ii < n; ++ii) {
         const std::uint64_t a = p.id[ii];
         for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
-            const auto j = static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)]);
-            // a pair apart now would forget its spring at the next force evaluation anyway
-            // (the pair loop's test, same bits): skip its look-up
-            const Vec3 d = p.x[ii] - p.x[j];
-            const double rsum = p.radius[ii] + p.radius[j];
-            if (!(dot(d, d) < rsum * rsum)) continue;
-            const std::uint64_t b = p.id[j];
+            const std::uint64_t b =
+                p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
             const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
             if (!s) continue;
             shear.xi[static_cast<std::size_t>(k)] = a < b ? *s : -*s;

@@ -129,15 +129,13 @@ struct Result {
     V3 n_cross_ft; // n × f_t
 };
 
-/// spring_dashpot() on W touching contacts, per lane: d2 = |d|², inv_d2 = 1/d2, inv = 1/|d|,
-/// overlap > 0. xi is updated in place. (The caller gets |d| = d2 inv from one division and one
-/// square root, inv = sqrt(inv_d2), and the rotation does not wait for the square root.)
-inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D inv_d2, D inv,
-                             D overlap, const V3& vr, const V3& wr, D sqm, double dt, V3& xi) {
+/// spring_dashpot() on W touching contacts: d2 = |d|², dist = |d| > 0, overlap > 0 per lane. xi is updated in place.
+inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D dist, D overlap,
+                             const V3& vr, const V3& wr, D sqm, double dt, V3& xi) {
     // rotate the spring into the tangent plane keeping its length (see spring_dashpot.hpp)
     const D mag0 = dot(xi, xi);
     const D along = dot(xi, d);
-    xi = xi - (along * inv_d2) * d;
+    xi = xi - (along / d2) * d;
     const D mag1 = dot(xi, xi);
     const Mask rotated = (along * along > 1e-14 * mag0 * d2) & (mag1 > 0);
     const D e = mag0 / select(rotated, mag1, splat(1.0)) - 1.0;
@@ -146,6 +144,7 @@ inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D inv_d2,
     if (any(~series & rotated)) scale = select(series, scale, sqrt(1.0 + e)); // rare
     xi = scale * xi; // (x 1.0 is exact where nothing rotated)
 
+    const D inv = 1.0 / dist;
     const V3 n = inv * d;
     const D vnn = dot(vr, n);
     const V3 vt = vr - vnn * n;

@@ -169,9 +169,8 @@ TEST_CASE("lane kernel: (j, i) is the exact negation of (i, j), in either lane",
                        double sign, lanes::V3& xi) {
             const lanes::V3 dv = pack(sign * dd[a], sign * dd[1 - a]);
             xi = pack(sign * h[a], sign * h[1 - a]);
-            const lanes::D d2 = lanes::dot(dv, dv), inv_d2 = 1.0 / d2;
-            const lanes::D inv = lanes::sqrt(inv_d2);
-            return lanes::spring_dashpot(c, dv, d2, inv_d2, inv, rsum - d2 * inv,
+            const lanes::D d2 = lanes::dot(dv, dv), dist = lanes::sqrt(d2);
+            return lanes::spring_dashpot(c, dv, d2, dist, rsum - dist,
                                          pack(sign * v[a], sign * v[1 - a]), pack(w[a], w[1 - a]),
                                          sqm, 1e-6, xi);
         };
