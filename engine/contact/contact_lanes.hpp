@@ -1,12 +1,14 @@
 #pragma once
 // W contacts at once: the spring-dashpot law of spring_dashpot.hpp on W-lane double vectors
 // (GCC/Clang vector extensions; W = 2 fills one SSE2 or NEON register per quantity). The pair loop
-// feeds it the touching pairs of one neighbour-list row two by two (contact_forces.cpp).
+// feeds it the touching pairs of the whole list two by two (contact_forces.cpp).
 //
 // Why: the scalar law is one long dependency chain (two square roots and up to three divisions)
 // with data-dependent branches; two independent lanes halve the arithmetic instructions and the
 // branches become selects. Every lane runs the same operations, so the two ranks that hold a
-// cross-rank pair still compute (i, j) and (j, i) as exact negations of each other.
+// cross-rank pair still compute (i, j) and (j, i) as exact negations of each other (tested in
+// tests/dem/test_pair_forces.cpp). W = 4 (-DPYROBED_CONTACT_LANES=4) is for machines with
+// full-width AVX2 units; on Zen 1 it was 15 % slower, and the tests assume W = 2.
 #include "base/vec3.hpp"
 #include "contact/spring_dashpot.hpp"
 
