@@ -131,7 +131,8 @@ struct Result {
     V3 n_cross_ft; // n × f_t
 };
 
-/// spring_dashpot() on W touching contacts: d2 = |d|², dist = |d| > 0, overlap > 0 per lane. xi is updated in place.
+/// spring_dashpot() on W touching contacts: d2 = |d|², dist = |d| > 0, overlap > 0 per lane. xi is
+/// updated in place.
 inline Result spring_dashpot(const Coefficients& c, const V3& d, D d2, D dist, D overlap,
                              const V3& vr, const V3& wr, D sqm, double dt, V3& xi) {
     // rotate the spring into the tangent plane keeping its length (see spring_dashpot.hpp)
