@@ -48,7 +48,9 @@ struct ContactResult {
     Vec3 n_cross_ft; // n × f_t; torque on i is -r_i (n × f_t), on j -r_j (n × f_t)
 };
 
-/// One touching contact (the wall loop; pairs use its 2-lane form in contact_lanes.hpp). d = x_i -
+/// One touching contact: the law in its plain scalar form. The pair loop runs its 2-lane form
+/// (contact_lanes.hpp) and the wall loop its axis-aligned form (contact_forces.cpp); the tests
+/// check the pair loop against this one. d = x_i -
 /// x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0, sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j))
 /// (m_i for a wall). xi: tangential spring displacement (history), updated in place.
 inline ContactResult spring_dashpot(const LawCoefficients& c, const Vec3& d, double dist,
