@@ -50,9 +50,10 @@ struct ContactResult {
 
 /// One touching contact: the law in its plain scalar form. The pair loop runs its 2-lane form
 /// (contact_lanes.hpp) and the wall loop its axis-aligned form (contact_forces.cpp); the tests
-/// check the pair loop against this one. d = x_i -
-/// x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0, sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j))
-/// (m_i for a wall). xi: tangential spring displacement (history), updated in place.
+/// check the pair loop against this one.
+/// d = x_i - x_j, dist = |d| > 0, overlap = r_i + r_j - dist > 0,
+/// sqrt_m_eff = sqrt(m_i m_j / (m_i + m_j)) (m_i for a wall).
+/// xi: tangential spring displacement (history), updated in place.
 inline ContactResult spring_dashpot(const LawCoefficients& c, const Vec3& d, double dist,
                                     double overlap, const Vec3& vr, const Vec3& wr,
                                     double sqrt_m_eff, double dt, Vec3& xi) {
