@@ -58,24 +58,11 @@ inline bool any(Mask m) {
 inline D select(Mask m, D a, D b) {
     return m ? a : b;
 }
-inline double sum(D a) {
-    double r = a[0];
-    for (int l = 1; l < W; ++l) r += a[l];
-    return r;
-}
-inline double max(D a) {
-    double r = a[0];
-    for (int l = 1; l < W; ++l) r = a[l] > r ? a[l] : r;
-    return r;
-}
 
 struct V3 {
     D x, y, z;
 };
 
-inline V3 splat(const Vec3& a) {
-    return {splat(a.x), splat(a.y), splat(a.z)};
-}
 /// {p[idx[0]], ..., p[idx[W-1]]} as one vector per component.
 inline V3 gather(const Vec3* p, const std::int32_t* idx) {
     return {make([&](int l) { return p[idx[l]].x; }), make([&](int l) { return p[idx[l]].y; }),
@@ -83,9 +70,6 @@ inline V3 gather(const Vec3* p, const std::int32_t* idx) {
 }
 inline D gather(const double* p, const std::int32_t* idx) {
     return make([&](int l) { return p[idx[l]]; });
-}
-inline Vec3 sum(const V3& a) {
-    return {sum(a.x), sum(a.y), sum(a.z)};
 }
 inline Vec3 lane(const V3& a, int l) {
     return {a.x[l], a.y[l], a.z[l]};
