@@ -156,7 +156,6 @@ template <class Law> void add_forces_with(const Law& law, double mu, particles::
         p.force[i] += drag - vol * p.gas_pressure_gradient[i];
         p.drag_coefficient_sum[i] += k;
         p.drag_momentum_sum[i] += k * p.v[i];
-        p.drag_force_sum[i] += drag;
     }
 }
 
@@ -193,14 +192,15 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
             sc[2][c] += W * mv.z;
         }
     }
+    // Σ K (u_f − v) = u_f Σ K − Σ K v: u_f is frozen over the sub-steps
     m_mean_drag = {};
-    for (std::size_t i = 0; i < n; ++i) m_mean_drag += (1.0 / m_substeps) * p.drag_force_sum[i];
+    for (std::size_t i = 0; i < n; ++i)
+        m_mean_drag += (1.0 / m_substeps) *
+                       (p.drag_coefficient_sum[i] * p.gas_velocity[i] - p.drag_momentum_sum[i]);
     std::fill(p.drag_coefficient_sum.begin(),
               p.drag_coefficient_sum.begin() + static_cast<std::ptrdiff_t>(n), 0.0);
     std::fill(p.drag_momentum_sum.begin(),
               p.drag_momentum_sum.begin() + static_cast<std::ptrdiff_t>(n), Vec3{});
-    std::fill(p.drag_force_sum.begin(), p.drag_force_sum.begin() + static_cast<std::ptrdiff_t>(n),
-              Vec3{});
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);

@@ -48,8 +48,9 @@ public:
                           std::array<grid::Field, 3>& S_face);
 
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
-    /// deposit_exchange(): minus the momentum the gas receives when F = K_face u − S_face is
-    /// evaluated with the velocities the particles saw.
+    /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the
+    /// momentum the gas receives when F = K_face u − S_face is evaluated with the velocities
+    /// the particles saw.
     Vec3 mean_drag() const { return m_mean_drag; }
     const std::vector<DpvmStencil>& stencils() const { return m_stencils; }
 

@@ -33,9 +33,9 @@ bool kick_drift(ParticleStore& p, double dt, const Vec3& g, double max_disp) {
         }
         v[i] += h * (im * f[i] + g);
         w[i] += (h * ii) * t[i];
+        x[i] += dt * v[i]; // before the stores to f and t, which might alias v for the compiler
         f[i] = Vec3{};
         t[i] = Vec3{};
-        x[i] += dt * v[i];
         const Vec3 d = x[i] - xb[i];
         exceeded |= dot(d, d) > lim2;
     }

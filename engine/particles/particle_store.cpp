@@ -33,7 +33,6 @@ ParticleStore::ParticleStore(bool gas) {
         {{"gas_density", "kg/m3", true, G::none, true, false}, &gas_density},
         {{"drag_coefficient_sum", "kg/s", true, G::none, true, false}, &drag_coefficient_sum},
         {{"drag_momentum_sum", "N", true, G::none, true, false}, &drag_momentum_sum},
-        {{"drag_force_sum", "N", true, G::none, true, false}, &drag_force_sum},
     };
     m_fields.insert(m_fields.end(), coupling.begin(), coupling.end());
 }

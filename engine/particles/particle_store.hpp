@@ -61,8 +61,7 @@ public:
     std::vector<double> gas_volume_fraction;  // ε_f at the particle
     std::vector<double> gas_density;          // ρ_f at the particle, kg/m³
     std::vector<double> drag_coefficient_sum; // Σ over sub-steps of K = V β/ε_s, kg/s
-    std::vector<Vec3> drag_momentum_sum;      // Σ K v, N
-    std::vector<Vec3> drag_force_sum;         // Σ K (u_f − v), N
+    std::vector<Vec3> drag_momentum_sum;      // Σ K v, N (the drag sum is u_f Σ K − Σ K v)
 
     const std::vector<FieldEntry>& fields() const { return m_fields; }
     const FieldEntry* field(const std::string& name) const;
