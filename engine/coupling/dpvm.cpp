@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace pyrobed::coupling {
@@ -17,6 +18,16 @@ constexpr const char* axis_name(int d) {
 int wrap(int i, int n) {
     const int m = i % n;
     return m < 0 ? m + n : m;
+}
+
+/// split()'s precondition failed (out of line: the check is in the particle loop).
+[[noreturn, gnu::cold, gnu::noinline]] void fail_split(int d, double r, double dx) {
+    PYROBED_VERIFY(r > 0.0 && 2.0 * r <= dx, "DPVM: particle diameter "
+                                                 << 2.0 * r << " m exceeds the cell size " << dx
+                                                 << " m along " << axis_name(d)
+                                                 << " (check_cell_size() should have "
+                                                    "rejected it)");
+    std::abort();
 }
 
 } // namespace
@@ -35,13 +46,11 @@ DpvmMapper::DpvmMapper(const grid::GridGeometry& geometry, std::array<bool, 3> p
     }
 }
 
-AxisSplit DpvmMapper::split(int d, double x, double r) const {
+inline AxisSplit DpvmMapper::split_inline(int d, double x, double r) const {
     const auto u = static_cast<std::size_t>(d);
     const int n = m_geometry.n[u];
-    PYROBED_VERIFY(r > 0.0 && 2.0 * r <= m_dx[u],
-                   "DPVM: particle diameter " << 2.0 * r << " m exceeds the cell size " << m_dx[u]
-                                              << " m along " << axis_name(d)
-                                              << " (check_cell_size() should have rejected it)");
+    if (!(r > 0.0 && 2.0 * r <= m_dx[u])) [[unlikely]]
+        fail_split(d, r, m_dx[u]);
     AxisSplit s;
     if (n == 1) return s; // one cell: the whole sphere (cell 0, f = 1)
 
@@ -51,24 +60,19 @@ AxisSplit DpvmMapper::split(int d, double x, double r) const {
         s.cell[0] = i < 0 ? 0 : n - 1;
         return s;
     }
-    // distances from the centre to the faces of its cell, as fractions of r, clamped to [0, 1]
-    // (rounding in floor() may put x a hair outside its cell; clamping keeps f[0] >= 1/2)
-    const double face_lo = m_geometry.face(d, i);
-    const double face_hi = m_geometry.face(d, i + 1);
-    const double t_lo = std::clamp((x - face_lo) / r, 0.0, 1.0);
-    const double t_hi = std::clamp((face_hi - x) / r, 0.0, 1.0);
-    int neighbour = i;
-    double cap = 0.0;
-    if (t_hi < 1.0 && t_hi <= t_lo) {
-        neighbour = i + 1;
-        cap = cap_fraction(t_hi);
-    } else if (t_lo < 1.0) {
-        neighbour = i - 1;
-        cap = cap_fraction(t_lo);
-    }
+    // The nearer face of the centre's cell: the sphere crosses it when the distance s to it,
+    // as a fraction t = s/r clamped to [0, 1], is below 1 (rounding in floor() may put x a
+    // hair outside its cell; the clamp keeps f[0] >= 1/2). cap_fraction(1) == 0 exactly, so
+    // "no crossing" needs no branch of its own: the cap is then zero.
+    const double to_lo = x - (m_geometry.lo[d] + i * m_dx[u]); // face(d, i), face(d, i + 1)
+    const double to_hi = (m_geometry.lo[d] + (i + 1) * m_dx[u]) - x;
+    const bool upper = to_hi <= to_lo;
+    const double t = std::clamp((upper ? to_hi : to_lo) / r, 0.0, 1.0);
+    const double cap = cap_fraction(t);
+    const int neighbour = upper ? i + 1 : i - 1;
     if (m_periodic[u]) {
         s.cell[0] = wrap(i, n);
-        if (neighbour != i) {
+        if (cap > 0.0) {
             s.cell[1] = wrap(neighbour, n);
             s.f[1] = cap;
             s.f[0] = 1.0 - cap;
@@ -77,7 +81,7 @@ AxisSplit DpvmMapper::split(int d, double x, double r) const {
         return s;
     }
     s.cell[0] = i;
-    if (neighbour != i && neighbour >= 0 && neighbour < n && cap > 0.0) {
+    if (cap > 0.0 && neighbour >= 0 && neighbour < n) {
         s.cell[1] = neighbour;
         s.f[1] = cap;
         s.f[0] = 1.0 - cap;
@@ -86,10 +90,14 @@ AxisSplit DpvmMapper::split(int d, double x, double r) const {
     return s;
 }
 
+AxisSplit DpvmMapper::split(int d, double x, double r) const {
+    return split_inline(d, x, r);
+}
+
 DpvmStencil DpvmMapper::stencil(const Vec3& x, double r) const {
-    const AxisSplit sx = split(0, x.x, r);
-    const AxisSplit sy = split(1, x.y, r);
-    const AxisSplit sz = split(2, x.z, r);
+    const AxisSplit sx = split_inline(0, x.x, r);
+    const AxisSplit sy = split_inline(1, x.y, r);
+    const AxisSplit sz = split_inline(2, x.z, r);
     DpvmStencil st;
     // neighbours first, the centre's cell (a = b = c = 0) last
     double sum = 0.0;

@@ -75,6 +75,7 @@ public:
     DpvmStencil stencil(const Vec3& x, double r) const;
 
 private:
+    AxisSplit split_inline(int d, double x, double r) const; // split(), inlined in stencil()
     grid::GridGeometry m_geometry;
     std::array<bool, 3> m_periodic;
     std::array<double, 3> m_dx{};

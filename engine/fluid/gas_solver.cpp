@@ -329,6 +329,9 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
 void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     complete_ghosts(s);
     const auto& geom = m_layout.geometry();
+    // the spacings once (geom.spacing() divides; a store to a field might alias geom for the
+    // compiler, so it would divide again at every use)
+    const std::array<double, 3> h{geom.spacing(0), geom.spacing(1), geom.spacing(2)};
     const double dt = m_params.dt, mu = m_params.viscosity;
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
@@ -359,14 +362,13 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const Field& ux = s.u[ud(d)];
         Field& us = m_ustar[ud(d)];
         Field& a = m_coef[ud(d)];
-        const double dxd = geom.spacing(d);
+        const double dxd = h[ud(d)];
         const double gd = m_params.gravity[d];
         const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
         const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
         auto div = [&](const Index3& q) {
             double v = 0.0;
-            for (int e = 0; e < 3; ++e)
-                v += (s.u[ud(e)](sh(q, e, 1)) - s.u[ud(e)](q)) / geom.spacing(e);
+            for (int e = 0; e < 3; ++e) v += (s.u[ud(e)](sh(q, e, 1)) - s.u[ud(e)](q)) / h[ud(e)];
             return v;
         };
         auto tau_normal = [&](const Index3& q) { // τ_dd ε at cell q
@@ -383,7 +385,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
             const double ef = favg(eps, c, d), rf = favg(rho, c, d), m = ef * rf;
             double conv = 0.0, visc = 0.0;
             for (int e = 0; e < 3; ++e) {
-                const double dxe = geom.spacing(e);
+                const double dxe = h[ud(e)];
                 const Field& Ge = m_mass_flux[ud(e)];
                 double phi_up, phi_lo;
                 if (e == d) {
@@ -432,7 +434,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
             const Index3 cu = sh(c, d, 1);
             r += (favg(rho, cu, d) * favg(eps, cu, d) * us(cu) -
                   favg(rho, c, d) * favg(eps, c, d) * us(c)) /
-                 geom.spacing(d);
+                 h[ud(d)];
         }
         if (in.mass_source) r -= (*in.mass_source)(c);
         m_rhs(c) = r;
