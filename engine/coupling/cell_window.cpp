@@ -24,4 +24,14 @@ void CellWindow::missing(const Index3& c) const {
     std::abort(); // not reached: PYROBED_VERIFY(false, ...) throws
 }
 
+void CellWindow::missing(const DpvmSplits& s) const {
+    for (const auto& abc : stencil_order) {
+        const Index3 c{s.cell[static_cast<std::size_t>(abc[0])][0],
+                       s.cell[static_cast<std::size_t>(abc[1])][1],
+                       s.cell[static_cast<std::size_t>(abc[2])][2]};
+        if (find(c) < 0) missing(c);
+    }
+    std::abort(); // not reached: some cell is missing
+}
+
 } // namespace pyrobed::coupling

@@ -14,6 +14,7 @@
 // Sinks and sources: the deposition kernels call `sink(cell, value)`, the interpolation kernels
 // `source(cell)`, with global indices; the span adapters below implement them over a window.
 #include "base/vec3.hpp"
+#include "coupling/dpvm.hpp"
 #include "grid/grid_geometry.hpp"
 
 #include <array>
@@ -33,17 +34,23 @@ struct CellWindow {
     static CellWindow contiguous(const grid::CellBox& box, const Index3& period = {0, 0, 0});
     /// Elements the array must hold for a contiguous window.
     std::size_t size() const { return static_cast<std::size_t>(box.cells()); }
+    /// The axis-d term of find(): (g or its periodic image - box.lo[d]) stride[d], -1 if the
+    /// window misses g along d.
+    std::ptrdiff_t axis_offset(std::size_t d, int g) const {
+        if (g < box.lo[d] || g >= box.hi[d]) {
+            if (period[d] == 0) return -1;
+            g = g < box.lo[d] ? g + period[d] : g - period[d];
+            if (g < box.lo[d] || g >= box.hi[d]) return -1;
+        }
+        return static_cast<std::ptrdiff_t>(g - box.lo[d]) * stride[d];
+    }
     /// Flat index of global index c (or of its periodic image), -1 if the window misses it.
     std::ptrdiff_t find(const Index3& c) const {
         std::ptrdiff_t k = 0;
         for (std::size_t d = 0; d < 3; ++d) {
-            int g = c[d];
-            if (g < box.lo[d] || g >= box.hi[d]) {
-                if (period[d] == 0) return -1;
-                g = g < box.lo[d] ? g + period[d] : g - period[d];
-                if (g < box.lo[d] || g >= box.hi[d]) return -1;
-            }
-            k += static_cast<std::ptrdiff_t>(g - box.lo[d]) * stride[d];
+            const std::ptrdiff_t o = axis_offset(d, c[d]);
+            if (o < 0) return -1;
+            k += o;
         }
         return k;
     }
@@ -57,8 +64,30 @@ struct CellWindow {
         return k;
     }
 
+    /// Flat indices of the eight cells of s in stencil_order (DpvmSplits): six axis look-ups
+    /// instead of eight find()s. InternalError, as at(), if the window misses one.
+    std::array<std::ptrdiff_t, 8> cells(const DpvmSplits& s) const {
+        std::array<std::array<std::ptrdiff_t, 2>, 3> o{};
+        bool inside = true;
+        for (std::size_t d = 0; d < 3; ++d)
+            for (std::size_t e = 0; e < 2; ++e) {
+                o[d][e] = axis_offset(d, s.cell[e][d]);
+                inside &= o[d][e] >= 0;
+            }
+        if (!inside) [[unlikely]]
+            missing(s);
+        std::array<std::ptrdiff_t, 8> k{};
+        for (std::size_t j = 0; j < 8; ++j) {
+            const auto& abc = stencil_order[j];
+            k[j] = o[0][static_cast<std::size_t>(abc[0])] + o[1][static_cast<std::size_t>(abc[1])] +
+                   o[2][static_cast<std::size_t>(abc[2])];
+        }
+        return k;
+    }
+
 private:
     [[noreturn]] void missing(const Index3& c) const;
+    [[noreturn]] void missing(const DpvmSplits& s) const;
 };
 
 /// Adds to a scalar field stored in `data` through `window`.

@@ -94,6 +94,18 @@ AxisSplit DpvmMapper::split(int d, double x, double r) const {
     return split_inline(d, x, r);
 }
 
+DpvmSplits DpvmMapper::splits(const Vec3& x, double r) const {
+    const AxisSplit a[3] = {split_inline(0, x.x, r), split_inline(1, x.y, r),
+                            split_inline(2, x.z, r)};
+    DpvmSplits s;
+    for (std::size_t d = 0; d < 3; ++d) {
+        s.cell[0][d] = a[d].cell[0];
+        s.cell[1][d] = a[d].count == 2 ? a[d].cell[1] : a[d].cell[0];
+        s.cap[d] = a[d].count == 2 ? a[d].f[1] : 0.0; // then f[0] == 1 - 0 == 1 as in the split
+    }
+    return s;
+}
+
 DpvmStencil DpvmMapper::stencil(const Vec3& x, double r) const {
     const AxisSplit sx = split_inline(0, x.x, r);
     const AxisSplit sy = split_inline(1, x.y, r);

@@ -59,6 +59,41 @@ struct DpvmStencil {
     int count = 0;
 };
 
+/// The compact stencil the coupling keeps per particle (48 bytes against DpvmStencil's 168):
+/// per axis the centre's cell, the neighbour's (the centre's again if none) and the
+/// neighbour's fraction (0 if none). expand_weights() gives the eight weights of the cells
+/// (cell[a][0], cell[b][1], cell[c][2]) for (a, b, c) in stencil_order; the entries with a
+/// missing neighbour have weight 0, the others are DpvmStencil's weights bit for bit, in its
+/// order, so a sum over the eight equals the sum over the stencil exactly.
+struct DpvmSplits {
+    std::array<std::array<int, 3>, 2>
+        cell{};                  // cell[0][d]: the centre's cell along d; [1]: neighbour
+    std::array<double, 3> cap{}; // the neighbour's fraction along each axis
+};
+
+/// The (a, b, c) of the eight entries, neighbours first and the centre's cell (0, 0, 0) last:
+/// DpvmStencil's order with the missing entries in their places.
+inline constexpr std::array<std::array<int, 3>, 8> stencil_order{
+    {{1, 1, 1}, {0, 1, 1}, {1, 0, 1}, {0, 0, 1}, {1, 1, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 0}}};
+
+/// The eight weights of s in stencil_order: W = f_x(a) (f_y(b) f_z(c)) with f(0) = 1 - cap,
+/// f(1) = cap, and the last the remainder 1 - Σ others (exactly DpvmStencil's arithmetic).
+inline std::array<double, 8> expand_weights(const DpvmSplits& s) {
+    const std::array<double, 2> fx{1.0 - s.cap[0], s.cap[0]}, fy{1.0 - s.cap[1], s.cap[1]},
+        fz{1.0 - s.cap[2], s.cap[2]};
+    std::array<double, 8> w{};
+    double sum = 0.0;
+    for (std::size_t k = 0; k < 7; ++k) {
+        const auto& o = stencil_order[k];
+        const auto a = static_cast<std::size_t>(o[0]), b = static_cast<std::size_t>(o[1]),
+                   c = static_cast<std::size_t>(o[2]);
+        w[k] = fx[a] * (fy[b] * fz[c]);
+        sum += w[k];
+    }
+    w[7] = 1.0 - sum;
+    return w;
+}
+
 class DpvmMapper {
 public:
     /// `periodic[d]`: axis d wraps; otherwise both ends of axis d are walls.
@@ -73,6 +108,8 @@ public:
     AxisSplit split(int d, double x, double r) const;
     /// The DPVM weights of a sphere (centre x, radius r).
     DpvmStencil stencil(const Vec3& x, double r) const;
+    /// The same in compact form.
+    DpvmSplits splits(const Vec3& x, double r) const;
 
 private:
     AxisSplit split_inline(int d, double x, double r) const; // split(), inlined in stencil()

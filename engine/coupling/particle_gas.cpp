@@ -2,7 +2,6 @@
 
 #include "coupling/cell_window.hpp"
 #include "coupling/deposition.hpp"
-#include "coupling/interpolation.hpp"
 #include "grid/halo.hpp"
 
 #include <algorithm>
@@ -27,9 +26,6 @@ CellWindow window_of(const grid::Field& f) {
     return w;
 }
 
-ScalarSink sink_of(grid::Field& f) {
-    return {window_of(f), std::span<double>(f.data(), f.size())};
-}
 
 } // namespace
 
@@ -50,17 +46,24 @@ ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
     PYROBED_VERIFY(p.gas_velocity.size() >= n, "coupling: the particle store has no gas fields");
-    m_stencils.resize(n);
-    compute_stencils(m_mapper, std::span<const Vec3>(p.x.data(), n),
-                     std::span<const double>(p.radius.data(), n), m_stencils);
+    m_splits.resize(n);
+    for (std::size_t i = 0; i < n; ++i) m_splits[i] = m_mapper.splits(p.x[i], p.radius[i]);
 }
 
 void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore& p,
                                                  grid::Field& eps_s) const {
+    // deposition.hpp's deposit_solid_fraction() over the compact stencils (the same products
+    // and sums in the same order, plus zero-weight entries, which add nothing)
     eps_s.fill(0.0);
-    coupling::deposit_solid_fraction(m_stencils,
-                                     std::span<const double>(p.radius.data(), m_stencils.size()),
-                                     m_layout.geometry().cell_volume(), sink_of(eps_s));
+    const CellWindow w = window_of(eps_s);
+    double* e = eps_s.data();
+    const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
+    for (std::size_t i = 0; i < m_splits.size(); ++i) {
+        const auto k = w.cells(m_splits[i]);
+        const auto W = expand_weights(m_splits[i]);
+        const double q = sphere_volume(p.radius[i]) * inv_cell;
+        for (std::size_t j = 0; j < 8; ++j) e[k[j]] += W[j] * q;
+    }
     grid::reverse_sum(eps_s);
     grid::exchange(eps_s);
 }
@@ -109,20 +112,18 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
         }
     });
     // 2. Every particle: the sums of interpolate_scalar(), base + Σ_k w_k (φ_k − base), exact
-    //    for constant fields, over the table rows of its stencil cells.
-    for (std::size_t i = 0; i < m_stencils.size(); ++i) {
-        const DpvmStencil& s = m_stencils[i];
-        const int last = s.count - 1;
-        const double* rows[DpvmStencil::max_cells];
-        for (int k = 0; k <= last; ++k)
-            rows[k] = T + table_width *
-                              static_cast<std::size_t>(tw.at(s.cell[static_cast<std::size_t>(k)]));
+    //    for constant fields, over the table rows of its stencil cells (the compact stencil's
+    //    zero-weight entries add nothing).
+    for (std::size_t i = 0; i < m_splits.size(); ++i) {
+        const auto k = tw.cells(m_splits[i]);
+        const auto W = expand_weights(m_splits[i]);
+        const double* rows[8];
+        for (std::size_t j = 0; j < 8; ++j) rows[j] = T + table_width * k[j];
         double v[table_width];
         for (int q = 0; q < table_width; ++q) {
-            const double base = rows[last][q];
+            const double base = rows[7][q];
             double acc = 0.0;
-            for (int k = 0; k < last; ++k)
-                acc += s.weight[static_cast<std::size_t>(k)] * (rows[k][q] - base);
+            for (std::size_t j = 0; j < 7; ++j) acc += W[j] * (rows[j][q] - base);
             v[q] = base + acc;
         }
         p.gas_volume_fraction[i] = v[0];
@@ -168,7 +169,7 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
                                            std::array<grid::Field, 3>& K_face,
                                            std::array<grid::Field, 3>& S_face) {
-    const std::size_t n = m_stencils.size();
+    const std::size_t n = m_splits.size();
     const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
     grid::Field& k_cell = m_k_cell;
     std::array<grid::Field, 3>& s_cell = m_s_cell;
@@ -180,16 +181,16 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     double* kc = k_cell.data();
     double* sc[3] = {s_cell[0].data(), s_cell[1].data(), s_cell[2].data()};
     for (std::size_t i = 0; i < n; ++i) {
-        const DpvmStencil& st = m_stencils[i];
+        const auto k = wc.cells(m_splits[i]);
+        const auto W = expand_weights(m_splits[i]);
         const double kv = w * p.drag_coefficient_sum[i];
         const Vec3 mv = w * p.drag_momentum_sum[i];
-        for (int k = 0; k < st.count; ++k) {
-            const auto c = static_cast<std::size_t>(wc.at(st.cell[static_cast<std::size_t>(k)]));
-            const double W = st.weight[static_cast<std::size_t>(k)];
-            kc[c] += W * kv;
-            sc[0][c] += W * mv.x;
-            sc[1][c] += W * mv.y;
-            sc[2][c] += W * mv.z;
+        for (std::size_t j = 0; j < 8; ++j) {
+            const std::ptrdiff_t c = k[j];
+            kc[c] += W[j] * kv;
+            sc[0][c] += W[j] * mv.x;
+            sc[1][c] += W[j] * mv.y;
+            sc[2][c] += W[j] * mv.z;
         }
     }
     // Σ K (u_f − v) = u_f Σ K − Σ K v: u_f is frozen over the sub-steps

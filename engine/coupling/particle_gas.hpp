@@ -1,6 +1,7 @@
 #pragma once
 // The two-way coupling of one fluid step (PHYSICS.md §3.2-3.3, ARCHITECTURE.md §3 steps 1, 2, 4):
 //   map()               DPVM stencils of the owned particles at their current positions
+//                       (compact: DpvmSplits, expanded in each loop)
 //   deposit_solid_fraction()  ε_s to cells, reverse-summed to the owners, ghosts refreshed
 //   sample_gas()        ε_f, ρ_f, u_f and ∇p at the particles (particle fields gas_*), frozen
 //                       for the next fluid step
@@ -52,7 +53,6 @@ public:
     /// momentum the gas receives when F = K_face u − S_face is evaluated with the velocities
     /// the particles saw.
     Vec3 mean_drag() const { return m_mean_drag; }
-    const std::vector<DpvmStencil>& stencils() const { return m_stencils; }
 
 private:
     grid::Layout m_layout;
@@ -60,7 +60,7 @@ private:
     DragLaw m_law;
     int m_substeps = 1;
     double m_mu = 0;
-    std::vector<DpvmStencil> m_stencils;
+    std::vector<DpvmSplits> m_splits;    // map(): the owned particles' compact DPVM stencils
     grid::Field m_k_cell;                // deposit_exchange(): Σ K W / V_cell per cell
     std::array<grid::Field, 3> m_s_cell; // and Σ K v W / V_cell
     Vec3 m_mean_drag{};

@@ -14,6 +14,12 @@ namespace pyrobed::fluid {
 
 namespace {
 
+/// Do two fields store their entries alike (the same box and strides)?
+bool same_storage(const grid::Field& a, const grid::Field& b) {
+    return a.allocated().lo == b.allocated().lo && a.allocated().hi == b.allocated().hi &&
+           a.stride(1) == b.stride(1) && a.stride(2) == b.stride(2);
+}
+
 /// The interior cell mirrored by ghost cell index g beyond the low (side < 0) or high wall of
 /// an axis with n cells (ghost -1 <-> cell 0, ghost n <-> cell n - 1, ...).
 constexpr int mirrored_index(int g, int side, int n) {
@@ -357,7 +363,23 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
 
     auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
 
-    // Predictor: u* and the face coefficients a of the pressure equation.
+    // Predictor: u* and the face coefficients a of the pressure equation. The stencil reads
+    // go through flat offsets from the face (F[o] is F at the face shifted by o, o a sum of
+    // ±strides): the fields of one stagger share their layout (checked), so one index per
+    // stagger and face replaces some eighty index computations. The arithmetic is the
+    // textbook form's, term by term.
+    std::array<std::array<std::ptrdiff_t, 3>, 3> fs{}; // fs[e][a]: stride along a, face_e
+    std::array<std::ptrdiff_t, 3> cs{};                // stride along a, cell fields
+    for (int e = 0; e < 3; ++e)
+        for (int q = 0; q < 3; ++q) {
+            fs[ud(e)][ud(q)] = static_cast<std::ptrdiff_t>(s.u[ud(e)].stride(q));
+            cs[ud(q)] = static_cast<std::ptrdiff_t>(eps.stride(q));
+        }
+    for (int e = 0; e < 3; ++e)
+        PYROBED_VERIFY(same_storage(s.u[ud(e)], m_mass_flux[ud(e)]) &&
+                           same_storage(s.u[ud(e)], m_ustar[ud(e)]) &&
+                           same_storage(s.u[ud(e)], m_coef[ud(e)]) && same_storage(eps, rho),
+                       "gas predictor: fields of one stagger on different storage");
     for (int d = 0; d < 3; ++d) {
         const Field& ux = s.u[ud(d)];
         Field& us = m_ustar[ud(d)];
@@ -366,14 +388,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const double gd = m_params.gravity[d];
         const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
         const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
-        auto div = [&](const Index3& q) {
-            double v = 0.0;
-            for (int e = 0; e < 3; ++e) v += (s.u[ud(e)](sh(q, e, 1)) - s.u[ud(e)](q)) / h[ud(e)];
-            return v;
-        };
-        auto tau_normal = [&](const Index3& q) { // τ_dd ε at cell q
-            return eps(q) * mu * (2.0 * (ux(sh(q, d, 1)) - ux(q)) / dxd - (2.0 / 3.0) * div(q));
-        };
+        const auto& su = fs[ud(d)]; // strides of the d-faces
         Field::for_each(us.owned(), [&](int i, int j, int k) {
             const Index3 c{i, j, k};
             if (fixed_face(d, c)) {
@@ -381,38 +396,63 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                 a(c) = 1.0; // not used (Neumann face)
                 return;
             }
-            const double u0 = ux(c);
-            const double ef = favg(eps, c, d), rf = favg(rho, c, d), m = ef * rf;
+            // the face c of every stagger, and the cell c
+            const double* U = ux.data() + ux.index(i, j, k);
+            const double* E = eps.data() + eps.index(i, j, k);
+            const double* R = rho.data() + (E - eps.data());
+            std::array<const double*, 3> Ue{}, Ge{};
+            for (int e = 0; e < 3; ++e) {
+                const std::size_t at = s.u[ud(e)].index(i, j, k);
+                Ue[ud(e)] = s.u[ud(e)].data() + at;
+                Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
+            }
+            const std::ptrdiff_t cd = cs[ud(d)];
+            // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
+            auto tau_normal = [&](std::ptrdiff_t shift) {
+                double div = 0.0;
+                for (int e = 0; e < 3; ++e) {
+                    const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
+                    div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) / h[ud(e)];
+                }
+                const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
+                return E[qc] * mu * (2.0 * (U[qu + su[ud(d)]] - U[qu]) / dxd - (2.0 / 3.0) * div);
+            };
+            const double u0 = U[0];
+            const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
             double conv = 0.0, visc = 0.0;
             for (int e = 0; e < 3; ++e) {
                 const double dxe = h[ud(e)];
-                const Field& Ge = m_mass_flux[ud(e)];
+                const double* G = Ge[ud(e)];
+                const auto& sg = fs[ud(e)]; // strides of the e-faces
+                const std::ptrdiff_t ue_ = su[ud(e)];
                 double phi_up, phi_lo;
                 if (e == d) {
-                    phi_up = 0.5 * (Ge(c) + Ge(sh(c, d, 1)));
-                    phi_lo = 0.5 * (Ge(sh(c, d, -1)) + Ge(c));
+                    phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
+                    phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
                 } else {
-                    phi_up = 0.5 * (Ge(sh(c, e, 1)) + Ge(sh(sh(c, d, -1), e, 1)));
-                    phi_lo = 0.5 * (Ge(c) + Ge(sh(c, d, -1)));
+                    phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
+                    phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
                 }
-                const double vm2 = ux(sh(c, e, -2)), vm1 = ux(sh(c, e, -1));
-                const double vp1 = ux(sh(c, e, 1)), vp2 = ux(sh(c, e, 2));
+                const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
+                const double vp1 = U[ue_], vp2 = U[2 * ue_];
                 const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
                 const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
                 conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) / dxe;
 
                 if (e == d) {
-                    visc += (tau_normal(c) - tau_normal(sh(c, d, -1))) / dxd;
+                    visc += (tau_normal(0) - tau_normal(-1)) / dxd;
                 } else {
-                    const Field& ue = s.u[ud(e)];
-                    auto tau_shear = [&](const Index3& q) { // ε τ_de at the d-e edge of q
-                        const Index3 qd = sh(q, d, -1);
-                        const double ee =
-                            0.25 * (eps(q) + eps(qd) + eps(sh(q, e, -1)) + eps(sh(qd, e, -1)));
+                    const double* Uo = Ue[ud(e)];
+                    const std::ptrdiff_t ce = cs[ud(e)];
+                    // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
+                    // fields (qc), the d-faces (qu) and the e-faces (qo)
+                    auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu, std::ptrdiff_t qo) {
+                        const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
+                        const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
                         return ee * mu *
-                               ((ux(q) - ux(sh(q, e, -1))) / dxe + (ue(q) - ue(qd)) / dxd);
+                               ((U[qu] - U[qu - ue_]) / dxe + (Uo[qo] - Uo[qo - sg[ud(d)]]) / dxd);
                     };
-                    visc += (tau_shear(sh(c, e, 1)) - tau_shear(c)) / dxe;
+                    visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) / dxe;
                 }
             }
             const double kf = K ? (*K)(c) : 0.0;

@@ -235,3 +235,40 @@ TEST_CASE("cell size check: warning below 1.6 d_p, error below d_p", "[unit][dpv
         CHECK_THROWS_AS(check_cell_size(g, std::nan("")), InputError);
     }
 }
+
+TEST_CASE("the compact stencil expands to the stencil's cells and weights bit for bit",
+          "[unit][dpvm]") {
+    // DpvmSplits is what the coupling stores per particle; its eight entries in stencil_order
+    // must be the stencil's entries in the stencil's order, with weight 0 for the entries a
+    // missing neighbour leaves out (so every sum over them is the stencil's sum exactly)
+    const DpvmMapper m(test_grid(), {false, true, false});
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> ux(-0.05, 1.05), uy(-0.05, 0.55), uz(-0.05, 2.05),
+        ur(0.001, 0.0625);
+    for (int i = 0; i < 100000; ++i) {
+        const Vec3 x{ux(rng), uy(rng), uz(rng)};
+        const double r = ur(rng);
+        const DpvmStencil s = m.stencil(x, r);
+        const DpvmSplits c = m.splits(x, r);
+        const auto w = expand_weights(c);
+        int k = 0;
+        for (std::size_t j = 0; j < 8; ++j) {
+            const auto& abc = stencil_order[j];
+            const Index3 cell{c.cell[static_cast<std::size_t>(abc[0])][0],
+                              c.cell[static_cast<std::size_t>(abc[1])][1],
+                              c.cell[static_cast<std::size_t>(abc[2])][2]};
+            const bool missing = (abc[0] == 1 && c.cap[0] == 0.0) ||
+                                 (abc[1] == 1 && c.cap[1] == 0.0) ||
+                                 (abc[2] == 1 && c.cap[2] == 0.0);
+            if (missing) {
+                REQUIRE(w[j] == 0.0);
+                continue;
+            }
+            REQUIRE(k < s.count);
+            REQUIRE(cell == s.cell[static_cast<std::size_t>(k)]);
+            REQUIRE(w[j] == s.weight[static_cast<std::size_t>(k)]);
+            ++k;
+        }
+        REQUIRE(k == s.count);
+    }
+}
