@@ -23,10 +23,17 @@ grid::Index3 extent(const Field& f) {
 }
 
 std::vector<std::pair<std::string, Field*>> fields(fluid::GasState& s) {
-    return {{"eps_f", &s.eps_f}, {"eps_f_prev", &s.eps_f_prev},
-            {"rho_f", &s.rho_f}, {"rho_f_prev", &s.rho_f_prev},
-            {"p", &s.p},         {"u_x", &s.u[0]},
-            {"u_y", &s.u[1]},    {"u_z", &s.u[2]}};
+    return {{"eps_f", &s.eps_f},
+            {"eps_f_prev", &s.eps_f_prev},
+            {"rho_f", &s.rho_f},
+            {"rho_f_prev", &s.rho_f_prev},
+            {"p", &s.p},
+            {"u_x", &s.u[0]},
+            {"u_y", &s.u[1]},
+            {"u_z", &s.u[2]},
+            {"preconditioner_a_x", &s.preconditioner_a[0]},
+            {"preconditioner_a_y", &s.preconditioner_a[1]},
+            {"preconditioner_a_z", &s.preconditioner_a[2]}};
 }
 
 void save(simulation::Simulation& sim, checkpoint::Writer& w) {

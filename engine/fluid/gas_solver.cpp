@@ -482,7 +482,17 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
 }
 
 PressureSolveResult GasSolver::project(GasState& s) {
-    m_psolve.set_coefficients(m_coef);
+    // a new PFMG hierarchy every preconditioner_every steps (counted from step 0, so a resumed
+    // run refreshes when the uninterrupted one would); in between only the matrix changes
+    const int every = m_params.pressure.preconditioner_every;
+    if (every <= 1 || s.step % every == 0) {
+        m_psolve.set_coefficients(m_coef);
+        if (every > 1) s.preconditioner_a = m_coef;
+    } else {
+        // after a restart or a move to new blocks: the hierarchy of the last refresh
+        if (!m_psolve.has_preconditioner()) m_psolve.set_coefficients(s.preconditioner_a);
+        m_psolve.update_coefficients(m_coef);
+    }
     Field::for_each(s.p.owned(),
                     [&](int i, int j, int k) { m_p_gauge(i, j, k) = s.p(i, j, k) - m_p_ref; });
     const PressureSolveResult result = m_psolve.solve(m_p_gauge, m_rhs);

@@ -13,6 +13,8 @@ GasState make_gas_state(const grid::Layout& layout, double density, double eps_f
     s.p = Field(layout, Stagger::cell, pressure);
     for (int d = 0; d < 3; ++d)
         s.u[static_cast<std::size_t>(d)] = Field(layout, grid::face_stagger(d), 0.0);
+    for (int d = 0; d < 3; ++d)
+        s.preconditioner_a[static_cast<std::size_t>(d)] = Field(layout, grid::face_stagger(d), 1.0);
     return s;
 }
 

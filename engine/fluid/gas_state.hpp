@@ -29,6 +29,10 @@ struct GasState {
     grid::Field p;          // pressure, Pa, cell (the model-A pressure; outlet value = given)
     std::array<grid::Field, 3> u;   // gas velocity, m/s, u[d] on the faces normal to d
     std::vector<GasScalar> scalars; // later: temperature, species (empty in cold flow)
+    // the face coefficients of the pressure equation the pressure preconditioner was last set
+    // up from (PressureSolverParams::preconditioner_every > 1): a restart or a move to new
+    // blocks rebuilds the same preconditioner from them, so runs continue bit for bit
+    std::array<grid::Field, 3> preconditioner_a;
     double time = 0.0;
     long long step = 0;
 };

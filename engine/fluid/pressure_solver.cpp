@@ -160,7 +160,21 @@ const PressureSolverParams& PressureSolver::params() const {
     return m->params;
 }
 
-void PressureSolver::set_coefficients(const std::array<grid::Field, 3>& a_in) {
+bool PressureSolver::has_preconditioner() const {
+    return m->have_matrix;
+}
+
+void PressureSolver::update_coefficients(const std::array<grid::Field, 3>& a) {
+    PYROBED_VERIFY(m->have_matrix, "PressureSolver::update_coefficients() before set-up");
+    assemble(a);
+}
+
+void PressureSolver::set_coefficients(const std::array<grid::Field, 3>& a) {
+    assemble(a);
+    set_up_solvers();
+}
+
+void PressureSolver::assemble(const std::array<grid::Field, 3>& a_in) {
     const grid::Layout& L = m->layout;
     const auto& geom = L.geometry();
     const auto& own = L.owned_cells();
@@ -228,9 +242,11 @@ void PressureSolver::set_coefficients(const std::array<grid::Field, 3>& a_in) {
     HYPRE_StructMatrixSetBoxValues(m->A, m->ilower.data(), m->iupper.data(), stencil_size, entries,
                                    values.data());
     HYPRE_StructMatrixAssemble(m->A);
+}
 
+void PressureSolver::set_up_solvers() {
     m->destroy_solvers();
-    const MPI_Comm comm = L.comm();
+    const MPI_Comm comm = m->layout.comm();
     HYPRE_StructPCGCreate(comm, &m->pcg);
     HYPRE_StructPCGSetMaxIter(m->pcg, m->params.max_iterations);
     HYPRE_StructPCGSetTol(m->pcg, m->params.tolerance);

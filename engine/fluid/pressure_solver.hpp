@@ -35,6 +35,9 @@ struct PressureSolverParams {
     double tolerance = 1e-8; // PCG stops when ||r||_2 / ||b||_2 < tolerance
     int max_iterations = 200;
     int pfmg_relax_sweeps = 1; // pre- and post-smoothing sweeps (weighted Jacobi)
+    // Fluid steps between set-ups of the PFMG hierarchy (GasSolver::project()); in between the
+    // matrix is updated and PCG keeps the preconditioner of the last set-up (1: every step)
+    int preconditioner_every = 1;
 };
 
 struct PressureSolveResult {
@@ -59,6 +62,12 @@ public:
     /// read, ghosts are exchanged internally on a copy) and set up PCG + PFMG. Call again when
     /// a changes (every fluid step). Collective.
     void set_coefficients(const std::array<grid::Field, 3>& a);
+    /// The matrix from new coefficients, keeping the preconditioner of the last
+    /// set_coefficients(): a V-cycle of the older operator is still a symmetric positive
+    /// definite preconditioner, PCG's products and its convergence test use the new matrix,
+    /// and the set-up (Galerkin coarse operators, ~25 % of a solve) is saved. Collective.
+    void update_coefficients(const std::array<grid::Field, 3>& a);
+    bool has_preconditioner() const;
     /// Solve for p (cell field; its owned values are the initial guess and the result; ghosts
     /// are not touched: exchange and apply boundary conditions afterwards). rhs: cell field,
     /// owned values. Throws NumericalError (same on every rank) when PCG does not reach the
@@ -70,6 +79,8 @@ public:
     const PressureSolverParams& params() const;
 
 private:
+    void assemble(const std::array<grid::Field, 3>& a); // matrix and Dirichlet terms
+    void set_up_solvers();                              // PCG + PFMG on the matrix
     struct Impl;
     std::unique_ptr<Impl> m;
 };

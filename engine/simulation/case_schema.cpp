@@ -176,6 +176,11 @@ config::Schema build_schema() {
                           "relative residual of the pressure solve (hypre PCG + PFMG)")
                 .when("model", on)
                 .with_default("1e-8"));
+    gas.add(Key::integer("pressure_preconditioner_every", "[1, 1000]",
+                         "fluid steps between set-ups of the PFMG preconditioner; in between "
+                         "PCG keeps it and only the matrix is updated (1: every step)")
+                .when("model", on)
+                .with_default("10"));
     for (const char* face : {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"}) {
         const std::string f = face;
         gas.add(Key::enumeration(
@@ -630,6 +635,8 @@ private:
                            ? fluid::ConvectionScheme::van_leer
                            : fluid::ConvectionScheme::upwind;
         q.pressure.tolerance = config::get_float(t, "pressure_tolerance");
+        q.pressure.preconditioner_every =
+            static_cast<int>(config::get_int(t, "pressure_preconditioner_every"));
         g.drag = config::get_string(t, "drag");
         const double ratio = q.dt / c.time.dt_s;
         g.substeps = static_cast<int>(std::llround(ratio));

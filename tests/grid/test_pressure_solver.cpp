@@ -335,3 +335,56 @@ TEST_CASE("pressure: periodic side faces with few cells + Dirichlet top (frozen-
             CHECK(std::abs(o.max_error - reference[r]) < 1e-9);
     }
 }
+
+TEST_CASE("pressure: a kept preconditioner solves the updated matrix", "[mpi][pressure]") {
+    // The fluid steps between PFMG set-ups (PressureSolverParams::preconditioner_every) solve
+    // with the new matrix and the V-cycle of an older one. Set up on a0 = a (1 + 0.3 cos 3x),
+    // update to the manufactured a: the answer must be the freshly set-up solve's to the
+    // tolerance (both reach relative residual 1e-12 on the same matrix: the difference is
+    // bounded by κ(A) 1e-12 ~ 1e-9 relative; checked at 1e-8 of max |p| = 4), in not many
+    // more iterations, and the residual check (of the new matrix) must hold.
+    const auto m = dirichlet_top();
+    const int n = 24;
+    const GridGeometry geom = grid_of(n);
+    auto dec = test::uneven(geom, {false, false, false}, MPI_COMM_WORLD);
+    const Layout layout(geom, dec, 2);
+    std::array<Field, 3> a{Field(layout, Stagger::face_x), Field(layout, Stagger::face_y),
+                           Field(layout, Stagger::face_z)};
+    std::array<Field, 3> a0 = a;
+    for (int d = 0; d < 3; ++d)
+        Field::for_each(a[static_cast<std::size_t>(d)].owned(), [&](int i, int j, int k) {
+            Vec3 r{geom.centre(0, i), geom.centre(1, j), geom.centre(2, k)};
+            r[d] = geom.face(d, Index3{i, j, k}[static_cast<std::size_t>(d)]);
+            a[static_cast<std::size_t>(d)](i, j, k) = m.a(r);
+            a0[static_cast<std::size_t>(d)](i, j, k) = m.a(r) * (1.0 + 0.3 * std::cos(3.0 * r.x));
+        });
+    Field rhs(layout, Stagger::cell), p_fresh(layout, Stagger::cell), p_kept(layout, Stagger::cell);
+    Field::for_each(rhs.owned(), [&](int i, int j, int k) {
+        rhs(i, j, k) = m.rhs({geom.centre(0, i), geom.centre(1, j), geom.centre(2, k)});
+    });
+    fluid::PressureSolver fresh(layout, dirichlet_top_bc(), {1e-12, 500, 1});
+    fresh.set_coefficients(a);
+    const auto rf = fresh.solve(p_fresh, rhs);
+
+    fluid::PressureSolver kept(layout, dirichlet_top_bc(), {1e-12, 500, 1});
+    CHECK_FALSE(kept.has_preconditioner());
+    CHECK_THROWS_AS(kept.update_coefficients(a), InternalError); // nothing to keep yet
+    kept.set_coefficients(a0);
+    REQUIRE(kept.has_preconditioner());
+    kept.update_coefficients(a);
+    const auto rk = kept.solve(p_kept, rhs);
+    double diff = 0.0;
+    Field::for_each(p_fresh.owned(), [&](int i, int j, int k) {
+        diff = std::max(diff, std::abs(p_fresh(i, j, k) - p_kept(i, j, k)));
+    });
+    MPI_Allreduce(MPI_IN_PLACE, &diff, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    if (test::world_rank() == 0)
+        WARN("fresh set-up: " << rf.iterations << " iterations; kept (a0 = a (1 + 0.3 cos 3x)): "
+                              << rk.iterations << ", max difference " << diff);
+    CHECK(rk.relative_residual <= 1e-11);
+    CHECK(diff < 4e-8);
+    CHECK(rk.iterations <= 2 * rf.iterations);
+    // bad coefficients in an update are reported as in a set-up
+    if (layout.owned_cells().contains({8, 8, 8})) a[2](8, 8, 8) = -1.0;
+    CHECK_THROWS_AS(kept.update_coefficients(a), NumericalError);
+}
