@@ -106,6 +106,14 @@ DpvmSplits DpvmMapper::splits(const Vec3& x, double r) const {
     return s;
 }
 
+void DpvmMapper::splits(std::span<const Vec3> x, std::span<const double> r,
+                        std::span<DpvmSplits> out) const {
+    PYROBED_VERIFY(x.size() >= out.size() && r.size() >= out.size(),
+                   "DPVM: " << out.size() << " stencils from " << x.size() << " positions and "
+                            << r.size() << " radii");
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = splits(x[i], r[i]);
+}
+
 DpvmStencil DpvmMapper::stencil(const Vec3& x, double r) const {
     const AxisSplit sx = split_inline(0, x.x, r);
     const AxisSplit sy = split_inline(1, x.y, r);

@@ -30,6 +30,7 @@
 #include "grid/grid_geometry.hpp"
 
 #include <array>
+#include <span>
 #include <string>
 
 namespace pyrobed::coupling {
@@ -110,6 +111,9 @@ public:
     DpvmStencil stencil(const Vec3& x, double r) const;
     /// The same in compact form.
     DpvmSplits splits(const Vec3& x, double r) const;
+    /// splits(x[i], r[i]) for every i in [0, out.size()) (one call: the axis splits inline).
+    void splits(std::span<const Vec3> x, std::span<const double> r,
+                std::span<DpvmSplits> out) const;
 
 private:
     AxisSplit split_inline(int d, double x, double r) const; // split(), inlined in stencil()

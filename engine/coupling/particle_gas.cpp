@@ -5,6 +5,7 @@
 #include "grid/halo.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -26,7 +27,6 @@ CellWindow window_of(const grid::Field& f) {
     return w;
 }
 
-
 } // namespace
 
 ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
@@ -47,7 +47,8 @@ void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
     PYROBED_VERIFY(p.gas_velocity.size() >= n, "coupling: the particle store has no gas fields");
     m_splits.resize(n);
-    for (std::size_t i = 0; i < n; ++i) m_splits[i] = m_mapper.splits(p.x[i], p.radius[i]);
+    m_mapper.splits(std::span<const Vec3>(p.x.data(), n),
+                    std::span<const double>(p.radius.data(), n), m_splits);
 }
 
 void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore& p,
@@ -135,6 +136,20 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
 
 namespace {
 
+/// A particle's drag input failed add_forces_with()'s test: check_drag_input() names the
+/// problem and the particle (out of line and taking values, so that the loop's DragInput
+/// never needs an address and stays in registers).
+[[noreturn, gnu::cold, gnu::noinline]] void fail_drag_input(const particles::ParticleStore& p,
+                                                            std::size_t i, double eps_f,
+                                                            double rho_f, double mu, double d_p,
+                                                            double slip) {
+    std::ostringstream what;
+    what << "drag on particle " << p.id[i] << " at (" << p.x[i].x << ", " << p.x[i].y << ", "
+         << p.x[i].z << ") m";
+    check_drag_input({eps_f, rho_f, mu, d_p, slip}, what.str());
+    std::abort(); // not reached: the input failed the same test
+}
+
 /// The sub-step loop of add_forces() for one drag law (dispatched once per call, so the law
 /// inlines). The input check is one cheap test per particle; only a failing particle pays for
 /// check_drag_input()'s message, which then names it.
@@ -146,12 +161,8 @@ template <class Law> void add_forces_with(const Law& law, double mu, particles::
         const double vol = sphere_volume(r);
         const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * r, norm(slip)};
         if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
-              in.d_p > 0.0 && in.d_p < inf && in.slip < inf)) [[unlikely]] {
-            std::ostringstream what;
-            what << "drag on particle " << p.id[i] << " at (" << p.x[i].x << ", " << p.x[i].y
-                 << ", " << p.x[i].z << ") m";
-            check_drag_input(in, what.str());
-        }
+              in.d_p > 0.0 && in.d_p < inf && in.slip < inf)) [[unlikely]]
+            fail_drag_input(p, i, in.eps_f, in.rho_f, mu, in.d_p, in.slip);
         const double k = vol * law.beta_over_eps_s(in); // evaluate_drag()'s K, same bits
         const Vec3 drag = k * slip;
         p.force[i] += drag - vol * p.gas_pressure_gradient[i];

@@ -508,6 +508,7 @@ PressureSolveResult GasSolver::project(GasState& s) {
 GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     const auto& geom = m_layout.geometry();
     const auto& n = geom.n;
+    const std::array<double, 3> h{geom.spacing(0), geom.spacing(1), geom.spacing(2)}; // once
     const double dt = m_params.dt;
     const double inv_dt = 1.0 / dt;
     const Field& eps = s.eps_f;
@@ -524,7 +525,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
         Field& u = s.u[ud(d)];
         const Field& us = m_ustar[ud(d)];
         const Field& a = m_coef[ud(d)];
-        const double dxd = geom.spacing(d);
+        const double dxd = h[ud(d)];
         Field::for_each(u.owned(), [&](int i, int j, int k) {
             const Index3 c{i, j, k};
             if (fixed_face(d, c)) return;
@@ -544,7 +545,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
             const Index3 cu = sh(c, d, 1);
             r += (favg(rho, cu, d) * favg(eps, cu, d) * u(cu) -
                   favg(rho, c, d) * favg(eps, c, d) * u(c)) /
-                 geom.spacing(d);
+                 h[ud(d)];
         }
         if (in.mass_source) r -= (*in.mass_source)(c);
         worst = std::max(worst, std::abs(r) * dt / (eps(c) * rho(c)));
@@ -553,7 +554,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     for (int d = 0; d < 3; ++d)
         for (int side : {-1, +1}) {
             if (!m_layout.at_wall(d, side)) continue;
-            const double area = geom.cell_volume() / geom.spacing(d);
+            const double area = geom.cell_volume() / h[ud(d)];
             CellBox box = m_layout.owned_faces(d);
             const int fw = side < 0 ? 0 : n[ud(d)];
             box.lo[ud(d)] = fw;
