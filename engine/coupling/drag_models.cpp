@@ -63,6 +63,10 @@ DragCoefficients evaluate_drag(const DragLaw& law, const DragInput& in, double p
     return {(1.0 - in.eps_f) * b, particle_volume * b};
 }
 
+FrozenDrag freeze_drag(const DragLaw& law, const DragInput& in, double vol) {
+    return std::visit([&](const auto& l) { return l.freeze(in, vol); }, law);
+}
+
 void particle_drag_coefficients(const DragLaw& law, std::span<const DragInput> in,
                                 std::span<const double> particle_volume, std::span<double> out) {
     PYROBED_VERIFY(in.size() >= out.size() && particle_volume.size() >= out.size(),

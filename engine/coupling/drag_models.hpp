@@ -69,19 +69,56 @@ inline double gidaspow_beta_over_eps_s(const DragInput& in) {
     return in.eps_f <= gidaspow_switch ? ergun_beta_over_eps_s(in) : wen_yu_beta_over_eps_s(in);
 }
 
-// ---- the laws behind the interface: name + β/ε_s ----
+// ---- the frozen gas: K as a function of the slip alone ----
+// Over a fluid step the gas at a particle is frozen (ε_f, ρ_f fixed), so K = V_p β/ε_s depends
+// on the slip s = |u_f - v| only. The laws above, multiplied out:
+//   Ergun:   K(s) = a + b s,   a = 150 V ε_s μ_f / (ε_f d_p²),  b = 1.75 V ρ_f / d_p
+//   Wen-Yu:  K(s) = a (1 + 0.15 (c s)^0.687) for c s < 1000, a (0.44/24) c s above,
+//            a = 18 V μ_f ε_f^-2.65 / d_p²  (= ¾ · 24 · V μ_f ε_f^-2.65 / d_p²),
+//            c = ε_f ρ_f d_p / μ_f  (Re per unit slip)
+// FrozenDrag holds (a, b, c) of one particle, c > 0 marking the Wen-Yu form (Gidaspow picks
+// one by ε_f). The particle loop of every DEM sub-step then needs one square root and no
+// division; the result equals V β/ε_s of the law to round-off (tested to 1e-14).
+struct FrozenDrag {
+    double a = 0.0; // kg/s
+    double b = 0.0; // kg/m (Ergun form)
+    double c = 0.0; // s/m (Wen-Yu form; 0 for Ergun)
+};
+
+inline FrozenDrag ergun_frozen(const DragInput& in, double vol) {
+    const double eps_s = 1.0 - in.eps_f;
+    return {150.0 * vol * eps_s * in.mu_f / (in.eps_f * in.d_p * in.d_p),
+            1.75 * vol * in.rho_f / in.d_p, 0.0};
+}
+inline FrozenDrag wen_yu_frozen(const DragInput& in, double vol) {
+    return {18.0 * vol * in.mu_f * std::pow(in.eps_f, -2.65) / (in.d_p * in.d_p), 0.0,
+            in.eps_f * in.rho_f * in.d_p / in.mu_f};
+}
+/// K (kg/s) at slip s (m/s) from the frozen coefficients.
+inline double frozen_k(const FrozenDrag& f, double s) {
+    if (f.c == 0.0) return f.a + f.b * s;
+    const double re = f.c * s;
+    return re < 1000.0 ? f.a * (1.0 + 0.15 * std::pow(re, 0.687)) : f.a * (0.44 / 24.0) * re;
+}
+
+// ---- the laws behind the interface: name, β/ε_s, and the frozen form of K = V β/ε_s ----
 
 struct WenYuDrag {
     static constexpr std::string_view name = "wen_yu";
     double beta_over_eps_s(const DragInput& in) const { return wen_yu_beta_over_eps_s(in); }
+    FrozenDrag freeze(const DragInput& in, double vol) const { return wen_yu_frozen(in, vol); }
 };
 struct ErgunDrag {
     static constexpr std::string_view name = "ergun";
     double beta_over_eps_s(const DragInput& in) const { return ergun_beta_over_eps_s(in); }
+    FrozenDrag freeze(const DragInput& in, double vol) const { return ergun_frozen(in, vol); }
 };
 struct GidaspowDrag {
     static constexpr std::string_view name = "gidaspow";
     double beta_over_eps_s(const DragInput& in) const { return gidaspow_beta_over_eps_s(in); }
+    FrozenDrag freeze(const DragInput& in, double vol) const {
+        return in.eps_f <= gidaspow_switch ? ergun_frozen(in, vol) : wen_yu_frozen(in, vol);
+    }
 };
 
 using DragLaw = std::variant<WenYuDrag, ErgunDrag, GidaspowDrag>;
@@ -109,6 +146,9 @@ struct DragCoefficients {
     double particle_coefficient = 0.0; // K, kg/s: f_d = K (u_f - v)
 };
 DragCoefficients evaluate_drag(const DragLaw& law, const DragInput& in, double particle_volume);
+
+/// The frozen form of a law for one particle of volume vol (in.slip unused).
+FrozenDrag freeze_drag(const DragLaw& law, const DragInput& in, double vol);
 
 /// K_i = V_i β/ε_s for i in [0, out.size()); each input checked (NumericalError naming i).
 void particle_drag_coefficients(const DragLaw& law, std::span<const DragInput> in,

@@ -27,6 +27,14 @@ CellWindow window_of(const grid::Field& f) {
     return w;
 }
 
+/// "drag on particle <id> at (x, y, z) m", for the errors of the drag.
+std::string describe_particle(const particles::ParticleStore& p, std::size_t i) {
+    std::ostringstream what;
+    what << "drag on particle " << p.id[i] << " at (" << p.x[i].x << ", " << p.x[i].y << ", "
+         << p.x[i].z << ") m";
+    return what.str();
+}
+
 } // namespace
 
 ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
@@ -132,49 +140,53 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
         p.gas_velocity[i] = {v[2], v[3], v[4]};
         p.gas_pressure_gradient[i] = {v[5], v[6], v[7]};
     }
+    // 3. The drag law's coefficients for this frozen gas (FrozenDrag), the gas values checked
+    //    once here for the sub-steps to come (NumericalError naming the particle)
+    std::visit(
+        [&](const auto& law) {
+            constexpr double inf = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i < m_splits.size(); ++i) {
+                const double r = p.radius[i];
+                const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], m_mu, 2 * r, 0.0};
+                if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
+                      in.d_p > 0.0 && in.d_p < inf)) [[unlikely]]
+                    check_drag_input(in, describe_particle(p, i));
+                const FrozenDrag f = law.freeze(in, sphere_volume(r));
+                p.gas_drag_law[i] = {f.a, f.b, f.c};
+            }
+        },
+        m_law);
 }
 
 namespace {
 
-/// A particle's drag input failed add_forces_with()'s test: check_drag_input() names the
-/// problem and the particle (out of line and taking values, so that the loop's DragInput
-/// never needs an address and stays in registers).
-[[noreturn, gnu::cold, gnu::noinline]] void fail_drag_input(const particles::ParticleStore& p,
-                                                            std::size_t i, double eps_f,
-                                                            double rho_f, double mu, double d_p,
-                                                            double slip) {
-    std::ostringstream what;
-    what << "drag on particle " << p.id[i] << " at (" << p.x[i].x << ", " << p.x[i].y << ", "
-         << p.x[i].z << ") m";
-    check_drag_input({eps_f, rho_f, mu, d_p, slip}, what.str());
-    std::abort(); // not reached: the input failed the same test
-}
-
-/// The sub-step loop of add_forces() for one drag law (dispatched once per call, so the law
-/// inlines). The input check is one cheap test per particle; only a failing particle pays for
-/// check_drag_input()'s message, which then names it.
-template <class Law> void add_forces_with(const Law& law, double mu, particles::ParticleStore& p) {
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < p.n_owned(); ++i) {
-        const Vec3 slip = p.gas_velocity[i] - p.v[i];
-        const double r = p.radius[i];
-        const double vol = sphere_volume(r);
-        const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * r, norm(slip)};
-        if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
-              in.d_p > 0.0 && in.d_p < inf && in.slip < inf)) [[unlikely]]
-            fail_drag_input(p, i, in.eps_f, in.rho_f, mu, in.d_p, in.slip);
-        const double k = vol * law.beta_over_eps_s(in); // evaluate_drag()'s K, same bits
-        const Vec3 drag = k * slip;
-        p.force[i] += drag - vol * p.gas_pressure_gradient[i];
-        p.drag_coefficient_sum[i] += k;
-        p.drag_momentum_sum[i] += k * p.v[i];
-    }
+/// The slip of a particle is not finite (its velocity is NaN or Inf): check_drag_input()
+/// names the problem and the particle (out of line: the loop keeps its values in registers).
+[[noreturn, gnu::cold, gnu::noinline]] void fail_slip(const particles::ParticleStore& p,
+                                                      std::size_t i, double mu, double slip) {
+    check_drag_input({p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * p.radius[i], slip},
+                     describe_particle(p, i));
+    std::abort(); // not reached: the slip failed the same test
 }
 
 } // namespace
 
 void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
-    std::visit([&](const auto& law) { add_forces_with(law, m_mu, p); }, m_law);
+    // K from the law's frozen coefficients (sample_gas(), FrozenDrag): one square root and no
+    // division per particle and sub-step
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        const Vec3 slip = p.gas_velocity[i] - p.v[i];
+        const double s = norm(slip);
+        if (!(s < inf)) [[unlikely]]
+            fail_slip(p, i, m_mu, s);
+        const Vec3 f = p.gas_drag_law[i];
+        const double k = frozen_k({f.x, f.y, f.z}, s);
+        const double vol = sphere_volume(p.radius[i]);
+        p.force[i] += k * slip - vol * p.gas_pressure_gradient[i];
+        p.drag_coefficient_sum[i] += k;
+        p.drag_momentum_sum[i] += k * p.v[i];
+    }
 }
 
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,

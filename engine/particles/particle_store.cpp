@@ -31,6 +31,7 @@ ParticleStore::ParticleStore(bool gas) {
         {{"gas_pressure_gradient", "Pa/m", true, G::none, true, false}, &gas_pressure_gradient},
         {{"gas_volume_fraction", "-", true, G::none, true, false}, &gas_volume_fraction},
         {{"gas_density", "kg/m3", true, G::none, true, false}, &gas_density},
+        {{"gas_drag_law", "kg/s, kg/m, s/m", true, G::none, true, false}, &gas_drag_law},
         {{"drag_coefficient_sum", "kg/s", true, G::none, true, false}, &drag_coefficient_sum},
         {{"drag_momentum_sum", "N", true, G::none, true, false}, &drag_momentum_sum},
     };

@@ -60,6 +60,8 @@ public:
     std::vector<Vec3> gas_pressure_gradient;  // ∇p at the particle, Pa/m
     std::vector<double> gas_volume_fraction;  // ε_f at the particle
     std::vector<double> gas_density;          // ρ_f at the particle, kg/m³
+    std::vector<Vec3> gas_drag_law;           // the drag law's (a, b, c) for this gas, frozen
+                                              // (coupling::FrozenDrag: kg/s, kg/m, s/m)
     std::vector<double> drag_coefficient_sum; // Σ over sub-steps of K = V β/ε_s, kg/s
     std::vector<Vec3> drag_momentum_sum;      // Σ K v, N (the drag sum is u_f Σ K − Σ K v)
 

@@ -180,3 +180,39 @@ TEST_CASE("pressure-gradient force -V_p ∇p", "[unit][drag]") {
     CHECK(f.z == Approx(2e-10 * 15600.0).epsilon(1e-15));
     CHECK(f.x == 0.0);
 }
+
+TEST_CASE("frozen drag coefficients give every law's K = V β/ε_s", "[unit][drag]") {
+    // The DEM sub-steps evaluate K from the coefficients frozen for the fluid step (FrozenDrag):
+    // the same K as the law's β/ε_s to round-off, for every law, across the Gidaspow switch,
+    // across the Schiller-Naumann branch at Re = 1000 and at zero slip. Each form is a few
+    // products of the same factors (and one pow), so 1e-14 relative bounds the rounding.
+    const double vol = sphere_volume(2.6e-4);
+    for (const DragLawEntry& e : drag_laws()) {
+        double worst = 0.0;
+        int wen_yu_forms = 0, ergun_forms = 0;
+        for (double eps : {0.36, 0.45, 0.62, 0.8, 0.8000001, 0.9, 0.999, 1.0})
+            for (double slip : {0.0, 1e-6, 0.01, 0.36, 2.0, 50.0, 1e3 * 3.58e-5 / 0.46 / 5.2e-4}) {
+                const DragInput in{eps, 0.44, 3.58e-5, 5.2e-4, slip};
+                const FrozenDrag f = freeze_drag(e.law, in, vol);
+                (f.c > 0.0 ? wen_yu_forms : ergun_forms) += 1;
+                const double k = frozen_k(f, slip);
+                const double ref = evaluate_drag(e.law, in, vol).particle_coefficient;
+                if (ref == 0.0) { // Ergun at ε_f = 1 and no slip: no drag at all
+                    CHECK(k == 0.0);
+                    continue;
+                }
+                worst = std::max(worst, std::abs(k - ref) / ref);
+            }
+        INFO(e.name << ": worst relative difference " << worst);
+        CHECK(worst <= 1e-14);
+        // the form follows the law (Gidaspow by ε_f: 4 of the 8 fractions are above 0.8)
+        CHECK(wen_yu_forms == (e.name == "ergun" ? 0 : e.name == "wen_yu" ? 56 : 28));
+        CHECK(ergun_forms == 56 - wen_yu_forms);
+    }
+    // the Wen-Yu high-Re branch: K linear in the slip beyond Re = 1000
+    const DragInput fast{1.0, 0.44, 3.58e-5, 5.2e-4, 500.0};
+    const FrozenDrag f = freeze_drag(WenYuDrag{}, fast, vol);
+    REQUIRE(f.c * fast.slip > 1000.0);
+    CHECK(frozen_k(f, fast.slip) ==
+          Approx(evaluate_drag(WenYuDrag{}, fast, vol).particle_coefficient).epsilon(1e-14));
+}
