@@ -46,47 +46,46 @@ DpvmMapper::DpvmMapper(const grid::GridGeometry& geometry, std::array<bool, 3> p
     }
 }
 
-inline AxisSplit DpvmMapper::split_inline(int d, double x, double r) const {
+inline DpvmMapper::Cut DpvmMapper::cut(int d, double x, double r, double inv_r) const {
     const auto u = static_cast<std::size_t>(d);
     const int n = m_geometry.n[u];
     if (!(r > 0.0 && 2.0 * r <= m_dx[u])) [[unlikely]]
         fail_split(d, r, m_dx[u]);
-    AxisSplit s;
-    if (n == 1) return s; // one cell: the whole sphere (cell 0, f = 1)
-
+    if (n == 1) return {0, 0, 0.0}; // one cell: the whole sphere (cell 0, f = 1)
     const int i = static_cast<int>(std::floor((x - m_geometry.lo[d]) * m_inv_dx[u]));
-    if (!m_periodic[u] && (i < 0 || i >= n)) {
+    if (!m_periodic[u] && (i < 0 || i >= n)) [[unlikely]] {
         // centre outside a wall: everything in the boundary cell
-        s.cell[0] = i < 0 ? 0 : n - 1;
-        return s;
+        const int wall = i < 0 ? 0 : n - 1;
+        return {wall, wall, 0.0};
     }
-    // The nearer face of the centre's cell: the sphere crosses it when the distance s to it,
-    // as a fraction t = s/r clamped to [0, 1], is below 1 (rounding in floor() may put x a
-    // hair outside its cell; the clamp keeps f[0] >= 1/2). cap_fraction(1) == 0 exactly, so
-    // "no crossing" needs no branch of its own: the cap is then zero.
+    // The nearer face of the centre's cell: the sphere crosses it when the distance to it, as
+    // a fraction t of r clamped to [0, 1], is below 1 (rounding in floor() may put x a hair
+    // outside its cell; the clamp keeps f[0] >= 1/2). cap_fraction(1) == 0 exactly, so "no
+    // crossing" is a zero cap; everything below is selects, no data-dependent branch.
     const double to_lo = x - (m_geometry.lo[d] + i * m_dx[u]); // face(d, i), face(d, i + 1)
     const double to_hi = (m_geometry.lo[d] + (i + 1) * m_dx[u]) - x;
     const bool upper = to_hi <= to_lo;
-    const double t = std::clamp((upper ? to_hi : to_lo) / r, 0.0, 1.0);
-    const double cap = cap_fraction(t);
-    const int neighbour = upper ? i + 1 : i - 1;
-    if (m_periodic[u]) {
-        s.cell[0] = wrap(i, n);
-        if (cap > 0.0) {
-            s.cell[1] = wrap(neighbour, n);
-            s.f[1] = cap;
-            s.f[0] = 1.0 - cap;
-            s.count = 2;
-        }
-        return s;
-    }
-    s.cell[0] = i;
-    if (cap > 0.0 && neighbour >= 0 && neighbour < n) {
-        s.cell[1] = neighbour;
-        s.f[1] = cap;
-        s.f[0] = 1.0 - cap;
+    const double t = std::clamp((upper ? to_hi : to_lo) * inv_r, 0.0, 1.0);
+    double cap = cap_fraction(t);
+    int neighbour = upper ? i + 1 : i - 1;
+    if (m_periodic[u]) return {wrap(i, n), wrap(neighbour, n), cap};
+    // the cap beyond a wall stays in the boundary cell
+    const bool inside = neighbour >= 0 && neighbour < n;
+    cap = inside ? cap : 0.0;
+    neighbour = cap > 0.0 ? neighbour : i;
+    return {i, neighbour, cap};
+}
+
+inline AxisSplit DpvmMapper::split_inline(int d, double x, double r) const {
+    const Cut c = cut(d, x, r, 1.0 / r);
+    AxisSplit s;
+    s.cell[0] = c.centre;
+    if (c.cap > 0.0) {
+        s.cell[1] = c.neighbour;
+        s.f[1] = c.cap;
+        s.f[0] = 1.0 - c.cap;
         s.count = 2;
-    } // else: the cap beyond a wall stays in the boundary cell
+    }
     return s;
 }
 
@@ -95,13 +94,13 @@ AxisSplit DpvmMapper::split(int d, double x, double r) const {
 }
 
 DpvmSplits DpvmMapper::splits(const Vec3& x, double r) const {
-    const AxisSplit a[3] = {split_inline(0, x.x, r), split_inline(1, x.y, r),
-                            split_inline(2, x.z, r)};
+    const double inv_r = 1.0 / r; // the same reciprocal as split()'s
+    const Cut c[3] = {cut(0, x.x, r, inv_r), cut(1, x.y, r, inv_r), cut(2, x.z, r, inv_r)};
     DpvmSplits s;
     for (std::size_t d = 0; d < 3; ++d) {
-        s.cell[0][d] = a[d].cell[0];
-        s.cell[1][d] = a[d].count == 2 ? a[d].cell[1] : a[d].cell[0];
-        s.cap[d] = a[d].count == 2 ? a[d].f[1] : 0.0; // then f[0] == 1 - 0 == 1 as in the split
+        s.cell[0][d] = c[d].centre;
+        s.cell[1][d] = c[d].neighbour; // the centre's cell when there is no neighbour
+        s.cap[d] = c[d].cap;           // then 0, and f[0] == 1 - 0 == 1 as in the split
     }
     return s;
 }

@@ -116,6 +116,13 @@ public:
                 std::span<DpvmSplits> out) const;
 
 private:
+    /// The split along d as (centre's cell, neighbour's cell or the centre's, cap), from the
+    /// precomputed 1/r: the core of split() and splits().
+    struct Cut {
+        int centre, neighbour;
+        double cap;
+    };
+    Cut cut(int d, double x, double r, double inv_r) const;
     AxisSplit split_inline(int d, double x, double r) const; // split(), inlined in stencil()
     grid::GridGeometry m_geometry;
     std::array<bool, 3> m_periodic;

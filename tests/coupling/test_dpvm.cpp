@@ -147,7 +147,7 @@ TEST_CASE("DPVM: periodic axes wrap, walls keep the volume in the boundary cell"
         REQUIRE(low.count == 2);
         CHECK(low.cell[0] == 0);
         CHECK(low.cell[1] == 7);
-        CHECK(low.f[1] == cap_fraction(0.02 / r));
+        CHECK(low.f[1] == Approx(cap_fraction(0.02 / r)).epsilon(1e-15)); // t = 0.02 (1/r)
         const AxisSplit out = m.split(0, 1.0 + 0.02, r); // drifted past x = 1: cell 0 (wrapped)
         REQUIRE(out.count == 2);
         CHECK(out.cell[0] == 0);
