@@ -99,21 +99,26 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
     m_table.resize(table_width * tw.size());
     double* T = m_table.data();
     const Vec3 h = geom.spacing();
+    const std::array<double, 3> inv_h{1.0 / h[0], 1.0 / h[1], 1.0 / h[2]};
+    std::array<std::ptrdiff_t, 3> sp{}, su{}; // p's strides; u_d's stride along d
+    for (int d = 0; d < 3; ++d) {
+        sp[static_cast<std::size_t>(d)] = static_cast<std::ptrdiff_t>(pressure.stride(d));
+        su[static_cast<std::size_t>(d)] =
+            static_cast<std::ptrdiff_t>(u[static_cast<std::size_t>(d)].stride(d));
+    }
     std::size_t row = 0;
     grid::Field::for_each(box, [&](int i, int j, int k) {
         const Index3 c{i, j, k};
         double* t = T + table_width * row++;
-        t[0] = eps_f(c);
-        t[1] = rho_f(c);
+        t[0] = eps_f(i, j, k);
+        t[1] = rho_f(i, j, k);
+        const double* P = pressure.data() + pressure.index(i, j, k);
         for (int d = 0; d < 3; ++d) {
             const auto ud = static_cast<std::size_t>(d);
-            Index3 up = c, down = c;
-            up[ud] += 1;
-            down[ud] -= 1;
-            t[2 + d] = 0.5 * (u[ud](c) + u[ud](up));
-            const double inv_h = 1.0 / h[d];
-            double g_lo = (pressure(c) - pressure(down)) * inv_h;
-            double g_hi = (pressure(up) - pressure(c)) * inv_h;
+            const double* U = u[ud].data() + u[ud].index(i, j, k);
+            t[2 + d] = 0.5 * (U[0] + U[su[ud]]);
+            double g_lo = (P[0] - P[-sp[ud]]) * inv_h[ud];
+            double g_hi = (P[sp[ud]] - P[0]) * inv_h[ud];
             const bool bounded = !periodic[ud] && n[ud] > 1;
             if (bounded && c[ud] == 0) g_lo = g_hi;
             if (bounded && c[ud] == n[ud] - 1) g_hi = g_lo;
@@ -235,20 +240,24 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     for (int d = 0; d < 3; ++d) {
         const auto ud = static_cast<std::size_t>(d);
         const bool periodic = m_layout.periodic()[ud];
-        auto cell_value = [&](const grid::Field& c, Index3 at) {
-            if (!periodic && (at[ud] < 0 || at[ud] >= g.n[ud])) return 0.0;
-            return c(at);
-        };
         auto& kf = K_face[ud];
         auto& sf = S_face[ud];
         kf.fill(0.0);
         sf.fill(0.0);
+        // flat offsets: k_cell and s_cell share their storage; the cell below a face is one
+        // stride down; a cell beyond a wall contributes 0
+        const double* kd = k_cell.data();
+        const double* sd = s_cell[ud].data();
+        const auto down = static_cast<std::ptrdiff_t>(k_cell.stride(d));
+        const int nd = g.n[ud];
         grid::Field::for_each(kf.owned(), [&](int i, int j, int k) {
-            const Index3 up{i, j, k};
-            Index3 down = up;
-            --down[ud];
-            kf(i, j, k) = 0.5 * (cell_value(k_cell, up) + cell_value(k_cell, down));
-            sf(i, j, k) = 0.5 * (cell_value(s_cell[ud], up) + cell_value(s_cell[ud], down));
+            const int at = Index3{i, j, k}[ud]; // the face's index along d = the cell above
+            const bool has_up = periodic || at < nd, has_down = periodic || at > 0;
+            const auto c = static_cast<std::ptrdiff_t>(k_cell.index(i, j, k));
+            const double k_up = has_up ? kd[c] : 0.0, k_down = has_down ? kd[c - down] : 0.0;
+            const double s_up = has_up ? sd[c] : 0.0, s_down = has_down ? sd[c - down] : 0.0;
+            kf(i, j, k) = 0.5 * (k_up + k_down);
+            sf(i, j, k) = 0.5 * (s_up + s_down);
         });
         grid::exchange(kf);
         grid::exchange(sf);
