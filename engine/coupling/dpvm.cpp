@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 #include <sstream>
 
 namespace pyrobed::coupling {
@@ -18,6 +21,17 @@ constexpr const char* axis_name(int d) {
 int wrap(int i, int n) {
     const int m = i % n;
     return m < 0 ? m + n : m;
+}
+
+/// min(max(v, 0), 1) without a branch: whether a sphere crosses a face is a coin toss for the
+/// branch predictor (the branchy std::clamp cost ~30 ns per particle in splits()).
+inline double clamp01(double v) {
+#if defined(__SSE2__)
+    const __m128d r = _mm_max_sd(_mm_min_sd(_mm_set_sd(v), _mm_set_sd(1.0)), _mm_setzero_pd());
+    return _mm_cvtsd_f64(r);
+#else
+    return std::clamp(v, 0.0, 1.0);
+#endif
 }
 
 /// split()'s precondition failed (out of line: the check is in the particle loop).
@@ -64,16 +78,14 @@ inline DpvmMapper::Cut DpvmMapper::cut(int d, double x, double r, double inv_r) 
     // crossing" is a zero cap; everything below is selects, no data-dependent branch.
     const double to_lo = x - (m_geometry.lo[d] + i * m_dx[u]); // face(d, i), face(d, i + 1)
     const double to_hi = (m_geometry.lo[d] + (i + 1) * m_dx[u]) - x;
-    const bool upper = to_hi <= to_lo;
-    const double t = std::clamp((upper ? to_hi : to_lo) * inv_r, 0.0, 1.0);
-    double cap = cap_fraction(t);
-    int neighbour = upper ? i + 1 : i - 1;
+    const int upper = to_hi <= to_lo;
+    const double cap = cap_fraction(clamp01(std::min(to_lo, to_hi) * inv_r));
+    const int neighbour = i - 1 + 2 * upper;
     if (m_periodic[u]) return {wrap(i, n), wrap(neighbour, n), cap};
-    // the cap beyond a wall stays in the boundary cell
-    const bool inside = neighbour >= 0 && neighbour < n;
-    cap = inside ? cap : 0.0;
-    neighbour = cap > 0.0 ? neighbour : i;
-    return {i, neighbour, cap};
+    // the cap beyond a wall stays in the boundary cell (products with 0 or 1 are exact)
+    const int inside = neighbour >= 0 && neighbour < n;
+    const double kept = cap * inside;
+    return {i, i + (neighbour - i) * (kept > 0.0), kept};
 }
 
 inline AxisSplit DpvmMapper::split_inline(int d, double x, double r) const {
