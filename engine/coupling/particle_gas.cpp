@@ -95,6 +95,22 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
     const auto& periodic = m_layout.periodic();
     grid::CellBox box = m_layout.owned_cells();
     for (std::size_t d = 0; d < 3; ++d) box.lo[d] -= 1, box.hi[d] += 1;
+    // ... cut to the cells the stencils touch along the wall axes (a rank's block may reach
+    // far above its bed; periodic axes keep the whole range for the images)
+    Index3 lo{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+              std::numeric_limits<int>::max()};
+    Index3 hi{std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
+              std::numeric_limits<int>::min()};
+    for (const DpvmSplits& sp : m_splits)
+        for (std::size_t d = 0; d < 3; ++d) {
+            lo[d] = std::min({lo[d], sp.cell[0][d], sp.cell[1][d]});
+            hi[d] = std::max({hi[d], sp.cell[0][d], sp.cell[1][d]});
+        }
+    for (std::size_t d = 0; d < 3; ++d) {
+        if (periodic[d]) continue;
+        box.lo[d] = std::max(box.lo[d], lo[d]);
+        box.hi[d] = std::max(box.lo[d], std::min(box.hi[d], hi[d] + 1)); // empty: no particles
+    }
     const CellWindow tw = CellWindow::contiguous(box, window_of(eps_f).period);
     m_table.resize(table_width * tw.size());
     double* T = m_table.data();
