@@ -251,8 +251,21 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
 
     // each cell gives half of its value to each of its two faces along d (a boundary face gets
-    // half of its one cell), so Σ faces = Σ cells
+    // half of its one cell), so Σ faces = Σ cells. Only faces next to a cell with K > 0 (own or
+    // ghost: S = Σ K v is 0 where K is) can be non-zero: the others keep the fill's 0, and the
+    // loop covers the box of those cells (a rank's block may reach far above its bed)
     const auto& g = m_layout.geometry();
+    grid::CellBox scan = m_layout.owned_cells();
+    for (std::size_t d = 0; d < 3; ++d) scan.lo[d] -= 1, scan.hi[d] += 1;
+    grid::CellBox busy{scan.hi, scan.lo}; // empty: lo > hi
+    grid::Field::for_each(scan, [&](int i, int j, int k) {
+        if (k_cell(i, j, k) == 0.0) return;
+        const Index3 c{i, j, k};
+        for (std::size_t d = 0; d < 3; ++d) {
+            busy.lo[d] = std::min(busy.lo[d], c[d]);
+            busy.hi[d] = std::max(busy.hi[d], c[d] + 1);
+        }
+    });
     for (int d = 0; d < 3; ++d) {
         const auto ud = static_cast<std::size_t>(d);
         const bool periodic = m_layout.periodic()[ud];
@@ -266,7 +279,12 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
         const double* sd = s_cell[ud].data();
         const auto down = static_cast<std::ptrdiff_t>(k_cell.stride(d));
         const int nd = g.n[ud];
-        grid::Field::for_each(kf.owned(), [&](int i, int j, int k) {
+        grid::CellBox faces = kf.owned(); // ∩ the faces of the busy cells (+1 along d)
+        for (std::size_t e = 0; e < 3; ++e) {
+            faces.lo[e] = std::max(faces.lo[e], busy.lo[e]);
+            faces.hi[e] = std::min(faces.hi[e], busy.hi[e] + (e == ud ? 1 : 0));
+        }
+        grid::Field::for_each(faces, [&](int i, int j, int k) {
             const int at = Index3{i, j, k}[ud]; // the face's index along d = the cell above
             const bool has_up = periodic || at < nd, has_down = periodic || at > 0;
             const auto c = static_cast<std::ptrdiff_t>(k_cell.index(i, j, k));
