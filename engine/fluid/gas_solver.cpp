@@ -286,20 +286,6 @@ void GasSolver::complete_ghosts(GasState& s) const {
     apply_velocity_bcs(s);
 }
 
-void GasSolver::complete_copy_ghosts(Field& eps_f, Field& rho_f, Field& p,
-                                     std::array<Field, 3>& u) const {
-    for (Field* f : {&eps_f, &rho_f}) {
-        grid::exchange(*f);
-        mirror_cell(*f, false);
-    }
-    grid::exchange(p);
-    mirror_cell(p, true);
-    for (Field& f : u) {
-        grid::exchange(f);
-        mirror_face(f);
-    }
-}
-
 void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
     grid::exchange(cell);
     mirror_cell(cell, false);

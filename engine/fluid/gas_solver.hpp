@@ -75,13 +75,6 @@ public:
     /// reflection / Dirichlet for p). Collective. step() calls it first.
     void complete_ghosts(GasState& s) const;
 
-    /// The ghosts of copies of final gas fields on another layout of the same grid (the
-    /// coupling's blocks): halo exchange, then the wall ghosts as complete_ghosts() makes them.
-    /// The owned values, boundary faces included, are used as they are. Collective over the
-    /// copies' layout.
-    void complete_copy_ghosts(grid::Field& eps_f, grid::Field& rho_f, grid::Field& p,
-                              std::array<grid::Field, 3>& u) const;
-
     /// One fluid step from t to t + Δt (see the header comment). Collective. Throws
     /// NumericalError from the pressure solver.
     GasStepReport step(GasState& s, const CouplingInputs& in = {});

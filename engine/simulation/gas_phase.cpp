@@ -1,6 +1,7 @@
 #include "simulation/gas_phase.hpp"
 
 #include "base/error.hpp"
+#include "grid/halo.hpp"
 #include "grid/redistribute.hpp"
 
 #include <algorithm>
@@ -196,7 +197,10 @@ void GasPhase::sample(particles::ParticleStore& p) {
     }
     grid::redistribute({&s.eps_f, &s.rho_f, &s.p, &s.u[0], &s.u[1], &s.u[2]},
                        {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]});
-    m_solver.complete_copy_ghosts(m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
+    // halo exchange only: sample_gas() reads no ghost beyond a wall (stencils stay inside the
+    // domain on wall axes; the boundary cells' pressure gradient takes their inner face)
+    for (grid::Field* f : {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]})
+        grid::exchange(*f);
     m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
 }
 
