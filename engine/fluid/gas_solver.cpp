@@ -324,6 +324,9 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     // the spacings once (geom.spacing() divides; a store to a field might alias geom for the
     // compiler, so it would divide again at every use)
     const std::array<double, 3> h{geom.spacing(0), geom.spacing(1), geom.spacing(2)};
+    // and their reciprocals: the momentum stencil has ~25 quotients by a spacing per face,
+    // which as divisions were a third of the predictor's time
+    const std::array<double, 3> inv_h{1.0 / h[0], 1.0 / h[1], 1.0 / h[2]};
     const double dt = m_params.dt, mu = m_params.viscosity;
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
@@ -353,7 +356,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     // go through flat offsets from the face (F[o] is F at the face shifted by o, o a sum of
     // ±strides): the fields of one stagger share their layout (checked), so one index per
     // stagger and face replaces some eighty index computations. The arithmetic is the
-    // textbook form's, term by term.
+    // textbook form's, term by term, with products by 1/h for the quotients by h.
     std::array<std::array<std::ptrdiff_t, 3>, 3> fs{}; // fs[e][a]: stride along a, face_e
     std::array<std::ptrdiff_t, 3> cs{};                // stride along a, cell fields
     for (int e = 0; e < 3; ++e)
@@ -370,7 +373,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const Field& ux = s.u[ud(d)];
         Field& us = m_ustar[ud(d)];
         Field& a = m_coef[ud(d)];
-        const double dxd = h[ud(d)];
+        const double inv_hd = inv_h[ud(d)];
         const double gd = m_params.gravity[d];
         const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
         const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
@@ -398,16 +401,17 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                 double div = 0.0;
                 for (int e = 0; e < 3; ++e) {
                     const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
-                    div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) / h[ud(e)];
+                    div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
                 }
                 const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
-                return E[qc] * mu * (2.0 * (U[qu + su[ud(d)]] - U[qu]) / dxd - (2.0 / 3.0) * div);
+                return E[qc] * mu *
+                       (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
             };
             const double u0 = U[0];
             const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
             double conv = 0.0, visc = 0.0;
             for (int e = 0; e < 3; ++e) {
-                const double dxe = h[ud(e)];
+                const double inv_he = inv_h[ud(e)];
                 const double* G = Ge[ud(e)];
                 const auto& sg = fs[ud(e)]; // strides of the e-faces
                 const std::ptrdiff_t ue_ = su[ud(e)];
@@ -423,10 +427,10 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                 const double vp1 = U[ue_], vp2 = U[2 * ue_];
                 const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
                 const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
-                conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) / dxe;
+                conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) * inv_he;
 
                 if (e == d) {
-                    visc += (tau_normal(0) - tau_normal(-1)) / dxd;
+                    visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
                 } else {
                     const double* Uo = Ue[ud(e)];
                     const std::ptrdiff_t ce = cs[ud(e)];
@@ -436,16 +440,18 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                         const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
                         const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
                         return ee * mu *
-                               ((U[qu] - U[qu - ue_]) / dxe + (Uo[qo] - Uo[qo - sg[ud(d)]]) / dxd);
+                               ((U[qu] - U[qu - ue_]) * inv_he +
+                                (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
                     };
-                    visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) / dxe;
+                    visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
                 }
             }
             const double kf = K ? (*K)(c) : 0.0;
             const double sf = S ? (*S)(c) : 0.0;
             const double denom = m + dt * kf;
-            us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) / denom;
-            a(c) = rf * ef * ef * dt / denom;
+            const double inv_denom = 1.0 / denom;
+            us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) * inv_denom;
+            a(c) = rf * ef * ef * dt * inv_denom;
         });
         grid::exchange(us);
     }
