@@ -22,25 +22,11 @@ grid::Index3 extent(const Field& f) {
     return n;
 }
 
-std::vector<std::pair<std::string, Field*>> fields(fluid::GasState& s) {
-    return {{"eps_f", &s.eps_f},
-            {"eps_f_prev", &s.eps_f_prev},
-            {"rho_f", &s.rho_f},
-            {"rho_f_prev", &s.rho_f_prev},
-            {"p", &s.p},
-            {"u_x", &s.u[0]},
-            {"u_y", &s.u[1]},
-            {"u_z", &s.u[2]},
-            {"preconditioner_a_x", &s.preconditioner_a[0]},
-            {"preconditioner_a_y", &s.preconditioner_a[1]},
-            {"preconditioner_a_z", &s.preconditioner_a[2]}};
-}
-
 void save(simulation::Simulation& sim, checkpoint::Writer& w) {
     auto& s = sim.gas()->state();
     w.attribute("gas", "time", s.time);
     w.attribute("gas", "step", static_cast<std::int64_t>(s.step));
-    for (auto& [name, f] : fields(s)) {
+    for (auto& [name, f] : fluid::named_fields(s)) {
         std::vector<std::int64_t> idx;
         std::vector<double> val;
         const auto n = extent(*f);
@@ -57,7 +43,7 @@ void load(simulation::Simulation& sim, checkpoint::Reader& r) {
     auto& s = sim.gas()->state();
     s.time = r.attribute_double("gas", "time");
     s.step = r.attribute_int64("gas", "step");
-    for (auto& [name, f] : fields(s)) {
+    for (auto& [name, f] : fluid::named_fields(s)) {
         // every rank reads the whole field (a gas grid is small next to the particles) and
         // keeps what it owns
         const auto idx = r.read_replicated<std::int64_t>("gas/" + name + "_index");

@@ -2,6 +2,29 @@
 
 namespace pyrobed::fluid {
 
+namespace {
+template <class State, class F> std::vector<std::pair<std::string, F*>> fields_of(State& s) {
+    return {{"eps_f", &s.eps_f},
+            {"eps_f_prev", &s.eps_f_prev},
+            {"rho_f", &s.rho_f},
+            {"rho_f_prev", &s.rho_f_prev},
+            {"p", &s.p},
+            {"u_x", &s.u[0]},
+            {"u_y", &s.u[1]},
+            {"u_z", &s.u[2]},
+            {"preconditioner_a_x", &s.preconditioner_a[0]},
+            {"preconditioner_a_y", &s.preconditioner_a[1]},
+            {"preconditioner_a_z", &s.preconditioner_a[2]}};
+}
+} // namespace
+
+std::vector<std::pair<std::string, grid::Field*>> named_fields(GasState& s) {
+    return fields_of<GasState, grid::Field>(s);
+}
+std::vector<std::pair<std::string, const grid::Field*>> named_fields(const GasState& s) {
+    return fields_of<const GasState, const grid::Field>(s);
+}
+
 GasState make_gas_state(const grid::Layout& layout, double density, double eps_f, double pressure) {
     using grid::Field;
     using grid::Stagger;

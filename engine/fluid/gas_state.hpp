@@ -10,6 +10,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pyrobed::fluid {
@@ -36,6 +37,11 @@ struct GasState {
     double time = 0.0;
     long long step = 0;
 };
+
+/// Every field of the state (the scalars aside) with its checkpoint name, in one fixed order:
+/// checkpoints and the moves between layouts iterate this list.
+std::vector<std::pair<std::string, grid::Field*>> named_fields(GasState& s);
+std::vector<std::pair<std::string, const grid::Field*>> named_fields(const GasState& s);
 
 /// A state on `layout`: ε_f = eps_f (both levels), ρ_f = density, p = pressure, u = 0.
 GasState make_gas_state(const grid::Layout& layout, double density, double eps_f = 1.0,

@@ -120,28 +120,10 @@ void GasPhase::take_state(const GasPhase& old) {
     for (const auto& sc : a.scalars)
         b.scalars.push_back({sc.name, grid::Field(m_layout, grid::Stagger::cell),
                              grid::Field(m_layout, grid::Stagger::cell)});
-    std::vector<const grid::Field*> from{&a.eps_f,
-                                         &a.eps_f_prev,
-                                         &a.rho_f,
-                                         &a.rho_f_prev,
-                                         &a.p,
-                                         &a.u[0],
-                                         &a.u[1],
-                                         &a.u[2],
-                                         &a.preconditioner_a[0],
-                                         &a.preconditioner_a[1],
-                                         &a.preconditioner_a[2]};
-    std::vector<grid::Field*> to{&b.eps_f,
-                                 &b.eps_f_prev,
-                                 &b.rho_f,
-                                 &b.rho_f_prev,
-                                 &b.p,
-                                 &b.u[0],
-                                 &b.u[1],
-                                 &b.u[2],
-                                 &b.preconditioner_a[0],
-                                 &b.preconditioner_a[1],
-                                 &b.preconditioner_a[2]};
+    std::vector<const grid::Field*> from;
+    std::vector<grid::Field*> to;
+    for (const auto& [name, f] : fluid::named_fields(a)) from.push_back(f);
+    for (const auto& [name, f] : fluid::named_fields(b)) to.push_back(f);
     for (std::size_t q = 0; q < a.scalars.size(); ++q) {
         from.push_back(&a.scalars[q].value);
         from.push_back(&a.scalars[q].previous);
