@@ -220,15 +220,20 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     k_cell.fill(0.0);
     for (auto& f : s_cell) f.fill(0.0);
     // deposit_scalar() of Σ K and deposit_vector() of Σ K v fused into one pass over the
-    // stencils (the same products and sums in the same order)
+    // stencils (the same products and sums in the same order); the same pass sums the mean
+    // drag, Σ K (u_f − v) = u_f Σ K − Σ K v (u_f is frozen over the sub-steps), and restarts
+    // the particles' sums
     const CellWindow wc = window_of(k_cell);
     double* kc = k_cell.data();
     double* sc[3] = {s_cell[0].data(), s_cell[1].data(), s_cell[2].data()};
+    m_mean_drag = {};
     for (std::size_t i = 0; i < n; ++i) {
         const auto k = wc.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
-        const double kv = w * p.drag_coefficient_sum[i];
-        const Vec3 mv = w * p.drag_momentum_sum[i];
+        const double K = p.drag_coefficient_sum[i];
+        const Vec3 Kv = p.drag_momentum_sum[i];
+        const double kv = w * K;
+        const Vec3 mv = w * Kv;
         for (std::size_t j = 0; j < 8; ++j) {
             const std::ptrdiff_t c = k[j];
             kc[c] += W[j] * kv;
@@ -236,16 +241,10 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
             sc[1][c] += W[j] * mv.y;
             sc[2][c] += W[j] * mv.z;
         }
+        m_mean_drag += (1.0 / m_substeps) * (K * p.gas_velocity[i] - Kv);
+        p.drag_coefficient_sum[i] = 0.0;
+        p.drag_momentum_sum[i] = Vec3{};
     }
-    // Σ K (u_f − v) = u_f Σ K − Σ K v: u_f is frozen over the sub-steps
-    m_mean_drag = {};
-    for (std::size_t i = 0; i < n; ++i)
-        m_mean_drag += (1.0 / m_substeps) *
-                       (p.drag_coefficient_sum[i] * p.gas_velocity[i] - p.drag_momentum_sum[i]);
-    std::fill(p.drag_coefficient_sum.begin(),
-              p.drag_coefficient_sum.begin() + static_cast<std::ptrdiff_t>(n), 0.0);
-    std::fill(p.drag_momentum_sum.begin(),
-              p.drag_momentum_sum.begin() + static_cast<std::ptrdiff_t>(n), Vec3{});
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
