@@ -370,8 +370,8 @@ def main():
                 else:
                     r["particles"] = summary.get("particles")
                     r["pyrobed_pps"] = float(summary["pps"])
-                    if summary.get("steps") != args.steps or summary.get("ranks") != ranks:
-                        err(f"WARNING: pyrobed summary says steps={summary.get('steps')} "
+                    if summary.get("steps_run") != args.steps or summary.get("ranks") != ranks:
+                        err(f"WARNING: pyrobed summary says steps={summary.get('steps_run')} "
                             f"ranks={summary.get('ranks')}, asked for {args.steps}, {ranks}")
                         failed = True
                     err(f"pyrobed: loop {summary['loop_seconds']} s, "
