@@ -38,6 +38,66 @@ inline std::size_t ud(int d) {
     return static_cast<std::size_t>(d);
 }
 
+/// Calls op(ghost, mirror, c) for every entry c of box (on f's storage): ghost is c's flat
+/// index, mirror the flat index of the entry with coordinate mirror_of(c[e]) along e (the
+/// other two the same). Flat offsets along rows of x: the ghost layers of a 4-cell-wide bed
+/// hold as many entries as its interior.
+template <class MirrorOf, class Op>
+void for_each_ghost(const Field& f, const CellBox& box, int e, MirrorOf mirror_of, Op op) {
+    const auto st = static_cast<std::ptrdiff_t>(f.stride(e));
+    for (int k = box.lo[2]; k < box.hi[2]; ++k)
+        for (int j = box.lo[1]; j < box.hi[1]; ++j) {
+            auto b = static_cast<std::ptrdiff_t>(f.index(box.lo[0], j, k));
+            for (int i = box.lo[0]; i < box.hi[0]; ++i, ++b) {
+                const Index3 c{i, j, k};
+                const int g = c[ud(e)];
+                op(b, b + (mirror_of(g) - g) * st, c);
+            }
+        }
+}
+
+/// The discrete continuity of every owned cell c: r = (ε ρ − ε_prev ρ_prev)/Δt
+/// + Σ_d (F(c + e_d) − F(c))/h_d − R(c), with the face mass flux F = ρ_face ε_face u on the
+/// faces of u (ρ_face, ε_face: the means of the two cells); use(c, flat index of c, r). Flat
+/// offsets along rows of x; the same arithmetic, term by term, as the textbook form.
+template <class Use>
+void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const Field* source,
+                         double inv_dt, const std::array<double, 3>& h, Use use) {
+    const Field& eps = s.eps_f;
+    PYROBED_VERIFY(same_storage(eps, s.rho_f) && same_storage(eps, s.eps_f_prev) &&
+                       same_storage(eps, s.rho_f_prev) && (!source || same_storage(eps, *source)),
+                   "gas continuity: cell fields on different storage");
+    const double *E = eps.data(), *R = s.rho_f.data();
+    const double *Ep = s.eps_f_prev.data(), *Rp = s.rho_f_prev.data();
+    const double* M = source ? source->data() : nullptr;
+    std::array<std::ptrdiff_t, 3> cs{}, fs{};
+    for (int d = 0; d < 3; ++d) {
+        cs[ud(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
+        fs[ud(d)] = static_cast<std::ptrdiff_t>(u[ud(d)].stride(d));
+    }
+    const CellBox& box = eps.owned();
+    for (int k = box.lo[2]; k < box.hi[2]; ++k)
+        for (int j = box.lo[1]; j < box.hi[1]; ++j) {
+            const auto c0 = static_cast<std::ptrdiff_t>(eps.index(box.lo[0], j, k));
+            std::array<const double*, 3> U0{};
+            for (int d = 0; d < 3; ++d)
+                U0[ud(d)] = u[ud(d)].data() + u[ud(d)].index(box.lo[0], j, k);
+            for (int i = box.lo[0]; i < box.hi[0]; ++i) {
+                const std::ptrdiff_t di = i - box.lo[0], c = c0 + di;
+                double r = (E[c] * R[c] - Ep[c] * Rp[c]) * inv_dt;
+                for (int d = 0; d < 3; ++d) {
+                    const std::ptrdiff_t sd = cs[ud(d)];
+                    const double* U = U0[ud(d)] + di;
+                    r += (0.5 * (R[c] + R[c + sd]) * (0.5 * (E[c] + E[c + sd])) * U[fs[ud(d)]] -
+                          0.5 * (R[c - sd] + R[c]) * (0.5 * (E[c - sd] + E[c])) * U[0]) /
+                         h[ud(d)];
+                }
+                if (M) r -= M[c];
+                use(Index3{i, j, k}, c, r);
+            }
+        }
+}
+
 /// Value at the face between b and c (a left of b, d right of c) for a flux phi along +axis:
 /// the upwind value, plus for van Leer the limited correction ½ ψ(r) (down - up),
 /// r = (up - far)/(down - up), ψ = (r + |r|)/(1 + |r|) (TVD, ψ = 0 at extrema).
@@ -145,29 +205,31 @@ GasState GasSolver::make_state(double eps_f, double pressure) const {
 
 void GasSolver::mirror_cell(Field& f, bool pressure, double offset) const {
     const auto& n = m_layout.geometry().n;
+    double* F = f.data();
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
             if (!f.layout().at_wall(e, side)) continue;
             const GasFaceBc& bc = m_bc.at(e, side);
             const bool dirichlet = pressure && bc.type == GasBcType::pressure_outlet;
+            const double twice_b = 2.0 * (bc.pressure - offset);
             CellBox box = f.allocated();
             const int ne = n[ud(e)];
             if (side < 0)
                 box.hi[ud(e)] = 0;
             else
                 box.lo[ud(e)] = ne;
-            Field::for_each(box, [&](int i, int j, int k) {
-                Index3 gc{i, j, k};
-                Index3 mc = gc;
-                mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
-                f(gc) = dirichlet ? 2.0 * (bc.pressure - offset) - f(mc) : f(mc);
-            });
+            for_each_ghost(
+                f, box, e, [&](int g) { return mirrored_index(g, side, ne); },
+                [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3&) {
+                    F[gc] = dirichlet ? twice_b - F[mc] : F[mc];
+                });
         }
 }
 
 void GasSolver::mirror_face(Field& f) const {
     const auto& n = m_layout.geometry().n;
     const int d = f.normal_axis();
+    double* F = f.data();
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
             if (!f.layout().at_wall(e, side)) continue;
@@ -180,14 +242,15 @@ void GasSolver::mirror_face(Field& f) const {
                     box.hi[ud(e)] = 0;
                 else
                     box.lo[ud(e)] = ne + 1;
-                Field::for_each(box, [&](int i, int j, int k) {
-                    Index3 gc{i, j, k};
-                    Index3 wc = gc, mc = gc;
-                    wc[ud(e)] = fw;
-                    mc[ud(e)] = 2 * fw - gc[ud(e)];
-                    // outlet: zero normal gradient; walls and inlets: odd about the wall value
-                    f(gc) = type == GasBcType::pressure_outlet ? f(wc) : 2.0 * f(wc) - f(mc);
-                });
+                const auto st = static_cast<std::ptrdiff_t>(f.stride(e));
+                const bool outlet = type == GasBcType::pressure_outlet;
+                for_each_ghost(
+                    f, box, e, [&](int g) { return 2 * fw - g; },
+                    [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3& c) {
+                        const double wall = F[gc + (fw - c[ud(e)]) * st];
+                        // outlet: zero normal gradient; walls and inlets: odd about the wall
+                        F[gc] = outlet ? wall : 2.0 * wall - F[mc];
+                    });
             } else { // tangential component: ghost cells beyond the wall
                 const bool odd =
                     type == GasBcType::no_slip_wall || type == GasBcType::velocity_inlet;
@@ -196,12 +259,11 @@ void GasSolver::mirror_face(Field& f) const {
                     box.hi[ud(e)] = 0;
                 else
                     box.lo[ud(e)] = ne;
-                Field::for_each(box, [&](int i, int j, int k) {
-                    Index3 gc{i, j, k};
-                    Index3 mc = gc;
-                    mc[ud(e)] = mirrored_index(gc[ud(e)], side, ne);
-                    f(gc) = odd || (patches && on_patch(e, side, d, gc)) ? -f(mc) : f(mc);
-                });
+                for_each_ghost(
+                    f, box, e, [&](int g) { return mirrored_index(g, side, ne); },
+                    [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3& c) {
+                        F[gc] = odd || (patches && on_patch(e, side, d, c)) ? -F[mc] : F[mc];
+                    });
             }
         }
 }
@@ -458,19 +520,10 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
 
     // Pressure equation: ∇·(a∇p) = ∇·(ρ ε u*) + ∂(ερ)/∂t − R_f.
     const double inv_dt = 1.0 / dt;
-    Field::for_each(m_rhs.owned(), [&](int i, int j, int k) {
-        const Index3 c{i, j, k};
-        double r = (eps(c) * rho(c) - s.eps_f_prev(c) * s.rho_f_prev(c)) * inv_dt;
-        for (int d = 0; d < 3; ++d) {
-            const Field& us = m_ustar[ud(d)];
-            const Index3 cu = sh(c, d, 1);
-            r += (favg(rho, cu, d) * favg(eps, cu, d) * us(cu) -
-                  favg(rho, c, d) * favg(eps, c, d) * us(c)) /
-                 h[ud(d)];
-        }
-        if (in.mass_source) r -= (*in.mass_source)(c);
-        m_rhs(c) = r;
-    });
+    PYROBED_VERIFY(same_storage(m_rhs, eps), "gas predictor: rhs on other storage");
+    double* rhs = m_rhs.data();
+    for_each_continuity(s, m_ustar, in.mass_source, inv_dt, h,
+                        [&](const Index3&, std::ptrdiff_t c, double r) { rhs[c] = r; });
 }
 
 PressureSolveResult GasSolver::project(GasState& s) {
@@ -529,19 +582,13 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
 
     // Diagnostics: the discrete continuity residual and the net outflow.
     double worst = 0.0;
-    Field::for_each(m_rhs.owned(), [&](int i, int j, int k) {
-        const Index3 c{i, j, k};
-        double r = (eps(c) * rho(c) - s.eps_f_prev(c) * s.rho_f_prev(c)) * inv_dt;
-        for (int d = 0; d < 3; ++d) {
-            const Field& u = s.u[ud(d)];
-            const Index3 cu = sh(c, d, 1);
-            r += (favg(rho, cu, d) * favg(eps, cu, d) * u(cu) -
-                  favg(rho, c, d) * favg(eps, c, d) * u(c)) /
-                 h[ud(d)];
-        }
-        if (in.mass_source) r -= (*in.mass_source)(c);
-        worst = std::max(worst, std::abs(r) * dt / (eps(c) * rho(c)));
-    });
+    {
+        const double *E = eps.data(), *R = rho.data();
+        for_each_continuity(s, s.u, in.mass_source, inv_dt, h,
+                            [&](const Index3&, std::ptrdiff_t c, double r) {
+                                worst = std::max(worst, std::abs(r) * dt / (E[c] * R[c]));
+                            });
+    }
     double outflow = 0.0;
     for (int d = 0; d < 3; ++d)
         for (int side : {-1, +1}) {
