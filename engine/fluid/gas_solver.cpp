@@ -393,23 +393,30 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
     const Field& rho = s.rho_f;
-    auto favg = [](const Field& f, const Index3& c, int d) {
-        return 0.5 * (f(sh(c, d, -1)) + f(c));
-    };
 
     // Mass fluxes of the previous step, G = (ρ ε)_face u^n, on every stored face with both
     // cells stored (the convecting fluxes of the momentum control volumes).
+    PYROBED_VERIFY(same_storage(s.rho_f_prev, s.eps_f_prev), "gas predictor: ρ, ε storage");
     for (int d = 0; d < 3; ++d) {
+        PYROBED_VERIFY(same_storage(s.u[ud(d)], m_mass_flux[ud(d)]),
+                       "gas predictor: mass flux storage");
         Field& G = m_mass_flux[ud(d)];
         const Field& u = s.u[ud(d)];
         G.fill(0.0);
         CellBox b = G.allocated();
         b.lo[ud(d)] += 1;
         b.hi[ud(d)] -= 1;
-        Field::for_each(b, [&](int i, int j, int k) {
-            const Index3 c{i, j, k};
-            G(c) = favg(s.rho_f_prev, c, d) * favg(s.eps_f_prev, c, d) * u(c);
-        });
+        // flat offsets along rows: G shares u's storage, ρ and ε the cells' (checked below)
+        const double *R = s.rho_f_prev.data(), *E = s.eps_f_prev.data(), *U = u.data();
+        double* Gd = G.data();
+        const auto cd = static_cast<std::ptrdiff_t>(s.eps_f_prev.stride(d));
+        for (int k = b.lo[2]; k < b.hi[2]; ++k)
+            for (int j = b.lo[1]; j < b.hi[1]; ++j) {
+                auto f = static_cast<std::ptrdiff_t>(G.index(b.lo[0], j, k));
+                auto c = static_cast<std::ptrdiff_t>(s.eps_f_prev.index(b.lo[0], j, k));
+                for (int i = b.lo[0]; i < b.hi[0]; ++i, ++f, ++c)
+                    Gd[f] = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c])) * U[f];
+            }
     }
 
     auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
@@ -571,12 +578,25 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
         const Field& us = m_ustar[ud(d)];
         const Field& a = m_coef[ud(d)];
         const double dxd = h[ud(d)];
-        Field::for_each(u.owned(), [&](int i, int j, int k) {
-            const Index3 c{i, j, k};
-            if (fixed_face(d, c)) return;
-            const double m = favg(rho, c, d) * favg(eps, c, d);
-            u(c) = us(c) - a(c) / m * (m_p_gauge(c) - m_p_gauge(sh(c, d, -1))) / dxd;
-        });
+        PYROBED_VERIFY(same_storage(u, us) && same_storage(u, a) && same_storage(eps, rho) &&
+                           same_storage(eps, m_p_gauge),
+                       "gas corrector: fields of one stagger on different storage");
+        // flat offsets along rows (the cell below face c is one stride down)
+        const double *US = us.data(), *A = a.data(), *R = rho.data(), *E = eps.data();
+        const double* P = m_p_gauge.data();
+        double* U = u.data();
+        const auto cd = static_cast<std::ptrdiff_t>(eps.stride(d));
+        const CellBox& box = u.owned();
+        for (int k = box.lo[2]; k < box.hi[2]; ++k)
+            for (int j = box.lo[1]; j < box.hi[1]; ++j) {
+                auto f = static_cast<std::ptrdiff_t>(u.index(box.lo[0], j, k));
+                auto c = static_cast<std::ptrdiff_t>(eps.index(box.lo[0], j, k));
+                for (int i = box.lo[0]; i < box.hi[0]; ++i, ++f, ++c) {
+                    if (fixed_face(d, Index3{i, j, k})) continue;
+                    const double m = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c]));
+                    U[f] = US[f] - A[f] / m * (P[c] - P[c - cd]) / dxd;
+                }
+            }
     }
     apply_velocity_bcs(s);
 
