@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <mpi.h>
 
 namespace pyrobed::grid {
 
@@ -16,6 +17,15 @@ CellBox intersect(const CellBox& a, const CellBox& b) {
         c.hi[d] = std::max(c.lo[d], std::min(a.hi[d], b.hi[d]));
     }
     return c;
+}
+
+/// Calls row(first entry of f in the row, length) for every x-row of box b (b inside f's
+/// allocation; an empty box has none).
+template <class F, class Row> void for_each_row(F& f, const CellBox& b, Row row) {
+    if (b.cells() == 0) return;
+    for (int k = b.lo[2]; k < b.hi[2]; ++k)
+        for (int j = b.lo[1]; j < b.hi[1]; ++j)
+            row(f.data() + f.index(b.lo[0], j, k), static_cast<std::size_t>(b.extent(0)));
 }
 
 } // namespace
@@ -49,14 +59,38 @@ void redistribute(const std::vector<const Field*>& from, const std::vector<Field
         for (std::size_t d = 0; d < 3; ++d) b.lo[d] = all[o + d], b.hi[d] = all[o + 3 + d];
         return b;
     };
+    // this rank's own part is copied directly, the rest goes through one MPI_Alltoallv; both
+    // copy whole x-rows
+    int me = 0;
+    MPI_Comm_rank(comm, &me);
+    const auto self = static_cast<std::size_t>(me);
+    for (std::size_t q = 0; q < nf; ++q) {
+        const CellBox b = intersect(from[q]->owned(), to[q]->owned());
+        if (b.cells() == 0) continue;
+        const Field& src = *from[q];
+        Field& dst = *to[q];
+        for (int k = b.lo[2]; k < b.hi[2]; ++k)
+            for (int j = b.lo[1]; j < b.hi[1]; ++j) {
+                const double* in = src.data() + src.index(b.lo[0], j, k);
+                std::copy(in, in + b.extent(0), dst.data() + dst.index(b.lo[0], j, k));
+            }
+    }
     std::vector<int> send_count(ranks, 0), recv_count(ranks, 0), send_off(ranks + 1, 0),
         recv_off(ranks + 1, 0);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < ranks; ++r)
+        for (std::size_t q = 0; q < nf; ++q)
+            if (r != self)
+                total +=
+                    static_cast<std::size_t>(intersect(from[q]->owned(), box(r, q, true)).cells());
     std::vector<double> send;
+    send.reserve(total);
     for (std::size_t r = 0; r < ranks; ++r) {
         for (std::size_t q = 0; q < nf; ++q) {
-            const Field& f = *from[q];
-            Field::for_each(intersect(f.owned(), box(r, q, true)),
-                            [&](int i, int j, int k) { send.push_back(f(i, j, k)); });
+            if (r == self) continue;
+            for_each_row(
+                *from[q], intersect(from[q]->owned(), box(r, q, true)),
+                [&](const double* row, std::size_t n) { send.insert(send.end(), row, row + n); });
             recv_count[r] += static_cast<int>(intersect(box(r, q, false), to[q]->owned()).cells());
         }
         send_off[r + 1] = static_cast<int>(send.size());
@@ -67,12 +101,14 @@ void redistribute(const std::vector<const Field*>& from, const std::vector<Field
     MPI_Alltoallv(send.data(), send_count.data(), send_off.data(), MPI_DOUBLE, recv.data(),
                   recv_count.data(), recv_off.data(), MPI_DOUBLE, comm);
     for (std::size_t r = 0; r < ranks; ++r) {
-        std::size_t at = static_cast<std::size_t>(recv_off[r]);
-        for (std::size_t q = 0; q < nf; ++q) {
-            Field& f = *to[q];
-            Field::for_each(intersect(box(r, q, false), f.owned()),
-                            [&](int i, int j, int k) { f(i, j, k) = recv[at++]; });
-        }
+        if (r == self) continue;
+        const double* at = recv.data() + recv_off[r];
+        for (std::size_t q = 0; q < nf; ++q)
+            for_each_row(*to[q], intersect(box(r, q, false), to[q]->owned()),
+                         [&](double* row, std::size_t n) {
+                             std::copy(at, at + n, row);
+                             at += n;
+                         });
     }
 }
 
