@@ -212,7 +212,7 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
 
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
                                            std::array<grid::Field, 3>& K_face,
-                                           std::array<grid::Field, 3>& S_face) {
+                                           std::array<grid::Field, 3>& S_face, grid::Field* eps_s) {
     const std::size_t n = m_splits.size();
     const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
     grid::Field& k_cell = m_k_cell;
@@ -227,9 +227,23 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     double* kc = k_cell.data();
     double* sc[3] = {s_cell[0].data(), s_cell[1].data(), s_cell[2].data()};
     m_mean_drag = {};
+    // with eps_s: deposit_solid_fraction() in the same pass (its stencils are these)
+    double* es = nullptr;
+    const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
+    if (eps_s) {
+        PYROBED_VERIFY(eps_s->allocated().lo == k_cell.allocated().lo &&
+                           eps_s->allocated().hi == k_cell.allocated().hi,
+                       "deposit_exchange: eps_s is not a cell field of the coupling's layout");
+        eps_s->fill(0.0);
+        es = eps_s->data();
+    }
     for (std::size_t i = 0; i < n; ++i) {
         const auto k = wc.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
+        if (es) {
+            const double q = sphere_volume(p.radius[i]) * inv_cell;
+            for (std::size_t j = 0; j < 8; ++j) es[k[j]] += W[j] * q;
+        }
         const double K = p.drag_coefficient_sum[i];
         const Vec3 Kv = p.drag_momentum_sum[i];
         const double kv = w * K;
@@ -245,6 +259,7 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
         p.drag_coefficient_sum[i] = 0.0;
         p.drag_momentum_sum[i] = Vec3{};
     }
+    if (eps_s) grid::reverse_sum(*eps_s), grid::exchange(*eps_s);
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);

@@ -45,8 +45,10 @@ public:
     /// Sub-step averages to faces: K_face[d], S_face[d] (normal to axis d; zeroed first; owned
     /// and ghost entries valid on return); the particles' sums restart at zero. Cell values
     /// are split half to each of the cell's two faces, so Σ faces = Σ cells = Σ particles.
+    /// With eps_s, also deposit_solid_fraction() into it in the same pass over the stencils
+    /// (the same sums in the same order).
     void deposit_exchange(particles::ParticleStore& p, std::array<grid::Field, 3>& K_face,
-                          std::array<grid::Field, 3>& S_face);
+                          std::array<grid::Field, 3>& S_face, grid::Field* eps_s = nullptr);
 
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the

@@ -76,6 +76,10 @@ void GasPhase::apply_ramps() {
 void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
     m_coupling.map(p);
     m_coupling.deposit_solid_fraction(p, m_eps_s);
+    set_gas_fraction();
+}
+
+void GasPhase::set_gas_fraction() {
     grid::Field& eps_f = m_shared ? m_state.eps_f : m_eps_f_c;
     grid::Field::for_each(m_coupling_layout.owned_cells(), [&](int i, int j, int k) {
         const double eps = 1.0 - m_eps_s(i, j, k);
@@ -150,8 +154,11 @@ double GasPhase::pressure_drop(int d) const {
 }
 
 void GasPhase::receive_particles(particles::ParticleStore& p) {
-    update_volume_fraction(p);                // stencils and ε_f at the new positions
-    m_coupling.deposit_exchange(p, m_k, m_s); // averages of the sub-steps just done
+    // stencils at the new positions; ε_s and the averages of the sub-steps just done in one
+    // pass over them; ε_f
+    m_coupling.map(p);
+    m_coupling.deposit_exchange(p, m_k, m_s, &m_eps_s);
+    set_gas_fraction();
     to_gas_blocks();
     apply_ramps();
 }

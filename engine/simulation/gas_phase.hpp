@@ -64,7 +64,10 @@ public:
     bool shares_blocks() const { return m_shared; }
 
 private:
+    /// map() and deposit_solid_fraction() of the particles, then set_gas_fraction() (start-up).
     void update_volume_fraction(const particles::ParticleStore& p);
+    /// ε_f = 1 − ε_s on the owned cells (NumericalError where the particles fill a cell).
+    void set_gas_fraction();
     /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
     /// MPI_Alltoallv; nothing when the blocks are shared).
     void to_gas_blocks();

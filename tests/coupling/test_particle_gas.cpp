@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace pyrobed;
@@ -126,8 +127,30 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                                   grid::Field(layout, grid::Stagger::face_z)},
         sf{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
            grid::Field(layout, grid::Stagger::face_z)};
+    const auto k_sums = p.drag_coefficient_sum;
+    const auto kv_sums = p.drag_momentum_sum;
     cpl.deposit_exchange(p, kf, sf);
     const Vec3 drag = cpl.mean_drag();
+    CHECK(p.drag_coefficient_sum[0] == 0.0); // the sums restart
+
+    // 3b. the same deposit with ε_s in the same pass: every field bit for bit the same as the
+    // separate deposits (the same products and sums in the same order)
+    p.drag_coefficient_sum = k_sums;
+    p.drag_momentum_sum = kv_sums;
+    std::array<grid::Field, 3> kf2{grid::Field(layout, grid::Stagger::face_x),
+                                   grid::Field(layout, grid::Stagger::face_y),
+                                   grid::Field(layout, grid::Stagger::face_z)},
+        sf2{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
+            grid::Field(layout, grid::Stagger::face_z)};
+    grid::Field eps_s2(layout, grid::Stagger::cell, 7.0); // overwritten
+    cpl.deposit_exchange(p, kf2, sf2, &eps_s2);
+    const auto same = [](const grid::Field& a, const grid::Field& b) {
+        return std::equal(a.data(), a.data() + a.size(), b.data());
+    };
+    CHECK(same(eps_s, eps_s2));
+    for (std::size_t d = 0; d < 3; ++d) CHECK((same(kf[d], kf2[d]) && same(sf[d], sf2[d])));
+    const Vec3 drag2 = cpl.mean_drag();
+    CHECK((drag2.x == drag.x && drag2.y == drag.y && drag2.z == drag.z));
     for (int d = 0; d < 3; ++d) {
         double gas = 0;
         const auto ud = static_cast<std::size_t>(d);
