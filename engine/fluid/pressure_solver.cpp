@@ -257,15 +257,19 @@ void PressureSolver::set_up_solvers() {
     HYPRE_StructPFMGSetMaxIter(m->pfmg, 1); // one V-cycle per PCG iteration
     HYPRE_StructPFMGSetTol(m->pfmg, 0.0);
     HYPRE_StructPFMGSetZeroGuess(m->pfmg);
-    // Galerkin coarse operators (RAP type 0) with weighted Jacobi smoothing (relax type 1):
-    // with a symmetric smoother and A_c = R A P the V-cycle is an SPD preconditioner on any
-    // grid. Not red-black Gauss-Seidel (relax types 2, 3): hypre's PFMG setup then silently
-    // replaces SetRAPType by its non-Galerkin (ParFlow) coarse operators, and that V-cycle is
-    // not a usable PCG preconditioner once a periodic axis is coarsened to 1 cell while
-    // another still has several (8 x 8 x 16 or 4 x 4 x 24 periodic in x, y, Dirichlet top: PCG
-    // stagnated at 5e-2 / 2e-7 in 300 iterations or broke down after 2; docs/grid.md).
+    // With a periodic axis: Galerkin coarse operators (RAP type 0) with weighted Jacobi
+    // smoothing (relax type 1); with a symmetric smoother and A_c = R A P the V-cycle is an
+    // SPD preconditioner on any grid. Without one: symmetric red-black Gauss-Seidel (relax
+    // type 2), for which hypre's PFMG setup silently takes its non-Galerkin (ParFlow) coarse
+    // operators. That V-cycle is not a usable PCG preconditioner once a periodic axis is
+    // coarsened to 1 cell while another still has several (8 x 8 x 16 or 4 x 4 x 24 periodic
+    // in x, y, Dirichlet top: PCG stagnated at 5e-2 / 2e-7 in 300 iterations or broke down
+    // after 2; docs/grid.md), but converges on walled grids, in about one more iteration at
+    // less cost per V-cycle (paper bed: -7 % of the pressure task at 1 rank, -14 % at 2).
+    const bool any_periodic =
+        m->layout.periodic()[0] || m->layout.periodic()[1] || m->layout.periodic()[2];
     HYPRE_StructPFMGSetRAPType(m->pfmg, 0);
-    HYPRE_StructPFMGSetRelaxType(m->pfmg, 1);
+    HYPRE_StructPFMGSetRelaxType(m->pfmg, any_periodic ? 1 : 2);
     HYPRE_StructPFMGSetNumPreRelax(m->pfmg, m->params.pfmg_relax_sweeps);
     HYPRE_StructPFMGSetNumPostRelax(m->pfmg, m->params.pfmg_relax_sweeps);
     HYPRE_StructPCGSetPrecond(m->pcg, HYPRE_StructPFMGSolve, HYPRE_StructPFMGSetup, m->pfmg);

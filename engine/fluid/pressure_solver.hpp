@@ -8,7 +8,8 @@
 // Boundaries per domain face: Neumann (zero normal gradient: the boundary face has no flux),
 // Dirichlet (p = value on the face, ghost p_g = 2 value - p_i) or periodic (must match the
 // layout). The matrix of -∇·(a∇) is symmetric positive (semi-)definite: hypre Struct, PCG
-// preconditioned by one PFMG V-cycle (Galerkin coarse operators, weighted Jacobi). Without any
+// preconditioned by one PFMG V-cycle (with a periodic axis: Galerkin coarse operators, weighted
+// Jacobi; without: red-black Gauss-Seidel, docs/grid.md). Without any
 // Dirichlet face the problem is singular: the mean of rhs is removed first (reported as
 // rhs_mean_removed, the discrete incompatibility, e.g. a gas mass imbalance in a closed box), one
 // cell is pinned (cell (0,0,0) gets a doubled diagonal: with a mean-free rhs this selects the
@@ -34,7 +35,7 @@ using PressureBcs = std::array<std::array<PressureBc, 2>, 3>;
 struct PressureSolverParams {
     double tolerance = 1e-8; // PCG stops when ||r||_2 / ||b||_2 < tolerance
     int max_iterations = 200;
-    int pfmg_relax_sweeps = 1; // pre- and post-smoothing sweeps (weighted Jacobi)
+    int pfmg_relax_sweeps = 1; // pre- and post-smoothing sweeps
     // Fluid steps between set-ups of the PFMG hierarchy (GasSolver::project()); in between the
     // matrix is updated and PCG keeps the preconditioner of the last set-up (1: every step)
     int preconditioner_every = 1;
