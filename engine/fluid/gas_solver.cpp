@@ -58,7 +58,7 @@ void for_each_ghost(const Field& f, const CellBox& box, int e, MirrorOf mirror_o
 
 /// The discrete continuity of every owned cell c: r = (ε ρ − ε_prev ρ_prev)/Δt
 /// + Σ_d (F(c + e_d) − F(c))/h_d − R(c), with the face mass flux F = ρ_face ε_face u on the
-/// faces of u (ρ_face, ε_face: the means of the two cells); use(c, flat index of c, r). Flat
+/// faces of u (ρ_face, ε_face: the means of the two cells); use(flat index of c, r). Flat
 /// offsets along rows of x; the same arithmetic, term by term, as the textbook form.
 template <class Use>
 void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const Field* source,
@@ -93,7 +93,7 @@ void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const
                          h[ud(d)];
                 }
                 if (M) r -= M[c];
-                use(Index3{i, j, k}, c, r);
+                use(c, r);
             }
         }
 }
@@ -530,7 +530,7 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     PYROBED_VERIFY(same_storage(m_rhs, eps), "gas predictor: rhs on other storage");
     double* rhs = m_rhs.data();
     for_each_continuity(s, m_ustar, in.mass_source, inv_dt, h,
-                        [&](const Index3&, std::ptrdiff_t c, double r) { rhs[c] = r; });
+                        [&](std::ptrdiff_t c, double r) { rhs[c] = r; });
 }
 
 PressureSolveResult GasSolver::project(GasState& s) {
@@ -604,10 +604,9 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     double worst = 0.0;
     {
         const double *E = eps.data(), *R = rho.data();
-        for_each_continuity(s, s.u, in.mass_source, inv_dt, h,
-                            [&](const Index3&, std::ptrdiff_t c, double r) {
-                                worst = std::max(worst, std::abs(r) * dt / (E[c] * R[c]));
-                            });
+        for_each_continuity(s, s.u, in.mass_source, inv_dt, h, [&](std::ptrdiff_t c, double r) {
+            worst = std::max(worst, std::abs(r) * dt / (E[c] * R[c]));
+        });
     }
     double outflow = 0.0;
     for (int d = 0; d < 3; ++d)
