@@ -85,14 +85,21 @@ std::string drain(int fd) {
 TEST_CASE("checkpoints survive SIGKILL at random moments", "[.crash]") {
     TempDir dir(MPI_COMM_SELF);
     std::mt19937 rng(20261212);
-    // Start-up of the helper (singleton MPI init) is ~0.1-0.3 s, one checkpoint ~0.05-0.1 s.
-    std::uniform_int_distribution<int> delay_ms(0, 700);
+    // Start-up of the helper (singleton MPI init) is ~0.1-0.3 s, one checkpoint ~0.05-0.1 s on
+    // an idle machine. Kills land in [0, max_delay]; until a helper has committed a checkpoint
+    // (a slow or busy machine) the window widens by a quarter per trial, so that the trials
+    // cover the writes after a first checkpoint on any machine: 25 trials, and more (up to 80)
+    // until at least 12 of them came after a first checkpoint.
+    int max_delay = 700; // ms
     bool committed_once = false;
-    int trials_after_commit = 0;
-    const int trials = 25;
+    int trials_after_commit = 0, trials = 0;
+    const int min_trials = 25, wanted_after_commit = 12, max_trials = 80;
     const auto start = std::chrono::steady_clock::now();
-    for (int trial = 0; trial < trials; ++trial) {
-        const int delay = delay_ms(rng);
+    for (;
+         trials < min_trials || (trials_after_commit < wanted_after_commit && trials < max_trials);
+         ++trials) {
+        const int trial = trials;
+        const int delay = std::uniform_int_distribution<int>(0, max_delay)(rng);
         Child child = start_writer(dir.path().string());
         std::this_thread::sleep_for(std::chrono::milliseconds(delay));
         ::kill(child.pid, SIGKILL);
@@ -117,12 +124,13 @@ TEST_CASE("checkpoints survive SIGKILL at random moments", "[.crash]") {
             REQUIRE(newest.found);
             CHECK(newest.found->step == files.front().step);
             CHECK(newest.skipped.empty());
+        } else {
+            max_delay += max_delay / 4;
         }
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    INFO(trials << " trials in " << seconds << " s");
+    INFO(trials << " trials in " << seconds << " s, kill window up to " << max_delay << " ms");
     CHECK(committed_once);
-    CHECK(trials_after_commit >= trials / 2);
-    CHECK(seconds < 30);
+    CHECK(trials_after_commit >= wanted_after_commit);
 }
