@@ -56,6 +56,18 @@ void for_each_ghost(const Field& f, const CellBox& box, int e, MirrorOf mirror_o
         }
 }
 
+/// Calls op(face, cell, c) for every entry c of box, with face and cell the flat indices of c
+/// on the storage of faces and of cells (x-rows, both advancing by one).
+template <class Op>
+void for_each_face_and_cell(const Field& faces, const Field& cells, const CellBox& box, Op op) {
+    for (int k = box.lo[2]; k < box.hi[2]; ++k)
+        for (int j = box.lo[1]; j < box.hi[1]; ++j) {
+            auto f = static_cast<std::ptrdiff_t>(faces.index(box.lo[0], j, k));
+            auto c = static_cast<std::ptrdiff_t>(cells.index(box.lo[0], j, k));
+            for (int i = box.lo[0]; i < box.hi[0]; ++i, ++f, ++c) op(f, c, Index3{i, j, k});
+        }
+}
+
 /// The discrete continuity of every owned cell c: r = (ε ρ − ε_prev ρ_prev)/Δt
 /// + Σ_d (F(c + e_d) − F(c))/h_d − R(c), with the face mass flux F = ρ_face ε_face u on the
 /// faces of u (ρ_face, ε_face: the means of the two cells); use(flat index of c, r). Flat
@@ -410,13 +422,10 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const double *R = s.rho_f_prev.data(), *E = s.eps_f_prev.data(), *U = u.data();
         double* Gd = G.data();
         const auto cd = static_cast<std::ptrdiff_t>(s.eps_f_prev.stride(d));
-        for (int k = b.lo[2]; k < b.hi[2]; ++k)
-            for (int j = b.lo[1]; j < b.hi[1]; ++j) {
-                auto f = static_cast<std::ptrdiff_t>(G.index(b.lo[0], j, k));
-                auto c = static_cast<std::ptrdiff_t>(s.eps_f_prev.index(b.lo[0], j, k));
-                for (int i = b.lo[0]; i < b.hi[0]; ++i, ++f, ++c)
-                    Gd[f] = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c])) * U[f];
-            }
+        for_each_face_and_cell(
+            G, s.eps_f_prev, b, [&](std::ptrdiff_t f, std::ptrdiff_t c, const Index3&) {
+                Gd[f] = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c])) * U[f];
+            });
     }
 
     auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
@@ -586,17 +595,12 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
         const double* P = m_p_gauge.data();
         double* U = u.data();
         const auto cd = static_cast<std::ptrdiff_t>(eps.stride(d));
-        const CellBox& box = u.owned();
-        for (int k = box.lo[2]; k < box.hi[2]; ++k)
-            for (int j = box.lo[1]; j < box.hi[1]; ++j) {
-                auto f = static_cast<std::ptrdiff_t>(u.index(box.lo[0], j, k));
-                auto c = static_cast<std::ptrdiff_t>(eps.index(box.lo[0], j, k));
-                for (int i = box.lo[0]; i < box.hi[0]; ++i, ++f, ++c) {
-                    if (fixed_face(d, Index3{i, j, k})) continue;
-                    const double m = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c]));
-                    U[f] = US[f] - A[f] / m * (P[c] - P[c - cd]) / dxd;
-                }
-            }
+        for_each_face_and_cell(
+            u, eps, u.owned(), [&](std::ptrdiff_t f, std::ptrdiff_t c, const Index3& q) {
+                if (fixed_face(d, q)) return;
+                const double m = 0.5 * (R[c - cd] + R[c]) * (0.5 * (E[c - cd] + E[c]));
+                U[f] = US[f] - A[f] / m * (P[c] - P[c - cd]) / dxd;
+            });
     }
     apply_velocity_bcs(s);
 

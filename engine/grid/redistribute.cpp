@@ -19,13 +19,11 @@ CellBox intersect(const CellBox& a, const CellBox& b) {
     return c;
 }
 
-/// Calls row(first entry of f in the row, length) for every x-row of box b (b inside f's
-/// allocation; an empty box has none).
-template <class F, class Row> void for_each_row(F& f, const CellBox& b, Row row) {
+/// Calls row(j, k, length) for every x-row (j, k) of box b (none for an empty box).
+template <class Row> void for_each_row(const CellBox& b, Row row) {
     if (b.cells() == 0) return;
     for (int k = b.lo[2]; k < b.hi[2]; ++k)
-        for (int j = b.lo[1]; j < b.hi[1]; ++j)
-            row(f.data() + f.index(b.lo[0], j, k), static_cast<std::size_t>(b.extent(0)));
+        for (int j = b.lo[1]; j < b.hi[1]; ++j) row(j, k, static_cast<std::size_t>(b.extent(0)));
 }
 
 } // namespace
@@ -66,14 +64,12 @@ void redistribute(const std::vector<const Field*>& from, const std::vector<Field
     const auto self = static_cast<std::size_t>(me);
     for (std::size_t q = 0; q < nf; ++q) {
         const CellBox b = intersect(from[q]->owned(), to[q]->owned());
-        if (b.cells() == 0) continue;
         const Field& src = *from[q];
         Field& dst = *to[q];
-        for (int k = b.lo[2]; k < b.hi[2]; ++k)
-            for (int j = b.lo[1]; j < b.hi[1]; ++j) {
-                const double* in = src.data() + src.index(b.lo[0], j, k);
-                std::copy(in, in + b.extent(0), dst.data() + dst.index(b.lo[0], j, k));
-            }
+        for_each_row(b, [&](int j, int k, std::size_t n) {
+            const double* in = src.data() + src.index(b.lo[0], j, k);
+            std::copy(in, in + n, dst.data() + dst.index(b.lo[0], j, k));
+        });
     }
     std::vector<int> send_count(ranks, 0), recv_count(ranks, 0), send_off(ranks + 1, 0),
         recv_off(ranks + 1, 0);
@@ -88,9 +84,12 @@ void redistribute(const std::vector<const Field*>& from, const std::vector<Field
     for (std::size_t r = 0; r < ranks; ++r) {
         for (std::size_t q = 0; q < nf; ++q) {
             if (r == self) continue;
-            for_each_row(
-                *from[q], intersect(from[q]->owned(), box(r, q, true)),
-                [&](const double* row, std::size_t n) { send.insert(send.end(), row, row + n); });
+            const Field& f = *from[q];
+            const CellBox b = intersect(f.owned(), box(r, q, true));
+            for_each_row(b, [&](int j, int k, std::size_t n) {
+                const double* row = f.data() + f.index(b.lo[0], j, k);
+                send.insert(send.end(), row, row + n);
+            });
             recv_count[r] += static_cast<int>(intersect(box(r, q, false), to[q]->owned()).cells());
         }
         send_off[r + 1] = static_cast<int>(send.size());
@@ -103,12 +102,14 @@ void redistribute(const std::vector<const Field*>& from, const std::vector<Field
     for (std::size_t r = 0; r < ranks; ++r) {
         if (r == self) continue;
         const double* at = recv.data() + recv_off[r];
-        for (std::size_t q = 0; q < nf; ++q)
-            for_each_row(*to[q], intersect(box(r, q, false), to[q]->owned()),
-                         [&](double* row, std::size_t n) {
-                             std::copy(at, at + n, row);
-                             at += n;
-                         });
+        for (std::size_t q = 0; q < nf; ++q) {
+            Field& f = *to[q];
+            const CellBox b = intersect(box(r, q, false), f.owned());
+            for_each_row(b, [&](int j, int k, std::size_t n) {
+                std::copy(at, at + n, f.data() + f.index(b.lo[0], j, k));
+                at += n;
+            });
+        }
     }
 }
 

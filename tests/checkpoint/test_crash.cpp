@@ -98,7 +98,6 @@ TEST_CASE("checkpoints survive SIGKILL at random moments", "[.crash]") {
     for (;
          trials < min_trials || (trials_after_commit < wanted_after_commit && trials < max_trials);
          ++trials) {
-        const int trial = trials;
         const int delay = std::uniform_int_distribution<int>(0, max_delay)(rng);
         Child child = start_writer(dir.path().string());
         std::this_thread::sleep_for(std::chrono::milliseconds(delay));
@@ -108,7 +107,7 @@ TEST_CASE("checkpoints survive SIGKILL at random moments", "[.crash]") {
         const std::string out = drain(child.out);
         ::close(child.out);
         if (out.find("committed") != std::string::npos) committed_once = true;
-        INFO("trial " << trial << ", killed after " << delay << " ms; helper said: " << out);
+        INFO("trial " << trials << ", killed after " << delay << " ms; helper said: " << out);
         CHECK((WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL));
 
         const std::vector<CheckpointFile> files = list_checkpoints(dir.path());
