@@ -1,6 +1,9 @@
 #include "service/simulation_state.hpp"
 
 #include "base/error.hpp"
+#include "base/log.hpp"
+
+#include <algorithm>
 
 #include <type_traits>
 #include <variant>
@@ -97,12 +100,34 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
     const std::size_t n = rows.count;
     p.resize(n);
     p.set_owned(n);
+    std::vector<std::string> defaulted;
     for (const auto& f : p.fields()) {
         if (!f.info.checkpointed) continue;
         const std::string name = "particles/" + f.info.name;
-        if (!r.exists(name))
-            throw checkpoint::CheckpointError(r.path() + ": dataset " + name +
-                                              " is missing (written by an older pyrobed?)");
+        if (!r.exists(name)) {
+            // a checkpoint written before the field existed (or by a scene without its module)
+            if (!f.info.restart_default)
+                throw checkpoint::CheckpointError(
+                    r.path() + ": has no particle field '" + f.info.name + "' (" + f.info.unit +
+                    ", declared by " + f.info.owner +
+                    "), which this scene needs and which has no meaningful default: the "
+                    "checkpoint was written by an older pyrobed or by a scene without " +
+                    f.info.owner + "; start a new run (pyrobed run) for this scene");
+            const double d = *f.info.restart_default;
+            std::visit(
+                [&](auto* vec) {
+                    using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                    if constexpr (std::is_same_v<T, Vec3>)
+                        std::fill(vec->begin(), vec->begin() + static_cast<std::ptrdiff_t>(n),
+                                  Vec3{d, d, d});
+                    else
+                        std::fill(vec->begin(), vec->begin() + static_cast<std::ptrdiff_t>(n),
+                                  static_cast<T>(d));
+                },
+                f.data);
+            defaulted.push_back(f.info.name);
+            continue;
+        }
         std::visit(
             [&](auto* vec) {
                 using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
@@ -116,6 +141,12 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
                 }
             },
             f.data);
+    }
+    if (!defaulted.empty() && ctx.sim_rank == 0) {
+        std::string names;
+        for (const auto& d : defaulted) names += (names.empty() ? "" : ", ") + d;
+        log::info("resume: " + r.path() + " predates the particle field(s) " + names +
+                  ": each starts at its declared default");
     }
     p.derive(0, n);
 

@@ -235,6 +235,7 @@ std::string unit_suffix(const Key& k) {
 std::string cell(std::string s);
 
 std::string default_cell(const Key& k) {
+    if (!k.required_condition.empty()) return "required when " + cell(k.required_condition);
     if (!k.default_toml) return "required";
     std::string r = "`";
     r += cell(*k.default_toml);
@@ -374,6 +375,11 @@ Key&& Key::when(std::string key, std::vector<std::string> values) && {
 
 Key&& Key::with_check(Check c) && {
     check = std::move(c);
+    return std::move(*this);
+}
+
+Key&& Key::required_when(std::string condition) && {
+    required_condition = std::move(condition);
     return std::move(*this);
 }
 
@@ -874,7 +880,7 @@ private:
             value(key, full, *v, anchor);
             return;
         }
-        if (!applicable || misspelled) return;
+        if (!applicable || misspelled || !key.required_condition.empty()) return;
         if (key.default_toml) {
             toml::table d = toml::parse("v = " + *key.default_toml);
             t.insert(key.name, *d.get("v")); // a copy: no source position

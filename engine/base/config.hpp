@@ -92,6 +92,11 @@ struct Key {
     Key&& when(std::string key, std::vector<std::string> values) &&;
     Key&& with_check(Check c) &&;
     Key&& with_range(std::string_view interval) &&; // e.g. for float3 components
+    /// The key may be absent as far as its section goes: it is required by a condition in
+    /// another section, which the case reader checks (e.g. a material's heat capacity "when
+    /// heat.model = \"particles\""); `condition` is shown in the docs.
+    Key&& required_when(std::string condition) &&;
+    std::string required_condition; // required_when(); empty: the usual rules
 };
 
 enum class SectionKind { table, array };    // [name] or [[name]]

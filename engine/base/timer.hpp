@@ -17,6 +17,7 @@ public:
     /// The table, formatted on every rank (collective over comm); total_seconds is the loop time.
     std::string report(MPI_Comm comm, double total_seconds) const;
     void reset();
+    const std::vector<std::string>& names() const { return m_names; }
 
 private:
     std::vector<std::string> m_names;

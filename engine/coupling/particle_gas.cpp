@@ -38,8 +38,9 @@ std::string describe_particle(const particles::ParticleStore& p, std::size_t i) 
 } // namespace
 
 ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
-                                         double viscosity)
+                                         double viscosity, const ParticleFields& fields)
     : m_layout(layout)
+    , m_fields(fields)
     , m_mapper(layout.geometry(), layout.periodic())
     , m_law(law)
     , m_substeps(substeps)
@@ -53,7 +54,8 @@ ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law
 
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
-    PYROBED_VERIFY(p.gas_velocity.size() >= n, "coupling: the particle store has no gas fields");
+    PYROBED_VERIFY(p[m_fields.gas_velocity].size() >= n,
+                   "coupling: the particle store has no gas fields");
     m_splits.resize(n);
     m_mapper.splits(std::span<const Vec3>(p.x.data(), n),
                     std::span<const double>(p.radius.data(), n), m_splits);
@@ -80,6 +82,7 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
                                      const grid::Field& rho_f, const grid::Field& pressure,
                                      const std::array<grid::Field, 3>& u) {
+    const auto pf = m_fields.view(p);
     // 1. The table: for every cell a stencil can touch (the owned cells and one ghost layer:
     //    an owned particle's centre is at most half the skin outside its block, so its
     //    stencil never reaches the second layer), the eight values the particles read,
@@ -156,10 +159,10 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
             for (std::size_t j = 0; j < 7; ++j) acc += W[j] * (rows[j][q] - base);
             v[q] = base + acc;
         }
-        p.gas_volume_fraction[i] = v[0];
-        p.gas_density[i] = v[1];
-        p.gas_velocity[i] = {v[2], v[3], v[4]};
-        p.gas_pressure_gradient[i] = {v[5], v[6], v[7]};
+        pf.gas_volume_fraction[i] = v[0];
+        pf.gas_density[i] = v[1];
+        pf.gas_velocity[i] = {v[2], v[3], v[4]};
+        pf.gas_pressure_gradient[i] = {v[5], v[6], v[7]};
     }
     // 3. The drag law's coefficients for this frozen gas (FrozenDrag), the gas values checked
     //    once here for the sub-steps to come (NumericalError naming the particle)
@@ -168,12 +171,12 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
             constexpr double inf = std::numeric_limits<double>::infinity();
             for (std::size_t i = 0; i < m_splits.size(); ++i) {
                 const double r = p.radius[i];
-                const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], m_mu, 2 * r, 0.0};
+                const DragInput in{pf.gas_volume_fraction[i], pf.gas_density[i], m_mu, 2 * r, 0.0};
                 if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
                       in.d_p > 0.0 && in.d_p < inf)) [[unlikely]]
                     check_drag_input(in, describe_particle(p, i));
                 const FrozenDrag f = law.freeze(in, sphere_volume(r));
-                p.gas_drag_law[i] = {f.a, f.b, f.c};
+                pf.gas_drag_law[i] = {f.a, f.b, f.c};
             }
         },
         m_law);
@@ -184,8 +187,10 @@ namespace {
 /// The slip of a particle is not finite (its velocity is NaN or Inf): check_drag_input()
 /// names the problem and the particle (out of line: the loop keeps its values in registers).
 [[noreturn, gnu::cold, gnu::noinline]] void fail_slip(const particles::ParticleStore& p,
-                                                      std::size_t i, double mu, double slip) {
-    check_drag_input({p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * p.radius[i], slip},
+                                                      const ParticleFields& fields, std::size_t i,
+                                                      double mu, double slip) {
+    const auto pf = fields.view(p);
+    check_drag_input({pf.gas_volume_fraction[i], pf.gas_density[i], mu, 2 * p.radius[i], slip},
                      describe_particle(p, i));
     std::abort(); // not reached: the slip failed the same test
 }
@@ -193,26 +198,28 @@ namespace {
 } // namespace
 
 void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
+    const auto pf = m_fields.view(p);
     // K from the law's frozen coefficients (sample_gas(), FrozenDrag): one square root and no
     // division per particle and sub-step
     constexpr double inf = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
-        const Vec3 slip = p.gas_velocity[i] - p.v[i];
+        const Vec3 slip = pf.gas_velocity[i] - p.v[i];
         const double s = norm(slip);
         if (!(s < inf)) [[unlikely]]
-            fail_slip(p, i, m_mu, s);
-        const Vec3 f = p.gas_drag_law[i];
+            fail_slip(p, m_fields, i, m_mu, s);
+        const Vec3 f = pf.gas_drag_law[i];
         const double k = frozen_k({f.x, f.y, f.z}, s);
         const double vol = sphere_volume(p.radius[i]);
-        p.force[i] += k * slip - vol * p.gas_pressure_gradient[i];
-        p.drag_coefficient_sum[i] += k;
-        p.drag_momentum_sum[i] += k * p.v[i];
+        p.force[i] += k * slip - vol * pf.gas_pressure_gradient[i];
+        pf.drag_coefficient_sum[i] += k;
+        pf.drag_momentum_sum[i] += k * p.v[i];
     }
 }
 
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
                                            std::array<grid::Field, 3>& K_face,
                                            std::array<grid::Field, 3>& S_face, grid::Field* eps_s) {
+    const auto pf = m_fields.view(p);
     const std::size_t n = m_splits.size();
     const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
     grid::Field& k_cell = m_k_cell;
@@ -244,8 +251,8 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
             const double q = sphere_volume(p.radius[i]) * inv_cell;
             for (std::size_t j = 0; j < 8; ++j) es[k[j]] += W[j] * q;
         }
-        const double K = p.drag_coefficient_sum[i];
-        const Vec3 Kv = p.drag_momentum_sum[i];
+        const double K = pf.drag_coefficient_sum[i];
+        const Vec3 Kv = pf.drag_momentum_sum[i];
         const double kv = w * K;
         const Vec3 mv = w * Kv;
         for (std::size_t j = 0; j < 8; ++j) {
@@ -255,9 +262,9 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
             sc[1][c] += W[j] * mv.y;
             sc[2][c] += W[j] * mv.z;
         }
-        m_mean_drag += (1.0 / m_substeps) * (K * p.gas_velocity[i] - Kv);
-        p.drag_coefficient_sum[i] = 0.0;
-        p.drag_momentum_sum[i] = Vec3{};
+        m_mean_drag += (1.0 / m_substeps) * (K * pf.gas_velocity[i] - Kv);
+        pf.drag_coefficient_sum[i] = 0.0;
+        pf.drag_momentum_sum[i] = Vec3{};
     }
     if (eps_s) grid::reverse_sum(*eps_s), grid::exchange(*eps_s);
     grid::reverse_sum(k_cell);

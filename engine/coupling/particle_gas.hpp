@@ -16,6 +16,7 @@
 // conserves its total (Σ cells = Σ particles) to round-off on any number of ranks.
 #include "coupling/dpvm.hpp"
 #include "coupling/drag_models.hpp"
+#include "coupling/particle_fields.hpp"
 #include "grid/field.hpp"
 #include "particles/particle_store.hpp"
 
@@ -27,8 +28,9 @@ namespace pyrobed::coupling {
 class ParticleGasCoupling {
 public:
     /// substeps: DEM sub-steps per fluid step (the gas receives their average); viscosity: μ_f
-    /// of the gas (Pa s).
-    ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps, double viscosity);
+    /// of the gas (Pa s); fields: the coupling's particle fields (ParticleFields::declare).
+    ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps, double viscosity,
+                        const ParticleFields& fields);
 
     /// DPVM stencils of the owned particles (before deposits and sampling).
     void map(const particles::ParticleStore& p);
@@ -58,6 +60,7 @@ public:
 
 private:
     grid::Layout m_layout;
+    ParticleFields m_fields;
     DpvmMapper m_mapper;
     DragLaw m_law;
     int m_substeps = 1;

@@ -38,6 +38,8 @@ struct GasParams {
     double viscosity = 3.58e-5;    // μ_f, Pa s
     double molar_mass = 28.013;    // M, kg/kmol
     double temperature = 773.0;    // T_f, K (uniform and constant for now; a field later)
+    double heat_capacity = 0.0;    // c_p, J/kg/K (thermal; > 0)
+    double conductivity = 0.0;     // k_f, W/m/K (thermal; >= 0)
     double p_thermo = 101325.0;    // thermodynamic pressure of the ideal-gas law, Pa
     Vec3 gravity{0.0, 0.0, -9.81}; // m/s² (also used as a body force in verification tests)
     double dt = 1e-5;              // fluid time step Δt_f, s

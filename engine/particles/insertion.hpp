@@ -17,6 +17,7 @@ struct NewParticle {
     int material = 0;
     double radius = 0, mass = 0;
     Vec3 x{}, v{};
+    int region = 0; // index of the insertion ([[insert]] table) that made it
 };
 
 /// Uniform double in [0, 1) from (seed, counter).

@@ -6,36 +6,32 @@
 
 namespace pyrobed::particles {
 
-ParticleStore::ParticleStore(bool gas) {
+ParticleStore::ParticleStore() {
     using G = GhostMode;
-    //            name          unit        migrates ghost           ckpt   export
+    // The particle core. Columns: migrates, ghost, checkpointed, exported (VTK), recorded
+    // (analysis). Every core field is required in a checkpoint (no restart default).
+    const auto core = [](const char* name, const char* unit, bool migrates, G ghost, bool ckpt,
+                         bool exported, bool recorded) {
+        return FieldInfo{name, unit, migrates, ghost, ckpt, exported, recorded, {}, "particles"};
+    };
     m_fields = {
-        {{"id", "-", true, G::at_build, true, true}, &id},
-        {{"material", "-", true, G::at_build, true, true}, &material},
-        {{"radius", "m", true, G::at_build, true, true}, &radius},
-        {{"mass", "kg", true, G::at_build, true, true}, &mass},
-        {{"inv_mass", "1/kg", true, G::none, false, false}, &inv_mass},
-        {{"inv_inertia", "1/(kg m2)", true, G::none, false, false}, &inv_inertia},
-        {{"position", "m", true, G::every_step, true, true}, &x},
-        {{"velocity", "m/s", true, G::every_step, true, true}, &v},
-        {{"angular_velocity", "rad/s", true, G::every_step, true, true}, &omega},
-        {{"force", "N", true, G::none, true, false}, &force},
-        {{"torque", "N m", true, G::none, true, false}, &torque},
-        {{"x_at_build", "m", false, G::none, true, false}, &x_at_build},
+        {core("id", "-", true, G::at_build, true, true, true), &id},
+        {core("material", "-", true, G::at_build, true, true, true), &material},
+        {core("radius", "m", true, G::at_build, true, true, false), &radius},
+        {core("mass", "kg", true, G::at_build, true, true, false), &mass},
+        {core("inv_mass", "1/kg", true, G::none, false, false, false), &inv_mass},
+        {core("inv_inertia", "1/(kg m2)", true, G::none, false, false, false), &inv_inertia},
+        {core("position", "m", true, G::every_step, true, true, true), &x},
+        {core("velocity", "m/s", true, G::every_step, true, true, true), &v},
+        {core("angular_velocity", "rad/s", true, G::every_step, true, true, false), &omega},
+        {core("force", "N", true, G::none, true, false, false), &force},
+        {core("torque", "N m", true, G::none, true, false, false), &torque},
+        {core("x_at_build", "m", false, G::none, true, false, false), &x_at_build},
     };
-    if (!gas) return;
-    // the gas at the particle, frozen over a fluid step, and the sub-step sums of the drag for
-    // the gas: they travel with the particle, so neighbour rebuilds never touch the coupling
-    const std::vector<FieldEntry> coupling = {
-        {{"gas_velocity", "m/s", true, G::none, true, false}, &gas_velocity},
-        {{"gas_pressure_gradient", "Pa/m", true, G::none, true, false}, &gas_pressure_gradient},
-        {{"gas_volume_fraction", "-", true, G::none, true, false}, &gas_volume_fraction},
-        {{"gas_density", "kg/m3", true, G::none, true, false}, &gas_density},
-        {{"gas_drag_law", "kg/s, kg/m, s/m", true, G::none, true, false}, &gas_drag_law},
-        {{"drag_coefficient_sum", "kg/s", true, G::none, true, false}, &drag_coefficient_sum},
-        {{"drag_momentum_sum", "N", true, G::none, true, false}, &drag_momentum_sum},
-    };
-    m_fields.insert(m_fields.end(), coupling.begin(), coupling.end());
+}
+
+void ParticleStore::field_error(const std::string& what) const {
+    throw InternalError("particle field registry: " + what);
 }
 
 const FieldEntry* ParticleStore::field(const std::string& name) const {

@@ -1,14 +1,19 @@
 #pragma once
 // ParticleStore: structure of arrays, owned particles [0, n_owned) first, then ghosts
-// [n_owned, n_local). One field table (ARCHITECTURE.md §4) says for every field whether it
-// migrates, goes to ghosts (once when ghosts are built, or every step), is checkpointed and
-// exported; migration, ghost exchange, sorting, checkpoints and VTK all iterate that table, so a
-// new field is one line in the constructor.
+// [n_owned, n_local). One field registry (ARCHITECTURE.md §4) says for every field whether it
+// migrates, goes to ghosts (once when ghosts are built, or every step), is checkpointed, exported
+// to VTK and offered to analysis records, and what a checkpoint written before the field existed
+// gives it; migration, ghost exchange, sorting, checkpoints, VTK and records all iterate the
+// registry. The particle core's own fields are members declared in the constructor; every other
+// module declares its fields with declare<T>() (coupling::ParticleFields,
+// thermal::ParticleFields, ...), so a new field is one declaration in the module that owns it.
 #include "base/vec3.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <deque>
+#include <optional>
 #include <span>
 #include <string>
 #include <variant>
@@ -21,10 +26,16 @@ enum class GhostMode { none, at_build, every_step };
 struct FieldInfo {
     std::string name;
     std::string unit;
-    bool migrates;
-    GhostMode ghost;
-    bool checkpointed;
-    bool exported;
+    bool migrates = true;
+    GhostMode ghost = GhostMode::none;
+    bool checkpointed = true;
+    bool exported = false; // written to the VTK particle files
+    bool recorded = false; // offered to the analysis records (particle samples)
+    /// The value a field takes when it is loaded from a checkpoint written before the field
+    /// existed: set only where one is physically meaningful (an accumulator that starts at
+    /// zero); otherwise such a checkpoint is refused with a message naming the field.
+    std::optional<double> restart_default{};
+    std::string owner = "particles"; // the module that declared it (for messages and docs)
 };
 
 using FieldData = std::variant<std::vector<double>*, std::vector<Vec3>*,
@@ -35,10 +46,16 @@ struct FieldEntry {
     FieldData data;
 };
 
+/// A typed handle of a declared field: store[handle] is its vector.
+template <class T> struct FieldId {
+    std::uint32_t index = ~0u; // position in the registry
+    bool valid() const { return index != ~0u; }
+};
+
 class ParticleStore {
 public:
-    /// gas: also the per-particle coupling fields (scenes with a gas phase).
-    explicit ParticleStore(bool gas = false);
+    /// The particle core's fields (below); modules add theirs with declare().
+    ParticleStore();
     ParticleStore(const ParticleStore&) = delete;
     ParticleStore& operator=(const ParticleStore&) = delete;
 
@@ -55,15 +72,19 @@ public:
     std::vector<Vec3> force;            // N (scratch, recomputed every step)
     std::vector<Vec3> torque;           // N m (scratch)
     std::vector<Vec3> x_at_build;       // position at the last neighbour-list build, m
-    // coupling (gas scenes only; empty otherwise)
-    std::vector<Vec3> gas_velocity;           // u_f at the particle, frozen per fluid step, m/s
-    std::vector<Vec3> gas_pressure_gradient;  // ∇p at the particle, Pa/m
-    std::vector<double> gas_volume_fraction;  // ε_f at the particle
-    std::vector<double> gas_density;          // ρ_f at the particle, kg/m³
-    std::vector<Vec3> gas_drag_law;           // the drag law's (a, b, c) for this gas, frozen
-                                              // (coupling::FrozenDrag: kg/s, kg/m, s/m)
-    std::vector<double> drag_coefficient_sum; // Σ over sub-steps of K = V β/ε_s, kg/s
-    std::vector<Vec3> drag_momentum_sum;      // Σ K v, N (the drag sum is u_f Σ K − Σ K v)
+    /// Declare a module's field (before particles are added, or at any time: existing
+    /// particles get zeros). InternalError if the name is taken.
+    template <class T> FieldId<T> declare(FieldInfo info);
+    /// The vector of a declared field.
+    template <class T> std::vector<T>& operator[](FieldId<T> f) {
+        return *std::get<std::vector<T>*>(m_fields.at(f.index).data);
+    }
+    template <class T> const std::vector<T>& operator[](FieldId<T> f) const {
+        return *std::get<std::vector<T>*>(m_fields.at(f.index).data);
+    }
+    /// The handle of a declared field of type T; InternalError if absent or of another type.
+    template <class T> FieldId<T> id_of(const std::string& name) const;
+    bool has(const std::string& name) const { return field(name) != nullptr; }
 
     const std::vector<FieldEntry>& fields() const { return m_fields; }
     const FieldEntry* field(const std::string& name) const;
@@ -99,9 +120,43 @@ public:
     void unpack(Sel sel, const char* buf, std::size_t count, std::size_t first);
 
 private:
+    [[noreturn]] void field_error(const std::string& what) const;
+
     std::vector<FieldEntry> m_fields;
+    // the declared fields' vectors (a deque keeps their addresses when more are declared)
+    std::deque<std::vector<double>> m_f64;
+    std::deque<std::vector<Vec3>> m_vec3;
+    std::deque<std::vector<std::uint64_t>> m_u64;
+    std::deque<std::vector<std::int32_t>> m_i32;
+    template <class T> std::deque<std::vector<T>>& storage() {
+        if constexpr (std::is_same_v<T, double>)
+            return m_f64;
+        else if constexpr (std::is_same_v<T, Vec3>)
+            return m_vec3;
+        else if constexpr (std::is_same_v<T, std::uint64_t>)
+            return m_u64;
+        else
+            return m_i32;
+    }
     std::size_t m_owned = 0;
 };
+
+template <class T> FieldId<T> ParticleStore::declare(FieldInfo info) {
+    if (field(info.name) != nullptr) field_error("field '" + info.name + "' declared twice");
+    auto& vec = storage<T>().emplace_back(n_local());
+    m_fields.push_back({std::move(info), &vec});
+    return {static_cast<std::uint32_t>(m_fields.size() - 1)};
+}
+
+template <class T> FieldId<T> ParticleStore::id_of(const std::string& name) const {
+    for (std::size_t k = 0; k < m_fields.size(); ++k)
+        if (m_fields[k].info.name == name) {
+            if (!std::holds_alternative<std::vector<T>*>(m_fields[k].data))
+                field_error("field '" + name + "' has another type");
+            return {static_cast<std::uint32_t>(k)};
+        }
+    field_error("no field '" + name + "' (not declared by this scene's modules)");
+}
 
 // ---- template implementations ----
 

@@ -3,8 +3,10 @@ add_library(pyrobed_simulation
   simulation.cpp
   case_check.cpp
   scene.cpp
+  scene_fields.cpp
+  step_tasks.cpp
   gas_phase.cpp)
 add_library(pyrobed::simulation ALIAS pyrobed_simulation)
 target_link_libraries(pyrobed_simulation PUBLIC pyrobed::contact pyrobed::decomposition
-  pyrobed::fluid pyrobed::coupling
+  pyrobed::fluid pyrobed::coupling pyrobed::thermal
   PRIVATE pyrobed_warnings)

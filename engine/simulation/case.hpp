@@ -7,6 +7,7 @@
 #include "fluid/gas_params.hpp"
 #include "grid/grid_geometry.hpp"
 #include "particles/particle_params.hpp"
+#include "thermal/heat_params.hpp"
 
 #include <array>
 #include <cstdint>
@@ -84,6 +85,7 @@ struct Case {
     StabilityParams stability;
     decomposition::ParallelParams parallel;
     GasCase gas;
+    thermal::HeatParams heat;
     OutputParams output;
     CheckpointParams checkpoint;
     AnalysisParams analysis;

@@ -47,6 +47,20 @@ config::Schema build_schema() {
                                       "'wall'")
                       .with_check(identifier_check));
     materials.add(Key::floating("density_kg_m3", "kg/m^3", "(0, inf)", "solid density"));
+    const std::string with_heat = "heat.model = \"particles\"";
+    materials.add(Key::floating("heat_capacity_j_kg_k", "J/(kg K)", "(0, inf)",
+                                "specific heat capacity c_p (sand 800, cellulose 2300)")
+                      .required_when(with_heat));
+    materials.add(Key::floating("conductivity_w_m_k", "W/(m K)", "(0, inf)",
+                                "thermal conductivity k (sand 1.0, cellulose 0.1)")
+                      .required_when(with_heat));
+    materials.add(Key::floating("youngs_modulus_pa", "Pa", "(0, inf)",
+                                "Young's modulus E for the soft-spring correction of the contact "
+                                "radius (sand 5e9, biomass 2e7)")
+                      .required_when("heat.contact_conduction = \"batchelor_obrien_corrected\""));
+    materials.add(Key::floating("poisson_ratio", "-", "[0, 0.5)",
+                                "Poisson ratio ν for the soft-spring correction (0.3)")
+                      .required_when("heat.contact_conduction = \"batchelor_obrien_corrected\""));
 
     s.add_section("contact",
                   "Contact laws: linear spring-dashpot with Coulomb friction (PHYSICS.md §3.1). "
@@ -87,6 +101,8 @@ config::Schema build_schema() {
     insert.add(Key::string("file", "CSV with x,y,z[,d] in metres, '#' starts a comment; "
                                    "relative to the case file's directory")
                    .when("kind", {"file"}));
+    insert.add(Key::floating("temperature_k", "K", "(0, inf)", "initial particle temperature")
+                   .required_when(with_heat));
     insert.add(Key::enumeration("velocity", {"zero", "fixed", "gaussian"}, "initial velocities")
                    .with_default("\"zero\""));
     insert.add(Key::float3("velocity_m_s", "m/s", "the initial velocity of every particle")
@@ -225,6 +241,50 @@ config::Schema build_schema() {
                              "the mass flow grows linearly from 0 over this time (a gentle "
                              "start-up); 0 = full flow at once")
                    .with_default("0.0"));
+
+    auto& heat = s.add_section("heat",
+                               "Particle heat transfer (PHYSICS.md §3.4; docs/heat-transfer.md). "
+                               "model = \"none\": no particle temperatures.",
+                               SectionKind::table, Presence::optional);
+    heat.add(Key::enumeration("model", {"none", "particles"},
+                              "none: no heat transfer; particles: a temperature per particle, "
+                              "heated by the mechanisms below")
+                 .with_default("\"none\""));
+    const std::vector<std::string> heat_on = {"particles"};
+    heat.add(Key::boolean("convection", "Gunn convection between gas and particles (needs a gas "
+                                        "phase; an isothermal gas is a bath at gas.temperature_k)")
+                 .when("model", heat_on));
+    heat.add(Key::enumeration("contact_conduction",
+                              {"none", "batchelor_obrien", "batchelor_obrien_corrected"},
+                              "conduction through contacts: Batchelor-O'Brien with the contact "
+                              "radius of the spring's overlap, or corrected to the Hertzian "
+                              "overlap of the same force (the paper's eq. 34-35)")
+                 .when("model", heat_on));
+    heat.add(Key::enumeration("pfp_conduction", {"none", "rong_horio"},
+                              "particle-fluid-particle conduction through a gas lens (needs a gas "
+                              "phase with a conductivity)")
+                 .when("model", heat_on));
+    const std::vector<std::string> lens = {"rong_horio"};
+    heat.add(Key::floating("lens_factor", "-", "(1, 2]",
+                           "gas lens radius / larger particle radius (paper: 1.04)")
+                 .when("pfp_conduction", lens));
+    heat.add(Key::floating("min_gap_m", "m", "(0, inf)",
+                           "smallest gap s_min of the PFP integral (1e-6 m [S])")
+                 .when("pfp_conduction", lens));
+    heat.add(Key::integer("every_steps", "[1, 1e6]",
+                          "DEM steps per heat step; with a gas phase a divisor of the DEM steps "
+                          "per fluid step (docs/heat-transfer.md: the error of each choice)")
+                 .when("model", heat_on));
+    heat.add(Key::enumeration("walls", {"adiabatic", "fixed"},
+                              "the plane walls: no heat exchange, or contact conduction to walls "
+                              "at wall_temperature_k")
+                 .when("model", heat_on));
+    const std::vector<std::string> fixed_walls = {"fixed"};
+    heat.add(Key::floating("wall_temperature_k", "K", "(0, inf)", "temperature of fixed walls")
+                 .when("walls", fixed_walls));
+    heat.add(Key::floating("wall_conductivity_w_m_k", "W/(m K)", "(0, inf)",
+                           "conductivity of the wall material (fixed walls)")
+                 .when("walls", fixed_walls));
 
     auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
     output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
@@ -587,6 +647,7 @@ private:
         c.output.status_every_s = config::get_float(o, "status_every_s");
 
         gas(c);
+        heat(c);
 
         const toml::table& ck = sub_table(root_, "checkpoint");
         c.checkpoint.every_steps = config::get_int(ck, "every_steps");
@@ -608,6 +669,90 @@ private:
                       " must be a multiple of analysis.sample_every = " +
                       config::format_value(*an.get("sample_every")),
                   an.get("sample_every"));
+    }
+
+    /// A key required by [heat] in another section: its value, or an error at the table.
+    double required_by_heat(const toml::table& t, const std::string& path, const char* key,
+                            const char* unit, const char* range, const std::string& why) {
+        if (const toml::node* v = t.get(key)) return *v->value<double>();
+        error(t, "missing key '" + path + "." + key + "' (" + unit + ", " + range +
+                     ") required by " + why);
+        return 0.0;
+    }
+
+    void heat(Case& c) {
+        const toml::table& t = sub_table(root_, "heat");
+        auto& h = c.heat;
+        h.enabled = config::get_string(t, "model") == "particles";
+        const auto mats = config::get_tables(root_, "materials");
+        const auto ins = config::get_tables(root_, "insert");
+        if (!h.enabled) {
+            // thermal keys elsewhere would be silently ignored: say so
+            const auto unused = [&](const toml::table& tab, const std::string& path,
+                                    const char* key) {
+                if (const toml::node* v = tab.get(key))
+                    error(*v, path + "." + key + " = " + config::format_value(*v) +
+                                  " has no effect: the scene has no heat transfer (heat.model = "
+                                  "\"none\"); remove it or set heat.model = \"particles\"");
+            };
+            for (std::size_t i = 0; i < mats.size(); ++i)
+                for (const char* k : {"heat_capacity_j_kg_k", "conductivity_w_m_k",
+                                      "youngs_modulus_pa", "poisson_ratio"})
+                    unused(*mats[i], "materials[" + std::to_string(i) + "]", k);
+            for (std::size_t i = 0; i < ins.size(); ++i)
+                unused(*ins[i], "insert[" + std::to_string(i) + "]", "temperature_k");
+            return;
+        }
+        h.convection = config::get_bool(t, "convection");
+        const std::string contact = config::get_string(t, "contact_conduction");
+        h.contact = contact == "none" ? thermal::ContactConduction::none
+                    : contact == "batchelor_obrien"
+                        ? thermal::ContactConduction::batchelor_obrien
+                        : thermal::ContactConduction::batchelor_obrien_corrected;
+        h.pfp = config::get_string(t, "pfp_conduction") == "rong_horio";
+        if (h.pfp) {
+            h.lens_factor = config::get_float(t, "lens_factor");
+            h.min_gap_m = config::get_float(t, "min_gap_m");
+        }
+        h.every_steps = config::get_int(t, "every_steps");
+        h.walls = config::get_string(t, "walls") == "fixed" ? thermal::WallThermal::fixed
+                                                            : thermal::WallThermal::adiabatic;
+        if (h.walls == thermal::WallThermal::fixed) {
+            h.wall_temperature_k = config::get_float(t, "wall_temperature_k");
+            h.wall_conductivity_w_m_k = config::get_float(t, "wall_conductivity_w_m_k");
+        }
+        const std::string why = "heat.model = \"particles\"";
+        const bool corrected = h.contact == thermal::ContactConduction::batchelor_obrien_corrected;
+        for (std::size_t i = 0; i < mats.size(); ++i) {
+            const toml::table& m = *mats[i];
+            const std::string path = "materials[" + std::to_string(i) + "]";
+            thermal::ThermalMaterial tm;
+            tm.heat_capacity =
+                required_by_heat(m, path, "heat_capacity_j_kg_k", "J/(kg K)", "(0, inf)", why);
+            tm.conductivity =
+                required_by_heat(m, path, "conductivity_w_m_k", "W/(m K)", "(0, inf)", why);
+            if (corrected) {
+                const std::string c2 = "heat.contact_conduction = \"batchelor_obrien_corrected\"";
+                tm.youngs_modulus =
+                    required_by_heat(m, path, "youngs_modulus_pa", "Pa", "(0, inf)", c2);
+                tm.poisson_ratio = required_by_heat(m, path, "poisson_ratio", "-", "[0, 0.5)", c2);
+            }
+            h.materials.push_back(tm);
+        }
+        for (std::size_t i = 0; i < ins.size(); ++i)
+            h.insert_temperature_k.push_back(
+                required_by_heat(*ins[i], "insert[" + std::to_string(i) + "]", "temperature_k", "K",
+                                 "(0, inf)", why));
+        if ((h.convection || h.pfp) && !c.gas.enabled)
+            error(*t.get(h.convection ? "convection" : "pfp_conduction"),
+                  std::string("heat.") +
+                      (h.convection ? "convection = true" : "pfp_conduction = \"rong_horio\"") +
+                      " needs a gas phase (gas.model = \"isothermal\" or \"thermal\")");
+        if (c.gas.enabled && c.gas.substeps % h.every_steps != 0)
+            error(*t.get("every_steps"), "heat.every_steps = " + std::to_string(h.every_steps) +
+                                             " must divide the DEM steps per fluid step (" +
+                                             std::to_string(c.gas.substeps) +
+                                             " = gas.dt_s / time.dt_s)");
     }
 
     void gas(Case& c) {

@@ -27,14 +27,16 @@ bool same_blocks(const grid::Layout& a, const grid::Layout& b) {
 } // namespace
 
 GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-                   const decomposition::Decomposition& dec)
+                   const decomposition::Decomposition& dec, const coupling::ParticleFields& fields)
     : m_layout(grid::balanced_layout(geometry, dec.periodic(), dec.comm(), 2))
     , m_coupling_layout(geometry, dec, 2)
     , m_shared(same_blocks(m_layout, m_coupling_layout))
     , m_solver(m_layout, c.params, c.bc)
     , m_state(m_solver.make_state(1.0, 0.0))
+    , m_fields(fields)
+    , m_heat_properties{c.params.viscosity, c.params.heat_capacity, c.params.conductivity}
     , m_coupling(m_coupling_layout, coupling::drag_law_from_name(c.drag), c.substeps,
-                 c.params.viscosity)
+                 c.params.viscosity, fields)
     , m_eps_s(m_coupling_layout, grid::Stagger::cell)
     , m_k(face_fields(m_coupling_layout))
     , m_s(face_fields(m_coupling_layout))
@@ -49,6 +51,13 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
         m_u_c = face_fields(m_coupling_layout);
     }
     apply_ramps();
+}
+
+void GasPhase::convect(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
+                       double dt_heat, std::vector<double>& conductance_sum) {
+    // the isothermal gas is a bath at its temperature: it gives heat and receives none
+    coupling::convect(p, m_fields, heat_fields, m_heat_properties, nullptr,
+                      m_case.params.temperature, dt_heat, nullptr, conductance_sum);
 }
 
 void GasPhase::apply_ramps() {

@@ -6,6 +6,7 @@
 // Two layouts of the grid: the gas solver works on its own blocks of near-equal cell counts
 // (grid::balanced_layout), the coupling on the particles' blocks, so each rank maps its own
 // particles; the fields cross between them with grid::redistribute (docs/grid.md, "Layouts").
+#include "coupling/convection.hpp"
 #include "coupling/particle_gas.hpp"
 #include "fluid/gas_solver.hpp"
 #include "simulation/case.hpp"
@@ -18,11 +19,15 @@ class GasPhase {
 public:
     /// The cut planes of dec must lie on cell faces (grid::make_decomposition).
     GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-             const decomposition::Decomposition& dec);
+             const decomposition::Decomposition& dec, const coupling::ParticleFields& fields);
 
     /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
     /// first steps); samples the gas at the particles.
     void start(particles::ParticleStore& p);
+    /// Convective heat of the owned particles (a heat step of dt_heat, coupling/convection.hpp);
+    /// conductance_sum[i] gains h A.
+    void convect(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
+                 double dt_heat, std::vector<double>& conductance_sum);
     /// Drag and pressure-gradient forces on the owned particles (every DEM sub-step).
     void add_forces(particles::ParticleStore& p) const { m_coupling.add_forces(p); }
     /// One fluid step after the sub-steps, in the order the step pipeline runs (and times)
@@ -79,6 +84,8 @@ private:
     bool m_shared = true;           // the same cells on every rank in both
     fluid::GasSolver m_solver;
     fluid::GasState m_state;
+    coupling::ParticleFields m_fields;
+    coupling::GasHeatProperties m_heat_properties;
     coupling::ParticleGasCoupling m_coupling;
     grid::Field m_eps_s;
     std::array<grid::Field, 3> m_k, m_s; // drag exchange on the particles' blocks

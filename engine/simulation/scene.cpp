@@ -33,6 +33,7 @@ std::vector<particles::NewParticle> generate_case_particles(const Case& c) {
                 r.period_lo[d] = c.domain.lo_m[d];
         auto ps = particles::generate(r, static_cast<int>(mat), c.materials[mat].density_kg_m3, all,
                                       all.size() + 1);
+        for (auto& q : ps) q.region = static_cast<int>(&reg - c.inserts.data());
         all.insert(all.end(), ps.begin(), ps.end());
     }
     return all;
@@ -60,6 +61,10 @@ std::vector<CollisionTime> collision_times(const contact::ContactModel& model,
         }
     }
     return out;
+}
+
+double gas_conductivity(const Case& c) {
+    return c.gas.enabled ? c.gas.params.conductivity : 0.0;
 }
 
 } // namespace pyrobed::simulation

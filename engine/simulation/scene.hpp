@@ -15,6 +15,8 @@ std::vector<particles::NewParticle> generate_case_particles(const Case& c);
 
 /// "FILE: gas.cells = [nx, ny, nz]", the context of messages about the gas grid.
 std::string gas_cells_context(const Case& c);
+/// The gas conductivity k_f the particles' PFP conduction sees (W/(m K); 0 without a gas).
+double gas_conductivity(const Case& c);
 
 /// Index of each material name.
 std::vector<std::string> material_names(const Case& c);

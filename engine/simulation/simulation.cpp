@@ -33,7 +33,7 @@ std::string fmt_vec(const Vec3& x) {
 Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     : m_case(c)
     , m_comm(sim_comm)
-    , m_p(c.gas.enabled) {
+    , m_fields(declare_scene_fields(m_p, c)) {
     MPI_Comm_rank(m_comm, &m_rank);
     MPI_Comm_size(m_comm, &m_size);
     m_material_names = simulation::material_names(c);
@@ -41,18 +41,88 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     m_walls = contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic);
     m_dt = c.time.dt_s;
     m_skin = c.neighbor.skin_m;
-    t_integrate = m_timers.id("integrate");
-    t_neighbor = m_timers.id("neighbor");
-    t_comm = m_timers.id("comm");
-    t_pair = m_timers.id("pair");
-    t_wall = m_timers.id("wall");
-    t_guards = m_timers.id("guards");
-    t_output = m_timers.id("output");
-    if (c.gas.enabled) {
-        t_coupling = m_timers.id("coupling");
-        t_fluid = m_timers.id("fluid");
-        t_pressure = m_timers.id("pressure");
+    if (c.heat.enabled) {
+        const auto n = static_cast<std::size_t>(m_model.n_materials);
+        std::vector<double> kn(n * n), kn_wall(n);
+        for (std::size_t a = 0; a < n; ++a) {
+            kn_wall[a] = m_model.wall[a].kn;
+            for (std::size_t b = 0; b < n; ++b) kn[a * n + b] = m_model.pair[a * n + b].kn;
+        }
+        m_conduction = thermal::make_conduction_model(c.heat, kn, kn_wall, gas_conductivity(c));
+        for (const auto& w : m_walls)
+            m_heat_walls.push_back({w.axis, w.position, w.side == 0 ? +1 : -1});
+        for (const auto& tm : c.heat.materials)
+            m_inv_heat_capacity.push_back(1.0 / tm.heat_capacity);
     }
+    build_tasks();
+}
+
+void Simulation::build_tasks() {
+    const auto timer = [&](const char* name) { return m_timers.id(name); };
+    // the timing table's rows in a fixed order, whatever the order of the tasks
+    for (const char* name : {"integrate", "neighbor", "comm", "pair", "wall", "guards", "output"})
+        timer(name);
+    if (m_case.gas.enabled)
+        for (const char* name : {"coupling", "fluid", "pressure"}) timer(name);
+    t_integrate = timer("integrate");
+    t_guards = timer("guards");
+    t_output = timer("output");
+    const auto add = [&](std::string name, Cadence cadence, std::int64_t every,
+                         std::string cadence_name, std::string needs, int timer_id,
+                         std::function<void()> run) {
+        m_tasks.push_back({std::move(name), cadence, every, std::move(cadence_name),
+                           std::move(needs), timer_id, std::move(run)});
+    };
+    constexpr auto each = Cadence::every_step;
+    const std::string every_step = "every step";
+    // one DEM step: velocity-Verlet kick and drift, the rebuild vote, lists, forces
+    add("kick, drift", each, 1, every_step, "particles", t_integrate, [this] { kick_drift(); });
+    add("vote, ghosts", each, 1, every_step, "particles", timer("comm"), [this] { vote(); });
+    add("rebuild lists", Cadence::at_list_build, 1, "at list builds", "particles",
+        timer("neighbor"), [this] { rebuild(); });
+    add("contact forces", each, 1, every_step, "particles", timer("pair"),
+        [this] { pair_forces(); });
+    if (!m_walls.empty())
+        add("wall forces", each, 1, every_step, "walls", timer("wall"), [this] { wall_forces(); });
+    if (m_case.gas.enabled)
+        add("drag", each, 1, every_step, "gas", timer("coupling"), [this] { drag_forces(); });
+    add("clock", each, 1, every_step, "particles", -1, [this] {
+        // the closing half kick waits: the next kick_drift applies it in its own pass, unless
+        // someone looks at the velocities first (complete_kick()); nothing below reads them
+        m_kick_pending = true;
+        ++m_step;
+        m_time += m_dt;
+    });
+    // after the DEM step, at their own cadences (the step count is the new one)
+    if (m_case.heat.enabled) {
+        const std::int64_t n = m_case.heat.every_steps;
+        add("heat", Cadence::every_n_steps, n,
+            n == 1 ? every_step : "every " + std::to_string(n) + " steps", "heat", timer("heat"),
+            [this] { heat_step(); });
+    }
+    if (m_case.gas.enabled) {
+        const std::int64_t n = m_case.gas.substeps;
+        const std::string fluid = "every fluid step (" + std::to_string(n) + " steps)";
+        const int t_coupling = timer("coupling"), t_fluid = timer("fluid");
+        const auto gas = Cadence::every_n_steps;
+        add("deposit", gas, n, fluid, "gas", t_coupling, [this] { m_gas->receive_particles(m_p); });
+        add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] { m_gas->predict(); });
+        add("pressure solve", gas, n, fluid, "gas", timer("pressure"),
+            [this] { m_gas_report.pressure = m_gas->project(); });
+        add("gas corrector", gas, n, fluid, "gas", t_fluid, [this] {
+            const auto pressure = m_gas_report.pressure;
+            m_gas_report = m_gas->correct();
+            m_gas_report.pressure = pressure;
+        });
+        add("sample gas", gas, n, fluid, "gas", t_coupling, [this] { m_gas->sample(m_p); });
+    }
+    const std::int64_t check = m_case.stability.check_every;
+    add("guards", Cadence::every_n_steps, check, "every " + std::to_string(check) + " steps",
+        "particles", t_guards, [this] { check_health(); });
+}
+
+std::string Simulation::task_table() const {
+    return describe_tasks(m_tasks, m_timers.names());
 }
 
 // ---------------------------------------------------------------- set-up
@@ -79,7 +149,8 @@ void Simulation::insert_particles() {
                                  " of its diameter; move the insertion region or "
                                  "the particles away from the walls");
         }
-    m_range = 2 * m_rmax + m_skin;
+    m_extra_range = m_conduction.extra_range(m_rmax);
+    m_range = 2 * m_rmax + m_skin + m_extra_range;
     if (m_case.gas.enabled) {
         // cut planes on cell faces: the gas cells of a block belong to its rank
         const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
@@ -123,19 +194,24 @@ void Simulation::insert_particles() {
         m_dec.set_cuts(m_dec.plan(h, fixed));
     }
     for (const auto& q : all)
-        if (m_dec.owner(m_dec.wrap(q.x)) == m_rank)
+        if (m_dec.owner(m_dec.wrap(q.x)) == m_rank) {
             m_p.add(q.id, q.material, q.radius, q.mass, m_dec.wrap(q.x), q.v);
+            if (m_fields.thermal)
+                m_p[m_fields.thermal->temperature].back() =
+                    m_case.heat.insert_temperature_k[static_cast<std::size_t>(q.region)];
+        }
 }
 
 void Simulation::setup() {
     insert_particles();
     check_time_step();
     m_need_rebuild = true;
-    task(t_neighbor, [&] { rebuild(); });
+    task(m_timers.id("neighbor"), [&] { rebuild(); });
     if (m_case.gas.enabled) {
         const auto& dom = m_case.domain;
-        m_gas = std::make_unique<GasPhase>(
-            m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec);
+        m_gas = std::make_unique<GasPhase>(m_case.gas,
+                                           grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells},
+                                           m_dec, *m_fields.coupling);
         m_gas->start(m_p);
     }
     compute_forces();
@@ -145,43 +221,41 @@ void Simulation::setup() {
 // ---------------------------------------------------------------- the step
 
 void Simulation::step() {
-    const Vec3 g = m_case.domain.gravity_m_s2;
-    task(t_integrate, [&] {
-        const double lim = 0.5 * m_skin;
-        using particles::kick_drift;
-        if (m_kick_pending)
-            m_need_rebuild = m_uniform ? kick_drift<true, true>(m_p, m_dt, g, lim)
-                                       : kick_drift<false, true>(m_p, m_dt, g, lim);
-        else
-            m_need_rebuild = m_uniform ? kick_drift<true>(m_p, m_dt, g, lim)
-                                       : kick_drift<false>(m_p, m_dt, g, lim);
-        m_kick_pending = false;
-    });
-    task(t_comm, [&] {
-        // one vote per step: bit 0 = some list needs a rebuild, higher bits = requests
-        int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
-        if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
-        m_need_rebuild = (flags & 1) != 0;
-        m_request_global = flags >> 1;
-        m_request_local = 0;
-        if (!m_need_rebuild) m_ghosts.update(m_p);
-    });
-    if (m_need_rebuild) task(t_neighbor, [&] { rebuild(); });
-    compute_forces();
-    // The closing half kick waits: the next kick_drift applies it in its own pass, unless
-    // someone looks at the velocities first (complete_kick()). Nothing below reads them.
-    m_kick_pending = true;
-    ++m_step;
-    m_time += m_dt;
-    if (m_gas && m_step % m_gas->substeps() == 0) { // one fluid step after n sub-steps
-        task(t_coupling, [&] { m_gas->receive_particles(m_p); });
-        task(t_fluid, [&] { m_gas->predict(); });
-        fluid::PressureSolveResult pressure;
-        task(t_pressure, [&] { pressure = m_gas->project(); });
-        task(t_fluid, [&] { m_gas_report = m_gas->correct(); });
-        m_gas_report.pressure = pressure;
-        task(t_coupling, [&] { m_gas->sample(m_p); });
+    for (const StepTask& t : m_tasks) {
+        const bool due = t.cadence == Cadence::every_step ||
+                         (t.cadence == Cadence::at_list_build && m_need_rebuild) ||
+                         (t.cadence == Cadence::every_n_steps && m_step % t.every == 0);
+        if (!due) continue;
+        if (t.timer < 0) {
+            t.run();
+            continue;
+        }
+        ScopedTimer timer(m_timers, t.timer);
+        t.run();
     }
+}
+
+void Simulation::kick_drift() {
+    const Vec3 g = m_case.domain.gravity_m_s2;
+    const double lim = 0.5 * m_skin;
+    using particles::kick_drift;
+    if (m_kick_pending)
+        m_need_rebuild = m_uniform ? kick_drift<true, true>(m_p, m_dt, g, lim)
+                                   : kick_drift<false, true>(m_p, m_dt, g, lim);
+    else
+        m_need_rebuild =
+            m_uniform ? kick_drift<true>(m_p, m_dt, g, lim) : kick_drift<false>(m_p, m_dt, g, lim);
+    m_kick_pending = false;
+}
+
+void Simulation::vote() {
+    // one vote per step: bit 0 = some list needs a rebuild, higher bits = requests
+    int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
+    if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
+    m_need_rebuild = (flags & 1) != 0;
+    m_request_global = flags >> 1;
+    m_request_local = 0;
+    if (!m_need_rebuild) m_ghosts.update(m_p);
 }
 
 void Simulation::complete_kick() const {
@@ -195,19 +269,39 @@ void Simulation::complete_kick() const {
 }
 
 void Simulation::compute_forces() {
-    task(t_pair, [&] {
-        // owned accumulators were cleared by kick_drift (fresh after set-up); ghosts are scratch
-        const auto ghosts = static_cast<std::ptrdiff_t>(m_p.n_owned());
-        std::fill(m_p.force.begin() + ghosts, m_p.force.end(), Vec3{});
-        std::fill(m_p.torque.begin() + ghosts, m_p.torque.end(), Vec3{});
-        m_stats = {};
-        contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats, m_uniform);
-    });
-    if (!m_walls.empty())
-        task(t_wall, [&] {
-            contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
-        });
-    if (m_gas) task(t_coupling, [&] { m_gas->add_forces(m_p); });
+    task(m_timers.id("pair"), [&] { pair_forces(); });
+    if (!m_walls.empty()) task(m_timers.id("wall"), [&] { wall_forces(); });
+    if (m_gas) task(m_timers.id("coupling"), [&] { drag_forces(); });
+}
+
+void Simulation::pair_forces() {
+    // owned accumulators were cleared by kick_drift (fresh after set-up); ghosts are scratch
+    const auto ghosts = static_cast<std::ptrdiff_t>(m_p.n_owned());
+    std::fill(m_p.force.begin() + ghosts, m_p.force.end(), Vec3{});
+    std::fill(m_p.torque.begin() + ghosts, m_p.torque.end(), Vec3{});
+    m_stats = {};
+    contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats, m_uniform);
+}
+
+void Simulation::wall_forces() {
+    contact::add_wall_forces(m_p, m_walls, m_model, m_wall_contacts, m_dt, m_stats);
+}
+
+void Simulation::drag_forces() {
+    m_gas->add_forces(m_p);
+}
+
+void Simulation::heat_step() {
+    const auto& h = m_case.heat;
+    const double dt_heat = static_cast<double>(h.every_steps) * m_dt;
+    const auto& tf = *m_fields.thermal;
+    m_conductance_sum.assign(m_p.n_owned(), 0.0);
+    if (h.contact != thermal::ContactConduction::none || h.pfp)
+        m_conduction_stats =
+            thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
+    if (h.convection) m_gas->convect(m_p, tf, dt_heat, m_conductance_sum);
+    m_temperature_step =
+        thermal::advance_temperature(m_p, tf, m_inv_heat_capacity, m_conductance_sum, dt_heat);
 }
 
 void Simulation::rebuild() {
@@ -251,8 +345,8 @@ void Simulation::rebuild() {
                 std::string gas;
                 if (m_gas) {
                     const double t0 = MPI_Wtime();
-                    auto moved =
-                        std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(), m_dec);
+                    auto moved = std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(),
+                                                            m_dec, *m_fields.coupling);
                     moved->take_state(*m_gas);
                     m_gas = std::move(moved);
                     gas = " (gas grid moved, " + fmt_g(MPI_Wtime() - t0, 3) + " s)";
@@ -299,7 +393,9 @@ void Simulation::rebuild() {
 void Simulation::build_lists(const contact::HistoryTable& table) {
     m_ghosts.build(m_p, m_dec, m_range);
     const Vec3 margin{m_range, m_range, m_range};
-    m_list.build(m_p, m_skin, m_dec.block_lo() - margin, m_dec.block_hi() + margin, m_range);
+    // pairs within r_i + r_j + skin (+ the PFP lens when the scene conducts through the gas)
+    m_list.build(m_p, m_skin + m_extra_range, m_dec.block_lo() - margin, m_dec.block_hi() + margin,
+                 m_range);
     contact::restore_pair_history(m_p, m_list, table, m_shear);
     contact::build_wall_contacts(m_p, m_walls, m_skin, table, m_wall_contacts);
     std::copy(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(m_p.n_owned()),
@@ -338,7 +434,8 @@ void Simulation::resume(const ResumeState& r) {
     m_rmax = 0;
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_rmax = std::max(m_rmax, m_p.radius[i]);
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
-    m_range = 2 * m_rmax + m_skin;
+    m_extra_range = m_conduction.extra_range(m_rmax);
+    m_range = 2 * m_rmax + m_skin + m_extra_range;
     const auto& dom = m_case.domain;
     const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
     m_dec = m_case.gas.enabled
@@ -369,7 +466,7 @@ void Simulation::resume(const ResumeState& r) {
         std::vector<Vec3> x_now(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(n));
         std::copy(m_p.x_at_build.begin(), m_p.x_at_build.begin() + static_cast<std::ptrdiff_t>(n),
                   m_p.x.begin());
-        task(t_neighbor, [&] { build_lists(table); });
+        task(m_timers.id("neighbor"), [&] { build_lists(table); });
         std::copy(x_now.begin(), x_now.end(), m_p.x.begin());
         m_ghosts.update(m_p);
     } else {
@@ -400,10 +497,11 @@ void Simulation::resume(const ResumeState& r) {
             }
             decomposition::migrate(m_p, dest, m_comm);
         }
-        task(t_neighbor, [&] { build_lists(table); });
+        task(m_timers.id("neighbor"), [&] { build_lists(table); });
     }
     // the gas state itself comes from the checkpoint's gas section (GasPhase::restart)
-    if (m_case.gas.enabled) m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec);
+    if (m_case.gas.enabled)
+        m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec, *m_fields.coupling);
     check_health();
 }
 
@@ -454,7 +552,39 @@ void Simulation::check_health() {
             }
         }
     }
+    if (m_fields.thermal && problem.empty()) {
+        const auto& T = m_p[m_fields.thermal->temperature];
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+            if (!(T[i] > 0.0 && T[i] < 1e5)) {
+                problem = "particle " + std::to_string(m_p.id[i]) + " has the temperature " +
+                          fmt_g(T[i]) + " K" + at + ", position " + fmt_vec(m_p.x[i]) +
+                          ". Likely cause: an unstable heat step; remedy: reduce "
+                          "heat.every_steps (or time.dt_s)";
+                break;
+            }
+    }
     raise_if_any(problem);
+
+    if (m_fields.thermal) {
+        // explicit heat step: dt_heat ΣG/(m c) > 1 overshoots (a particle passes its
+        // neighbours' temperature), > 2 diverges
+        struct {
+            double v;
+            int rank;
+        } hl{m_temperature_step.heat_number, m_rank}, hg{};
+        MPI_Allreduce(&hl, &hg, 1, MPI_DOUBLE_INT, MPI_MAXLOC, m_comm);
+        if (hg.v > 1.0) {
+            std::string msg;
+            if (hg.rank == m_rank)
+                msg = "heat step of " + fmt_g(static_cast<double>(m_case.heat.every_steps) * m_dt) +
+                      " s (heat.every_steps = " + std::to_string(m_case.heat.every_steps) +
+                      ") is " + fmt_g(hg.v, 3) + " times the thermal time m c_p / ΣG of particle " +
+                      std::to_string(m_temperature_step.heat_number_id) + at +
+                      ": the explicit temperature step overshoots (unstable above 2). Remedy: "
+                      "reduce heat.every_steps";
+            raise_if_any(msg);
+        }
+    }
 
     // largest overlap: global max with the particle that has it
     struct {
@@ -587,13 +717,36 @@ GatheredState Simulation::gather() const {
     return g;
 }
 
+std::vector<double> Simulation::gather_field(const std::string& name) const {
+    complete_kick();
+    const auto& values = m_p[m_p.id_of<double>(name)];
+    const int n = static_cast<int>(m_p.n_owned());
+    std::vector<int> counts(static_cast<std::size_t>(m_size)), displs(counts.size() + 1, 0);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, m_comm);
+    for (std::size_t r = 0; r < counts.size(); ++r) displs[r + 1] = displs[r] + counts[r];
+    const auto total = static_cast<std::size_t>(displs.back());
+    std::vector<std::uint64_t> ids(m_rank == 0 ? total : 0);
+    std::vector<double> all(m_rank == 0 ? total : 0);
+    MPI_Gatherv(m_p.id.data(), n, MPI_UINT64_T, ids.data(), counts.data(), displs.data(),
+                MPI_UINT64_T, 0, m_comm);
+    MPI_Gatherv(values.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE,
+                0, m_comm);
+    if (m_rank != 0) return {};
+    std::vector<std::size_t> order(total);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+    std::vector<double> out(total);
+    for (std::size_t k = 0; k < total; ++k) out[k] = all[order[k]];
+    return out;
+}
+
 std::string Simulation::timing_report(double loop_seconds) const {
     return m_timers.report(m_comm, loop_seconds);
 }
 
 void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
     const auto& out = m_case.output;
-    const auto check_every = m_case.stability.check_every;
     const std::int64_t np = global_particles();
     char line[256];
     auto print_header = [&] {
@@ -615,13 +768,14 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
         }
         log::info(text);
     };
+    log::info(task_table() + "  run loop: thermo line every " + std::to_string(out.thermo_every) +
+              " steps (timer output)");
     print_header();
     task(t_output, [&] { print(0.0); });
     double t0 = MPI_Wtime(), t_last = t0;
     std::int64_t last_step = m_step;
     for (std::int64_t k = 0; k < n; ++k) {
-        step();
-        if (m_step % check_every == 0) check_health();
+        step(); // the guards are a task of the step (every stability.check_every steps)
         if (m_step % out.thermo_every == 0 || k + 1 == n) {
             const double now = MPI_Wtime();
             const double pps = static_cast<double>(np) * static_cast<double>(m_step - last_step) /

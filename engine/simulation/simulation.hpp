@@ -11,6 +11,10 @@
 #include "simulation/case.hpp"
 #include "simulation/gas_phase.hpp"
 #include "simulation/scene.hpp"
+#include "simulation/scene_fields.hpp"
+#include "simulation/step_tasks.hpp"
+#include "thermal/conduction.hpp"
+#include "thermal/temperature.hpp"
 
 #include <mpi.h>
 
@@ -66,8 +70,11 @@ public:
 
     /// Insert particles, decompose, build lists, first forces, stability checks.
     void setup();
-    /// One velocity-Verlet DEM step.
+    /// One step: the due tasks of the scene's task table, in order (task_table()).
     void step();
+    /// The scene's task table as the log shows it.
+    std::string task_table() const;
+    const std::vector<StepTask>& tasks() const { return m_tasks; }
     /// Run up to n steps with thermo lines and guards. after_step (if given) runs after every
     /// step on every rank and returns false to stop early (the same answer on every rank).
     void run(std::int64_t n, const std::function<bool()>& after_step = {});
@@ -84,10 +91,12 @@ public:
     /// their checkpointed fields (this rank's slice); see ResumeState::cuts for exactness.
     void resume(const ResumeState& r);
 
-    Thermo thermo();                                      // collective
-    GatheredState gather() const;                         // collective, result on rank 0
-    std::vector<CollisionTime> collision_times() const;   // collective
-    std::string timing_report(double loop_seconds) const; // collective
+    Thermo thermo();              // collective
+    GatheredState gather() const; // collective, result on rank 0
+    /// A double particle field (by registry name) of every particle on rank 0, ordered by id.
+    std::vector<double> gather_field(const std::string& name) const; // collective
+    std::vector<CollisionTime> collision_times() const;              // collective
+    std::string timing_report(double loop_seconds) const;            // collective
 
     /// The particles, with their velocities at the end of the last step (complete_kick()).
     const particles::ParticleStore& particles() const {
@@ -123,10 +132,21 @@ private:
         ScopedTimer t(m_timers, id);
         f();
     }
+    /// The scene's step: one line per task (ARCHITECTURE.md §3).
+    void build_tasks();
+    // the tasks of one DEM step
+    void kick_drift();
+    void vote();
+    void pair_forces();
+    void wall_forces();
+    void drag_forces();
+    /// One heat step (heat.every_steps DEM steps): conduction, convection, T_p.
+    void heat_step();
     void insert_particles();
     void rebuild();
     /// Ghosts, neighbour and wall lists and their history for the current owned particles.
     void build_lists(const contact::HistoryTable& table);
+    /// The forces of the current positions (set-up, resume): the force tasks of the step.
     void compute_forces();
     /// Apply the last step's closing half kick if it is still pending (step() leaves it to the
     /// next kick_drift, which fuses it into its pass over the particles).
@@ -140,6 +160,7 @@ private:
     std::vector<std::string> m_material_names;
 
     particles::ParticleStore m_p;
+    SceneFields m_fields; // the modules' particle fields (declared in m_p)
     particles::NeighborList m_list;
     decomposition::Decomposition m_dec;
     decomposition::GhostPlan m_ghosts;
@@ -149,6 +170,14 @@ private:
     contact::PairHistory m_shear; // aligned with m_list.nbr
     contact::ContactStats m_stats;
     std::unique_ptr<GasPhase> m_gas; // the gas phase when the scene has one
+    // heat transfer (scenes with heat.model = "particles")
+    thermal::ConductionModel m_conduction;
+    std::vector<thermal::PlaneWall> m_heat_walls;
+    std::vector<double> m_inv_heat_capacity; // 1/c_p per material
+    std::vector<double> m_conductance_sum;   // scratch: Σ conductances per owned particle
+    thermal::TemperatureStep m_temperature_step;
+    thermal::ConductionStats m_conduction_stats;
+    double m_extra_range = 0; // beyond r_i + r_j: the PFP lens (list and ghost range)
     fluid::GasStepReport m_gas_report;
     Thermo m_last_thermo;
 
@@ -162,8 +191,8 @@ private:
     double m_overlap_warned = 0;
 
     TaskTimers m_timers;
-    int t_integrate, t_neighbor, t_comm, t_pair, t_wall, t_guards, t_output, t_coupling, t_fluid,
-        t_pressure;
+    std::vector<StepTask> m_tasks;
+    int t_integrate = -1, t_guards = -1, t_output = -1;
 };
 
 } // namespace pyrobed::simulation

@@ -49,7 +49,8 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     if (size > 1) dec.set_cuts(dec.plan(dec.histogram(xs, xs.size(), false), {0, 0, 0}));
     const grid::Layout layout(g, dec, 2);
 
-    particles::ParticleStore p(/*gas=*/true);
+    particles::ParticleStore p;
+    const auto fields = coupling::ParticleFields::declare(p);
     const double r = 0.00025, rho_p = 2649, vol = coupling::sphere_volume(r);
     for (int i = 0; i < N; ++i) {
         const Vec3 x = xs[static_cast<std::size_t>(i)];
@@ -58,7 +59,9 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                      0.2 * u01(static_cast<std::uint64_t>(i), 4) - 0.1};
         p.add(static_cast<std::uint64_t>(i + 1), 0, r, rho_p * vol, x, v);
     }
-    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 3, 3.58e-5);
+    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 3, 3.58e-5,
+                                      fields);
+    const auto pf = fields.view(p);
     cpl.map(p);
 
     // 1. ε_s: Σ over owned cells of ε_s V_cell = Σ particle volumes (round-off: 1e-14)
@@ -89,8 +92,8 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     // weights sum to 1: a uniform velocity and a linear pressure come back exactly (round-off)
     double du = 0, dg = 0;
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
-        du = std::max(du, norm(p.gas_velocity[i] - uf));
-        dg = std::max(dg, norm(p.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
+        du = std::max(du, norm(pf.gas_velocity[i] - uf));
+        dg = std::max(dg, norm(pf.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
     }
     CHECK(du <= 1e-15);
     CHECK(dg <= 1e-9 * std::abs(dpdz)); // differences of 1e3 Pa over 1 mm: 1e-13 relative each
@@ -107,7 +110,7 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     dg = 0;
     int bottom = 0;
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
-        dg = std::max(dg, norm(p.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
+        dg = std::max(dg, norm(pf.gas_pressure_gradient[i] - Vec3{0, 0, dpdz}));
         bottom += p.x[i].z < g.spacing(2) ? 1 : 0;
     }
     CHECK(sum_all(bottom) > 100);
@@ -127,16 +130,16 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
                                   grid::Field(layout, grid::Stagger::face_z)},
         sf{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
            grid::Field(layout, grid::Stagger::face_z)};
-    const auto k_sums = p.drag_coefficient_sum;
-    const auto kv_sums = p.drag_momentum_sum;
+    const auto k_sums = pf.drag_coefficient_sum;
+    const auto kv_sums = pf.drag_momentum_sum;
     cpl.deposit_exchange(p, kf, sf);
     const Vec3 drag = cpl.mean_drag();
-    CHECK(p.drag_coefficient_sum[0] == 0.0); // the sums restart
+    CHECK(pf.drag_coefficient_sum[0] == 0.0); // the sums restart
 
     // 3b. the same deposit with ε_s in the same pass: every field bit for bit the same as the
     // separate deposits (the same products and sums in the same order)
-    p.drag_coefficient_sum = k_sums;
-    p.drag_momentum_sum = kv_sums;
+    pf.drag_coefficient_sum = k_sums;
+    pf.drag_momentum_sum = kv_sums;
     std::array<grid::Field, 3> kf2{grid::Field(layout, grid::Stagger::face_x),
                                    grid::Field(layout, grid::Stagger::face_y),
                                    grid::Field(layout, grid::Stagger::face_z)},

@@ -1,6 +1,7 @@
 # The tests read VTK files back with VTK's own readers.
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_executable(test_service ../support/mpi_main.cpp test_checkpoint_resume.cpp test_run_vtk.cpp)
+add_executable(test_service ../support/mpi_main.cpp test_checkpoint_resume.cpp test_run_vtk.cpp
+  test_legacy_checkpoint.cpp)
 target_include_directories(test_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(test_service PRIVATE pyrobed::service pyrobed::checkpoint VTK::CommonCore
   VTK::CommonDataModel VTK::IOXML Catch2::Catch2 pyrobed_warnings)

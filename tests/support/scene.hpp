@@ -27,8 +27,9 @@ struct Scene {
     double dt = 1e-6;
     long steps = 1000;
     double skin = 5e-5;
-    std::string inserts; // [[insert]] tables
-    std::string extra;   // more sections
+    std::string inserts;  // [[insert]] tables
+    std::string extra;    // more sections
+    std::string material; // more keys of the material "grain" (e.g. its thermal properties)
 };
 
 inline std::string g17(double v) {
@@ -55,7 +56,7 @@ inline std::string case_text(const Scene& s) {
     t += "[domain]\nlo_m = " + vec(s.lo) + "\nhi_m = " + vec(s.hi) + "\nperiodic = [" +
          (s.periodic[0] ? "true" : "false") + ", " + (s.periodic[1] ? "true" : "false") + ", " +
          (s.periodic[2] ? "true" : "false") + "]\ngravity_m_s2 = " + vec(s.g) + "\n";
-    t += "[[materials]]\nname = \"grain\"\ndensity_kg_m3 = " + g17(s.density) + "\n";
+    t += "[[materials]]\nname = \"grain\"\ndensity_kg_m3 = " + g17(s.density) + "\n" + s.material;
     t += "[contact]\n" + law_toml("grain", s.pair);
     if (!(s.periodic[0] && s.periodic[1] && s.periodic[2])) t += law_toml("wall", s.wall);
     t += s.inserts;

@@ -1,0 +1,22 @@
+#pragma once
+// The per-particle fields of a scene: the particle core's (ParticleStore) plus those each module
+// of the scene declares in the store's registry (coupling with a gas phase, thermal with heat).
+// Every rank, simulation or analysis, can call declare_scene_fields() on a store of its own to
+// learn the scene's fields (the analysis records and VTK columns follow from it).
+#include "coupling/particle_fields.hpp"
+#include "particles/particle_store.hpp"
+#include "simulation/case.hpp"
+#include "thermal/particle_fields.hpp"
+
+#include <optional>
+
+namespace pyrobed::simulation {
+
+struct SceneFields {
+    std::optional<coupling::ParticleFields> coupling; // scenes with a gas phase
+    std::optional<thermal::ParticleFields> thermal;   // scenes with heat transfer
+};
+
+SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c);
+
+} // namespace pyrobed::simulation
