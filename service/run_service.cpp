@@ -228,7 +228,10 @@ public:
             report(stopped);
             return stopped ? RunEnd::stopped_for_checkpoint : RunEnd::finished;
         } catch (const NumericalError&) {
-            // raised on every simulation rank at once (Simulation::raise_if_any)
+            // raised on every simulation rank at the same point with the same message: the
+            // engine records rank-local problems and agrees on them (base/agreed_failure.hpp:
+            // the guards, the coupling's checks at the end of each fluid step, the pressure
+            // solver's global tests), so the collective emergency checkpoint can be written
             emergency_checkpoint();
             fail_cleanly();
             throw;
@@ -447,8 +450,13 @@ private:
         try {
             const auto path =
                 fs::path(m_ckpt_dir) / ("emergency_" + std::to_string(m_sim.step_count()) + ".h5");
-            if (m_comms.sim_rank == 0) fs::create_directories(m_ckpt_dir);
-            MPI_Barrier(m_comms.sim);
+            // no rank may leave before the collective Writer: rank 0 creates the directory
+            // without throwing, and the Writer agrees on its failure (CheckpointError on every
+            // rank, caught below)
+            if (m_comms.sim_rank == 0) {
+                std::error_code ec;
+                fs::create_directories(m_ckpt_dir, ec);
+            }
             StateRegistry reg;
             reg.add(simulation_section(m_sim, m_comms.sim));
             checkpoint::Writer w(path.string(), m_comms.sim, PYROBED_VERSION);

@@ -1,4 +1,5 @@
 add_library(pyrobed_base
+  agreed_failure.cpp
   error.cpp
   config.cpp
   log.cpp

@@ -1,11 +1,11 @@
 #include "coupling/particle_gas.hpp"
 
+#include "base/error.hpp"
 #include "coupling/cell_window.hpp"
 #include "coupling/deposition.hpp"
 #include "grid/halo.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -35,6 +35,18 @@ std::string describe_particle(const particles::ParticleStore& p, std::size_t i) 
     return what.str();
 }
 
+/// check_drag_input()'s message for particle i, recorded in f (the first problem wins).
+[[gnu::cold, gnu::noinline]] void record_drag_problem(LocalFailure& f, const DragInput& in,
+                                                      const particles::ParticleStore& p,
+                                                      std::size_t i) {
+    try {
+        check_drag_input(in, describe_particle(p, i));
+        f.record(describe_particle(p, i) + ": gas values are not physical"); // not reached
+    } catch (const NumericalError& e) {
+        f.record(e.what());
+    }
+}
+
 } // namespace
 
 ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
@@ -54,6 +66,10 @@ ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law
 void ParticleGasCoupling::map(const particles::ParticleStore& p) {
     const std::size_t n = p.n_owned();
     PYROBED_VERIFY(p.gas_velocity.size() >= n, "coupling: the particle store has no gas fields");
+    if (m_failure.failed()) [[unlikely]] {
+        m_splits.clear(); // nothing of this rank's particles until the failure is agreed
+        return;
+    }
     m_splits.resize(n);
     m_mapper.splits(std::span<const Vec3>(p.x.data(), n),
                     std::span<const double>(p.radius.data(), n), m_splits);
@@ -162,7 +178,8 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
         p.gas_pressure_gradient[i] = {v[5], v[6], v[7]};
     }
     // 3. The drag law's coefficients for this frozen gas (FrozenDrag), the gas values checked
-    //    once here for the sub-steps to come (NumericalError naming the particle)
+    //    once here for the sub-steps to come (a problem naming the particle goes to failure();
+    //    the particle gets no drag until the caller's agreement point ends the run)
     std::visit(
         [&](const auto& law) {
             constexpr double inf = std::numeric_limits<double>::infinity();
@@ -170,8 +187,11 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
                 const double r = p.radius[i];
                 const DragInput in{p.gas_volume_fraction[i], p.gas_density[i], m_mu, 2 * r, 0.0};
                 if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
-                      in.d_p > 0.0 && in.d_p < inf)) [[unlikely]]
-                    check_drag_input(in, describe_particle(p, i));
+                      in.d_p > 0.0 && in.d_p < inf)) [[unlikely]] {
+                    record_drag_problem(m_failure, in, p, i);
+                    p.gas_drag_law[i] = {0.0, 0.0, 0.0}; // K = 0: finite until agreed
+                    continue;
+                }
                 const FrozenDrag f = law.freeze(in, sphere_volume(r));
                 p.gas_drag_law[i] = {f.a, f.b, f.c};
             }
@@ -182,12 +202,13 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
 namespace {
 
 /// The slip of a particle is not finite (its velocity is NaN or Inf): check_drag_input()
-/// names the problem and the particle (out of line: the loop keeps its values in registers).
-[[noreturn, gnu::cold, gnu::noinline]] void fail_slip(const particles::ParticleStore& p,
+/// names the problem and the particle, recorded in f (out of line: the loop keeps its values
+/// in registers).
+[[gnu::cold, gnu::noinline]] void record_slip_problem(LocalFailure& f,
+                                                      const particles::ParticleStore& p,
                                                       std::size_t i, double mu, double slip) {
-    check_drag_input({p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * p.radius[i], slip},
-                     describe_particle(p, i));
-    std::abort(); // not reached: the slip failed the same test
+    record_drag_problem(f, {p.gas_volume_fraction[i], p.gas_density[i], mu, 2 * p.radius[i], slip},
+                        p, i);
 }
 
 } // namespace
@@ -199,8 +220,10 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
         const Vec3 slip = p.gas_velocity[i] - p.v[i];
         const double s = norm(slip);
-        if (!(s < inf)) [[unlikely]]
-            fail_slip(p, i, m_mu, s);
+        if (!(s < inf)) [[unlikely]] {
+            record_slip_problem(m_failure, p, i, m_mu, s);
+            continue; // no coupling force on it: agreed at the next fluid step or guard
+        }
         const Vec3 f = p.gas_drag_law[i];
         const double k = frozen_k({f.x, f.y, f.z}, s);
         const double vol = sphere_volume(p.radius[i]);

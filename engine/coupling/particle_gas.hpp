@@ -14,6 +14,7 @@
 // neighbour rebuilds (migration, sorting) never touch the coupling and results do not depend
 // on when they happen. Deposits use the DPVM weights of the positions at deposit time; each
 // conserves its total (Σ cells = Σ particles) to round-off on any number of ranks.
+#include "base/agreed_failure.hpp"
 #include "coupling/dpvm.hpp"
 #include "coupling/drag_models.hpp"
 #include "grid/field.hpp"
@@ -30,17 +31,22 @@ public:
     /// of the gas (Pa s).
     ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps, double viscosity);
 
-    /// DPVM stencils of the owned particles (before deposits and sampling).
+    /// DPVM stencils of the owned particles (before deposits and sampling). While failure() is
+    /// set no particle is mapped (its state may not be finite): the deposits and the sampling
+    /// of this rank then touch no particle, and its collectives still run.
     void map(const particles::ParticleStore& p);
     /// eps_s (cell field of this layout) = Σ_i W V_i / V_cell over all ranks' particles; owned
     /// and ghost entries valid on return.
     void deposit_solid_fraction(const particles::ParticleStore& p, grid::Field& eps_s) const;
     /// Gas fields at the owned particles into their gas_* fields (ghost layers of the fields
-    /// must be current; p's wall ghosts hold the boundary values).
+    /// must be current; p's wall ghosts hold the boundary values). A particle whose gas values
+    /// are not physical is recorded in failure() (no throw: the caller is in collective code)
+    /// and gets no drag until the failure is agreed.
     void sample_gas(particles::ParticleStore& p, const grid::Field& eps_f, const grid::Field& rho_f,
                     const grid::Field& pressure, const std::array<grid::Field, 3>& u);
     /// One DEM sub-step: adds drag and pressure-gradient forces to the owned particles and
-    /// accumulates their drag sums. NumericalError on non-physical gas values.
+    /// accumulates their drag sums. A non-finite slip is recorded in failure() and that
+    /// particle gets no coupling force (rank-local: no throw).
     void add_forces(particles::ParticleStore& p) const;
     /// Sub-step averages to faces: K_face[d], S_face[d] (normal to axis d; zeroed first; owned
     /// and ghost entries valid on return); the particles' sums restart at zero. Cell values
@@ -56,6 +62,11 @@ public:
     /// the particles saw.
     Vec3 mean_drag() const { return m_mean_drag; }
 
+    /// The first rank-local problem of sample_gas() or add_forces() (non-physical gas values
+    /// at a particle, a non-finite slip), for the caller's agreement point (agree_failure()).
+    const LocalFailure& failure() const { return m_failure; }
+    LocalFailure& failure() { return m_failure; }
+
 private:
     grid::Layout m_layout;
     DpvmMapper m_mapper;
@@ -68,6 +79,7 @@ private:
     Vec3 m_mean_drag{};
     static constexpr int table_width = 8; // sample_gas(): ε_f, ρ_f, u_f (3), ∇p (3) per cell
     std::vector<double> m_table;
+    mutable LocalFailure m_failure; // add_forces() records in it
 };
 
 } // namespace pyrobed::coupling

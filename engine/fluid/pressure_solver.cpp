@@ -1,5 +1,6 @@
 #include "fluid/pressure_solver.hpp"
 
+#include "base/agreed_failure.hpp"
 #include "base/error.hpp"
 #include "grid/halo.hpp"
 
@@ -231,12 +232,13 @@ void PressureSolver::assemble(const std::array<grid::Field, 3>& a_in) {
     });
     int bad_total = bad;
     MPI_Allreduce(MPI_IN_PLACE, &bad_total, 1, MPI_INT, MPI_SUM, L.comm());
-    if (bad_total > 0) {
+    if (bad_total > 0) { // known on every rank: the same error, with the lowest bad rank's face
         std::ostringstream os;
         os << "pressure solver: " << bad_total
            << " face coefficient(s) are not positive and finite";
+        const std::string all = os.str();
         if (bad > 0) os << " (rank " << L.rank() << ": " << where.str() << ")";
-        throw NumericalError(os.str());
+        raise_agreed(L.comm(), bad > 0 ? os.str() : std::string(), all);
     }
     HYPRE_Int entries[stencil_size] = {0, 1, 2, 3};
     HYPRE_StructMatrixSetBoxValues(m->A, m->ilower.data(), m->iupper.data(), stencil_size, entries,
@@ -306,6 +308,8 @@ PressureSolveResult PressureSolver::solve(grid::Field& p, const grid::Field& rhs
         bnorm2 += bv[n] * bv[n];
     }
     const double bnorm = std::sqrt(global_sum(bnorm2, comm));
+    // agreed: the norm is a global sum (a non-finite entry on any rank makes it non-finite on
+    // every rank); so is the convergence test below (hypre's and our residual norms are global)
     if (!std::isfinite(bnorm))
         throw NumericalError("pressure solver: the right-hand side is not finite (NaN or Inf)");
     m->set(m->b, bv);

@@ -1,5 +1,6 @@
 #include "simulation/gas_phase.hpp"
 
+#include "base/agreed_failure.hpp"
 #include "base/error.hpp"
 #include "grid/halo.hpp"
 #include "grid/redistribute.hpp"
@@ -39,7 +40,8 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
     , m_k(face_fields(m_coupling_layout))
     , m_s(face_fields(m_coupling_layout))
     , m_substeps(c.substeps)
-    , m_case(c) {
+    , m_case(c)
+    , m_inject_gas_fraction(fault_injection_step("gas_fraction", dec.comm())) {
     if (!m_shared) {
         m_k_gas = face_fields(m_layout);
         m_s_gas = face_fields(m_layout);
@@ -81,17 +83,33 @@ void GasPhase::update_volume_fraction(const particles::ParticleStore& p) {
 
 void GasPhase::set_gas_fraction() {
     grid::Field& eps_f = m_shared ? m_state.eps_f : m_eps_f_c;
+    LocalFailure& failure = m_coupling.failure();
     grid::Field::for_each(m_coupling_layout.owned_cells(), [&](int i, int j, int k) {
-        const double eps = 1.0 - m_eps_s(i, j, k);
-        if (!(eps > 0.0))
-            throw NumericalError("gas volume fraction " + std::to_string(eps) + " in cell (" +
-                                 std::to_string(i) + ", " + std::to_string(j) + ", " +
-                                 std::to_string(k) +
-                                 "): the particles in it fill more than the cell. Likely "
-                                 "cause: cells too small for the particles or an extreme "
-                                 "overlap; remedy: coarser gas.cells");
+        double eps = 1.0 - m_eps_s(i, j, k);
+        if (!(eps > 0.0)) [[unlikely]] {
+            // rank-local: recorded, agreed at the end of the fluid step (sample())
+            failure.record("gas volume fraction " + std::to_string(eps) + " in cell (" +
+                           std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) +
+                           "): the particles in it fill more than the cell. Likely "
+                           "cause: cells too small for the particles or an extreme "
+                           "overlap; remedy: coarser gas.cells");
+            eps = 1.0; // as if empty: the gas step stays finite until the agreement point
+        }
         eps_f(i, j, k) = eps;
     });
+}
+
+void GasPhase::inject_overfilled_cell() {
+    // test-only (PYROBED_FAULT_INJECT=gas_fraction:rank=<r>:step=<n>): the DEM step of this
+    // fluid step is (completed fluid steps + 1) × sub-steps
+    if ((m_state.step + 1) * m_substeps < m_inject_gas_fraction) return;
+    m_inject_gas_fraction = -1;
+    const grid::CellBox& own = m_coupling_layout.owned_cells();
+    m_eps_s(own.lo[0], own.lo[1], own.lo[2]) = 1.25; // particles overfill the first owned cell
+}
+
+void GasPhase::agree_failures() const {
+    agree_failure(m_coupling_layout.comm(), m_coupling.failure());
 }
 
 void GasPhase::to_gas_blocks() {
@@ -135,6 +153,7 @@ void GasPhase::take_state(const GasPhase& old) {
         to.push_back(&b.scalars[q].previous);
     }
     grid::redistribute(from, to);
+    m_coupling.failure() = old.m_coupling.failure(); // a pending problem stays pending
     b.time = a.time;
     b.step = a.step;
     restart();
@@ -158,6 +177,8 @@ void GasPhase::receive_particles(particles::ParticleStore& p) {
     // pass over them; ε_f
     m_coupling.map(p);
     m_coupling.deposit_exchange(p, m_k, m_s, &m_eps_s);
+    if (m_inject_gas_fraction >= 0) [[unlikely]]
+        inject_overfilled_cell();
     set_gas_fraction();
     to_gas_blocks();
     apply_ramps();
@@ -171,7 +192,14 @@ void GasPhase::predict() {
 }
 
 fluid::PressureSolveResult GasPhase::project() {
-    return m_solver.project(m_state);
+    try {
+        return m_solver.project(m_state);
+    } catch (const NumericalError&) {
+        // the pressure solver's failures are agreed (every rank is here); a rank-local problem
+        // recorded earlier in this fluid step is the likelier cause and is reported instead
+        agree_failures();
+        throw;
+    }
 }
 
 fluid::GasStepReport GasPhase::correct() {
@@ -182,6 +210,7 @@ void GasPhase::sample(particles::ParticleStore& p) {
     const fluid::GasState& s = m_state;
     if (m_shared) {
         m_coupling.sample_gas(p, s.eps_f, s.rho_f, s.p, s.u);
+        agree_failures();
         return;
     }
     grid::redistribute({&s.eps_f, &s.rho_f, &s.p, &s.u[0], &s.u[1], &s.u[2]},
@@ -191,6 +220,7 @@ void GasPhase::sample(particles::ParticleStore& p) {
     for (grid::Field* f : {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]})
         grid::exchange(*f);
     m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
+    agree_failures();
 }
 
 } // namespace pyrobed::simulation

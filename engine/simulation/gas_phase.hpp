@@ -35,6 +35,16 @@ public:
     fluid::PressureSolveResult project();
     fluid::GasStepReport correct();
     void sample(particles::ParticleStore& p);
+    /// Rank-local problems of the coupling (an overfilled cell, non-physical gas values at a
+    /// particle, a non-finite slip) are recorded, not thrown, and the rank continues with safe
+    /// values; sample() ends with the agreement point, agree_failures(): one MPI_Allreduce of
+    /// one int per fluid step, a NumericalError on every rank when any rank has a problem
+    /// (base/agreed_failure.hpp). project() reports such a problem in place of the pressure
+    /// solver's (agreed) failure it may have caused.
+    void agree_failures() const;
+    /// The problem this rank recorded since the last agreement point (Simulation::check_health
+    /// agrees it with the guards').
+    const LocalFailure& pending_failure() const { return m_coupling.failure(); }
 
     const fluid::GasState& state() const { return m_state; }
     /// Checkpoint restore: the caller fills the owned entries of state(), then calls
@@ -66,8 +76,12 @@ public:
 private:
     /// map() and deposit_solid_fraction() of the particles, then set_gas_fraction() (start-up).
     void update_volume_fraction(const particles::ParticleStore& p);
-    /// ε_f = 1 − ε_s on the owned cells (NumericalError where the particles fill a cell).
+    /// ε_f = 1 − ε_s on the owned cells; where the particles fill a cell, the problem is
+    /// recorded (m_coupling.failure()) and ε_f = 1 there until the agreement point.
     void set_gas_fraction();
+    /// Test-only fault injection (PYROBED_FAULT_INJECT, base/agreed_failure.hpp): ε_s = 1.25
+    /// in the first owned cell at the first fluid step at or after the DEM step asked for.
+    void inject_overfilled_cell();
     /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
     /// MPI_Alltoallv; nothing when the blocks are shared).
     void to_gas_blocks();
@@ -88,6 +102,7 @@ private:
     grid::Field m_eps_f_c, m_rho_f_c, m_p_c;
     int m_substeps = 1;
     GasCase m_case;
+    std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1
 };
 
 } // namespace pyrobed::simulation

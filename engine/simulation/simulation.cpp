@@ -1,6 +1,7 @@
 #include "simulation/simulation.hpp"
 #include "simulation/scene.hpp"
 
+#include "base/agreed_failure.hpp"
 #include "base/error.hpp"
 #include "base/log.hpp"
 #include "coupling/dpvm.hpp"
@@ -409,22 +410,12 @@ void Simulation::resume(const ResumeState& r) {
 
 // ---------------------------------------------------------------- guards
 
-void Simulation::raise_if_any(const std::string& local) const {
-    int mine = local.empty() ? m_size : m_rank, first = m_size;
-    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, m_comm);
-    if (first == m_size) return;
-    std::string msg = local;
-    int len = static_cast<int>(msg.size());
-    MPI_Bcast(&len, 1, MPI_INT, first, m_comm);
-    msg.resize(static_cast<std::size_t>(len));
-    MPI_Bcast(msg.data(), len, MPI_CHAR, first, m_comm);
-    throw NumericalError(msg);
-}
-
 void Simulation::check_health() {
     complete_kick();
     ScopedTimer timer(m_timers, t_guards);
-    std::string problem;
+    // a rank-local problem of the coupling since the last fluid step comes first (the guards'
+    // findings are usually its consequences); one agreement for both
+    std::string problem = m_gas ? m_gas->pending_failure().message() : std::string();
     const auto& dom = m_case.domain;
     const std::string at =
         " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
@@ -454,7 +445,7 @@ void Simulation::check_health() {
             }
         }
     }
-    raise_if_any(problem);
+    agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
 
     // largest overlap: global max with the particle that has it
     struct {
@@ -472,7 +463,7 @@ void Simulation::check_health() {
                   ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
                   " %. Likely cause: stiffness too low for the impact speeds or the bed weight; "
                   "remedy: raise stiffness_n_m (and reduce time.dt_s to keep t_c/dt >= 20)";
-        raise_if_any(msg);
+        raise_agreed(m_comm, msg, "overlap above stability.overlap_error"); // every rank
     }
     if (glob.v > st.overlap_warn && glob.v > 1.5 * m_overlap_warned) {
         m_overlap_warned = glob.v;

@@ -132,7 +132,6 @@ private:
     /// next kick_drift, which fuses it into its pass over the particles).
     void complete_kick() const;
     void check_time_step() const;
-    void raise_if_any(const std::string& local_problem) const;
 
     const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;

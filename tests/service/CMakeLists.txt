@@ -65,3 +65,17 @@ foreach(split 250,350 520,560)
   set_tests_properties(continuation_gas_rebalance_np3_k1_s${tag} PROPERTIES
     ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
 endforeach()
+
+# A numerical failure found on one simulation rank only (test-only fault injection: an overfilled
+# gas cell on the last simulation rank at DEM step 20) ends the job with exit 3 and a verified
+# emergency checkpoint on every launcher, never a hang (docs/long-runs.md, "Failures").
+foreach(cfg "1;0" "2;0" "3;0" "3;1")
+  list(GET cfg 0 np)
+  list(GET cfg 1 k)
+  add_test(NAME agreed_failure_np${np}_k${k}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/agreed_failure.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} ${np} ${k} ${CMAKE_CURRENT_BINARY_DIR}/agreed_failure_np${np}_k${k}
+      ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml 20 120)
+  set_tests_properties(agreed_failure_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS mpi TIMEOUT 180)
+endforeach()
