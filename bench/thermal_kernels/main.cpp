@@ -1,7 +1,9 @@
 // Micro-benchmark of the heat-transfer pair kernels: ns per call of pfp_conductance and of
 // contact_conductance (with its contact_radius and soft_spring_distance, as the pair loop
-// calls them) over a table of sand / sand-cellulose pairs spread from 2 % overlap to the lens
-// edge. Not a test; run by hand:
+// calls them) over tables of sand / sand-cellulose pairs: spread from 2 % overlap to the lens
+// edge (the PFP neighbours), and all overlapping (the contacts). The loops are throughput
+// loops the compiler may vectorise (no data dependence between pairs), as the pair loop can.
+// Not a test; run by hand:
 //   cmake --build build --target bench_thermal_kernels &&
 //   build/bench/thermal_kernels/bench_thermal_kernels
 #include "thermal/heat_laws.hpp"
@@ -50,20 +52,27 @@ int main() {
         const double reach = pfp_range(r_i, r_j, 1.04) - (r_i + r_j);
         pairs[n] = {r_i, r_j, r_i + r_j - 0.02 * rl + unit(rng) * (0.02 * rl + reach)};
     }
+    // the same radii, every pair overlapping (0 to 2 % of the smaller radius)
+    std::vector<Pair> touching = pairs;
+    for (Pair& p : touching)
+        p.l = p.r_i + p.r_j - 0.02 * std::min(p.r_i, p.r_j) * (0.01 + 0.99 * unit(rng));
     const double e_star = effective_youngs_modulus(5e9, 0.3, 2e7, 0.3);
     double sink = 0.0;
     const double t_pfp = ns_per_call(
         pairs, [](const Pair& p) { return pfp_conductance(p.r_i, p.r_j, p.l, 0.05, 1.04, 1e-6); },
         sink);
+    const double t_pfp_touching = ns_per_call(
+        touching,
+        [](const Pair& p) { return pfp_conductance(p.r_i, p.r_j, p.l, 0.05, 1.04, 1e-6); }, sink);
     const double t_contact = ns_per_call(
-        pairs,
+        touching,
         [e_star](const Pair& p) {
             const double l_corr = soft_spring_distance(p.r_i, p.r_j, p.l, 1600.0, e_star);
             return contact_conductance(1.0, 0.1, contact_radius(p.r_i, p.r_j, l_corr));
         },
         sink);
     const double t_contact_only = ns_per_call(
-        pairs,
+        touching,
         [](const Pair& p) {
             return contact_conductance(1.0, 0.1, contact_radius(p.r_i, p.r_j, p.l));
         },
@@ -72,9 +81,12 @@ int main() {
                 "overlap to the lens edge), median of 7 x 200 sweeps\n",
                 pairs.size());
     std::printf("pfp_conductance                                        %6.1f ns/call\n", t_pfp);
-    std::printf("soft_spring_distance + contact_radius + conductance    %6.1f ns/call\n",
+    std::printf("pfp_conductance, every pair overlapping                %6.1f ns/call\n",
+                t_pfp_touching);
+    std::printf("overlapping pairs: soft_spring_distance + contact_radius + contact_conductance\n");
+    std::printf("                                                       %6.1f ns/call\n",
                 t_contact);
-    std::printf("contact_radius + contact_conductance                   %6.1f ns/call\n",
+    std::printf("overlapping pairs: contact_radius + contact_conductance %5.1f ns/call\n",
                 t_contact_only);
     std::printf("(checksum %.17g)\n", sink);
     return 0;
