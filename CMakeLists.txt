@@ -52,6 +52,7 @@ foreach(module checkpoint vtkio insitu monitor service)
   endif()
 endforeach()
 add_subdirectory(app)
+add_subdirectory(bench/thermal_kernels)
 
 if(PYROBED_TESTS)
   enable_testing()
