@@ -95,6 +95,39 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
     grid::exchange(eps_s);
 }
 
+void ParticleGasCoupling::interpolate(const grid::Field& cell_field,
+                                      std::vector<double>& out) const {
+    const CellWindow w = window_of(cell_field);
+    const double* phi = cell_field.data();
+    out.resize(m_splits.size());
+    for (std::size_t i = 0; i < m_splits.size(); ++i) {
+        const auto k = w.cells(m_splits[i]);
+        const auto W = expand_weights(m_splits[i]);
+        const double base = phi[k[7]];
+        double acc = 0.0;
+        for (std::size_t j = 0; j < 7; ++j) acc += W[j] * (phi[k[j]] - base);
+        out[i] = base + acc;
+    }
+}
+
+void ParticleGasCoupling::deposit(std::span<const double> amount, double scale,
+                                  grid::Field& cell_field) const {
+    PYROBED_VERIFY(amount.size() >= m_splits.size(), "deposit: " << amount.size() << " amounts for "
+                                                                 << m_splits.size()
+                                                                 << " mapped particles");
+    cell_field.fill(0.0);
+    const CellWindow w = window_of(cell_field);
+    double* c = cell_field.data();
+    for (std::size_t i = 0; i < m_splits.size(); ++i) {
+        const auto k = w.cells(m_splits[i]);
+        const auto W = expand_weights(m_splits[i]);
+        const double q = scale * amount[i];
+        for (std::size_t j = 0; j < 8; ++j) c[k[j]] += W[j] * q;
+    }
+    grid::reverse_sum(cell_field);
+    grid::exchange(cell_field);
+}
+
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
                                      const grid::Field& rho_f, const grid::Field& pressure,
                                      const std::array<grid::Field, 3>& u) {
@@ -212,8 +245,8 @@ namespace {
                                                       const ParticleFields& fields, std::size_t i,
                                                       double mu, double slip) {
     const auto pf = fields.view(p);
-    record_drag_problem(f, {pf.gas_volume_fraction[i], pf.gas_density[i], mu, 2 * p.radius[i], slip},
-                        p, i);
+    record_drag_problem(
+        f, {pf.gas_volume_fraction[i], pf.gas_density[i], mu, 2 * p.radius[i], slip}, p, i);
 }
 
 } // namespace

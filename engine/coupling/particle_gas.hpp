@@ -22,6 +22,7 @@
 #include "particles/particle_store.hpp"
 
 #include <array>
+#include <span>
 #include <vector>
 
 namespace pyrobed::coupling {
@@ -57,6 +58,15 @@ public:
     /// (the same sums in the same order).
     void deposit_exchange(particles::ParticleStore& p, std::array<grid::Field, 3>& K_face,
                           std::array<grid::Field, 3>& S_face, grid::Field* eps_s = nullptr);
+
+    /// A cell field at the owned particles with their DPVM weights (the interpolation of
+    /// sample_gas(): base + Σ_k w_k (φ_k − base), exact for constant fields); the field's ghost
+    /// layer must be current. out[i] for owned particle i.
+    void interpolate(const grid::Field& cell_field, std::vector<double>& out) const;
+    /// Deposit per-particle amounts with the DPVM weights: cell_field (zeroed first) gets
+    /// Σ_i W_i scale amount[i] over all ranks' particles (owned and ghost entries valid on
+    /// return): Σ cells = scale Σ particles to round-off.
+    void deposit(std::span<const double> amount, double scale, grid::Field& cell_field) const;
 
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the

@@ -10,6 +10,7 @@
 #include "coupling/particle_gas.hpp"
 #include "fluid/gas_solver.hpp"
 #include "simulation/case.hpp"
+#include "simulation/scene_fields.hpp"
 
 #include <memory>
 
@@ -19,7 +20,7 @@ class GasPhase {
 public:
     /// The cut planes of dec must lie on cell faces (grid::make_decomposition).
     GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-             const decomposition::Decomposition& dec, const coupling::ParticleFields& fields);
+             const decomposition::Decomposition& dec, const SceneFields& fields);
 
     /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
     /// first steps); samples the gas at the particles.
@@ -90,6 +91,8 @@ private:
     /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
     /// MPI_Alltoallv; nothing when the blocks are shared).
     void to_gas_blocks();
+    /// T_f (ghosts current) at the owned particles into their gas_temperature.
+    void sample_temperature(particles::ParticleStore& p, const grid::Field& temperature);
     /// Inlet velocities of the ramps at the gas time of the next step.
     void apply_ramps();
 
@@ -99,6 +102,7 @@ private:
     fluid::GasSolver m_solver;
     fluid::GasState m_state;
     coupling::ParticleFields m_fields;
+    std::optional<coupling::HeatExchangeFields> m_heat_fields; // convection to a thermal gas
     coupling::GasHeatProperties m_heat_properties;
     coupling::ParticleGasCoupling m_coupling;
     grid::Field m_eps_s;
@@ -107,6 +111,10 @@ private:
     // blocks for sampling (ε_f there first, from the particles)
     std::array<grid::Field, 3> m_k_gas, m_s_gas, m_u_c;
     grid::Field m_eps_f_c, m_rho_f_c, m_p_c;
+    // heat exchange with a thermal gas: the particles' heat (W/m³) on the particles' blocks and
+    // (not shared) on the gas blocks; T_f copied to the particles' blocks for sampling
+    grid::Field m_q_c, m_q_gas, m_t_c;
+    std::vector<double> m_sampled; // scratch: a field at the owned particles
     int m_substeps = 1;
     GasCase m_case;
     std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1

@@ -210,9 +210,8 @@ void Simulation::setup() {
     task(m_timers.id("neighbor"), [&] { rebuild(); });
     if (m_case.gas.enabled) {
         const auto& dom = m_case.domain;
-        m_gas = std::make_unique<GasPhase>(m_case.gas,
-                                           grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells},
-                                           m_dec, *m_fields.coupling);
+        m_gas = std::make_unique<GasPhase>(
+            m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec, m_fields);
         m_gas->start(m_p);
     }
     compute_forces();
@@ -347,7 +346,7 @@ void Simulation::rebuild() {
                 if (m_gas) {
                     const double t0 = MPI_Wtime();
                     auto moved = std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(),
-                                                            m_dec, *m_fields.coupling);
+                                                            m_dec, m_fields);
                     moved->take_state(*m_gas);
                     m_gas = std::move(moved);
                     gas = " (gas grid moved, " + fmt_g(MPI_Wtime() - t0, 3) + " s)";
@@ -501,8 +500,7 @@ void Simulation::resume(const ResumeState& r) {
         task(m_timers.id("neighbor"), [&] { build_lists(table); });
     }
     // the gas state itself comes from the checkpoint's gas section (GasPhase::restart)
-    if (m_case.gas.enabled)
-        m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec, *m_fields.coupling);
+    if (m_case.gas.enabled) m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec, m_fields);
     check_health();
 }
 

@@ -14,7 +14,7 @@ std::string describe_tasks(const std::vector<StepTask>& tasks,
             t.timer >= 0 && static_cast<std::size_t>(t.timer) < timer_names.size()
                 ? timer_names[static_cast<std::size_t>(t.timer)]
                 : "-";
-        std::snprintf(line, sizeof line, "  %2d  %-18s %-32s %-10s %s\n", ++k, t.name.c_str(),
+        std::snprintf(line, sizeof line, "  [%2d] %-18s %-32s %-10s %s\n", ++k, t.name.c_str(),
                       t.cadence_name.c_str(), timer.c_str(), t.needs.c_str());
         s += line;
     }

@@ -86,17 +86,19 @@ ConductionStats conduct(particles::ParticleStore& p, const particles::NeighborLi
             const double l = std::sqrt(l2);
             const auto mj = static_cast<std::size_t>(p.material[j]);
             double h_contact = 0.0, g_pfp = 0.0;
+            // touching: the centre distance of the real (Hertzian) spheres under the same
+            // force when corrected, used by both mechanisms (as MFiX-DEM does)
+            const double lc = corrected && l < touch
+                                  ? soft_spring_distance(ri, rj, l, m.stiffness[mi * nm + mj],
+                                                         m.youngs_star[mi * nm + mj])
+                                  : l;
             if (contact && l < touch) {
-                const double lc = corrected
-                                      ? soft_spring_distance(ri, rj, l, m.stiffness[mi * nm + mj],
-                                                             m.youngs_star[mi * nm + mj])
-                                      : l;
                 h_contact = contact_conductance(m.conductivity[mi], m.conductivity[mj],
                                                 contact_radius(ri, rj, lc));
                 ++st.contact_pairs;
             }
             if (m.pfp) {
-                g_pfp = pfp_conductance(ri, rj, l, m.gas_conductivity, m.lens_factor, m.min_gap_m);
+                g_pfp = pfp_conductance(ri, rj, lc, m.gas_conductivity, m.lens_factor, m.min_gap_m);
                 ++st.pfp_pairs;
             }
             const double q_contact = h_contact * dT, q_pfp = g_pfp * dT;
