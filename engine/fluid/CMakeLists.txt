@@ -7,6 +7,8 @@ add_library(pyrobed_fluid
   pressure_solver.cpp
   gas_params.cpp
   gas_state.cpp
+  gas_mixture.cpp
+  gas_energy.cpp
   gas_solver.cpp)
 add_library(pyrobed::fluid ALIAS pyrobed_fluid)
 target_include_directories(pyrobed_fluid PRIVATE ${HYPRE_INCLUDE_DIR})

@@ -60,6 +60,24 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
     for (int d = 0; d < 3; ++d)
         if (!std::isfinite(params.gravity[d]))
             throw InputError("gas phase: gravity must be finite");
+    const bool thermal = params.thermal();
+    if (thermal) {
+        require_positive(params.heat_capacity, "heat capacity c_p", "J/kg/K");
+        if (!(params.conductivity >= 0.0) || !std::isfinite(params.conductivity)) {
+            std::ostringstream os;
+            os << "gas phase: conductivity k = " << params.conductivity
+               << " W/m/K must be finite and >= 0 (allowed [0, inf) W/m/K)";
+            throw InputError(os.str());
+        }
+    }
+    auto require_temperature = [](double t, const std::string& what) {
+        if (!(t > 0.0) || !std::isfinite(t)) {
+            std::ostringstream os;
+            os << what << ": temperature " << t << " K must be positive and finite (allowed "
+               << "(0, inf) K)";
+            throw InputError(os.str());
+        }
+    };
 
     for (int d = 0; d < 3; ++d) {
         const auto& lo = bc.at(d, -1);
@@ -76,6 +94,14 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
             if (f.type == GasBcType::pressure_outlet && !std::isfinite(f.pressure))
                 throw InputError("gas boundary condition on face " + name +
                                  ": pressure_outlet needs a finite pressure (Pa)");
+            const bool fixed_wall = is_wall(f.type) && f.thermal == WallThermal::fixed;
+            if (fixed_wall && !thermal)
+                throw InputError("gas boundary condition on face " + name +
+                                 ": a fixed-temperature wall needs the thermal gas model");
+            if (thermal && fixed_wall)
+                require_temperature(f.temperature, "gas wall " + name + " (fixed)");
+            if (thermal && f.type == GasBcType::velocity_inlet)
+                require_temperature(f.temperature, "gas velocity inlet " + name);
         }
         const bool plo = lo.type == GasBcType::periodic, phi = hi.type == GasBcType::periodic;
         const std::string ax(1, "xyz"[d]);
@@ -117,6 +143,7 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
                << " kg/s must be positive and finite (allowed (0, inf) kg/s)";
             throw InputError(os.str());
         }
+        if (thermal) require_temperature(m.temperature, where.str() + " on face " + name);
         const PatchFaces pf = patch_faces(m, geom);
         for (int t = 0; t < 2; ++t) {
             const auto ut = static_cast<std::size_t>(t);

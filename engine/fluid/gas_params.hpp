@@ -15,6 +15,11 @@
 // the carrier gas of the biomass feeder. A boundary face belongs to a patch when its centre lies
 // in the rectangle, lo <= x < hi. Each of the patch's N faces carries the same mass flux
 // ṁ/(N A_face), so Σ ρ_f ε_f u_n A_face = ṁ exactly; the tangential velocity is zero there.
+//
+// Thermal model (GasModel::thermal, docs/fluid.md "Energy"): velocity inlets and mass-inlet
+// patches carry the temperature of the entering gas (K; the inlet's mass flux is ρ(T_in) U);
+// walls are adiabatic or at a fixed temperature; pressure outlets have zero gradient (gas that
+// flows in at an outlet has the boundary cell's temperature).
 #include "base/vec3.hpp"
 #include "fluid/pressure_solver.hpp"
 #include "grid/grid_geometry.hpp"
@@ -34,10 +39,19 @@ enum class ConvectionScheme {
     van_leer // TVD: upwind + van Leer limited second-order correction (needs 2 ghost layers)
 };
 
+enum class GasModel {
+    isothermal, // one constant temperature, uniform ρ_f
+    thermal     // energy equation for T_f, ρ_f = p_thermo M / (R T_f) per cell
+};
+
 struct GasParams {
+    GasModel model = GasModel::isothermal;
     double viscosity = 3.58e-5;    // μ_f, Pa s
     double molar_mass = 28.013;    // M, kg/kmol
-    double temperature = 773.0;    // T_f, K (uniform and constant for now; a field later)
+    double temperature = 773.0;    // T_f, K: isothermal the constant temperature; thermal the
+                                   // initial temperature and the reference of the enthalpy
+    double heat_capacity = 0.0;    // c_p, J/kg/K (thermal; > 0)
+    double conductivity = 0.0;     // k_f, W/m/K (thermal; >= 0)
     double p_thermo = 101325.0;    // thermodynamic pressure of the ideal-gas law, Pa
     Vec3 gravity{0.0, 0.0, -9.81}; // m/s² (also used as a body force in verification tests)
     double dt = 1e-5;              // fluid time step Δt_f, s
@@ -49,6 +63,13 @@ struct GasParams {
     double density() const {
         return p_thermo * molar_mass / (universal_gas_constant * temperature);
     }
+    bool thermal() const { return model == GasModel::thermal; }
+};
+
+/// The thermal condition of a wall face (thermal model).
+enum class WallThermal {
+    adiabatic, // zero heat flux
+    fixed      // T = wall_temperature on the face (Dirichlet through the ghost cells)
 };
 
 enum class GasBcType {
@@ -64,6 +85,10 @@ struct GasFaceBc {
     GasBcType type = GasBcType::unset;
     double velocity = 0.0; // velocity_inlet: superficial velocity into the domain, m/s
     double pressure = 0.0; // pressure_outlet: p on the face, Pa
+    // thermal model: velocity_inlet the temperature of the entering gas; walls with
+    // thermal = fixed the wall temperature (K)
+    double temperature = 0.0;
+    WallThermal thermal = WallThermal::adiabatic; // walls (thermal model)
 };
 
 struct MassInletPatch {
@@ -71,7 +96,8 @@ struct MassInletPatch {
     int side = -1;              // -1: lo face, +1: hi face
     std::array<double, 2> lo{}; // rectangle in the two other axes (ascending axis order), m
     std::array<double, 2> hi{};
-    double mass_flow = 0.0; // ṁ, kg/s into the domain through the whole patch
+    double mass_flow = 0.0;   // ṁ, kg/s into the domain through the whole patch
+    double temperature = 0.0; // thermal model: temperature of the entering gas, K
 };
 
 /// The boundary faces of a patch: along the two tangential axes (ascending) the face-index
@@ -105,7 +131,8 @@ bool is_wall(GasBcType t);
 /// InputError naming the face (or parameter) and what is allowed: missing BCs, one-sided or
 /// mismatched periodic axes (periodic = the layout's periodic axes), non-finite values, patches
 /// off a wall face, outside it, covering no face centre, overlapping, or with ṁ <= 0,
-/// non-positive μ, M, T, p_thermo, Δt.
+/// non-positive μ, M, T, p_thermo, Δt; thermal model: non-positive c_p, negative k, inlet,
+/// patch or fixed-wall temperatures not positive and finite; isothermal: a fixed thermal wall.
 void validate(const GasParams& params, const GasBoundaryConditions& bc,
               const grid::GridGeometry& geom, std::array<bool, 3> periodic);
 

@@ -1,5 +1,7 @@
 #include "fluid/gas_solver.hpp"
 
+#include "fluid/convection.hpp"
+
 #include "base/error.hpp"
 #include "grid/halo.hpp"
 
@@ -110,20 +112,6 @@ void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const
         }
 }
 
-/// Value at the face between b and c (a left of b, d right of c) for a flux phi along +axis:
-/// the upwind value, plus for van Leer the limited correction ½ ψ(r) (down - up),
-/// r = (up - far)/(down - up), ψ = (r + |r|)/(1 + |r|) (TVD, ψ = 0 at extrema).
-inline double face_value(ConvectionScheme scheme, double phi, double a, double b, double c,
-                         double d) {
-    const double up = phi >= 0.0 ? b : c;
-    if (scheme == ConvectionScheme::upwind) return up;
-    const double far = phi >= 0.0 ? a : d, down = phi >= 0.0 ? c : b;
-    const double num = up - far, den = down - up;
-    if (num * den <= 0.0) return up;
-    const double r = num / den;
-    return up + 0.5 * (2.0 * r / (1.0 + r)) * den;
-}
-
 double reference_pressure(const GasBoundaryConditions& bc) {
     for (int d = 0; d < 3; ++d)
         for (int s : {-1, +1})
@@ -153,13 +141,21 @@ std::string describe_time_step(const TimeStepCheck& c) {
     os << "gas time step dt = " << c.dt << " s: CFL " << c.cfl << " (limit " << c.cfl_max
        << ", ratio " << c.cfl_ratio << ", largest dt " << c.dt_convective << " s), viscous number "
        << c.viscous_number << " (limit 1, largest dt " << c.dt_viscous << " s)";
+    if (c.thermal)
+        os << ", thermal diffusion number " << c.thermal_number << " (limit 1, largest dt "
+           << c.dt_thermal << " s)";
     if (c.ok()) {
         os << ": within the limits";
     } else {
-        const bool conv = c.cfl_ratio >= c.viscous_number;
-        os << ": exceeds the " << (conv ? "convective (CFL)" : "viscous (explicit diffusion)")
-           << " limit; reduce the fluid time step to at most "
-           << std::min(c.dt_convective, c.dt_viscous) << " s";
+        const bool conv = c.cfl_ratio >= c.viscous_number && c.cfl_ratio >= c.thermal_number;
+        const bool visc = !conv && c.viscous_number >= c.thermal_number;
+        double largest = std::min(c.dt_convective, c.dt_viscous);
+        if (c.thermal) largest = std::min(largest, c.dt_thermal);
+        os << ": exceeds the "
+           << (conv   ? "convective (CFL)"
+               : visc ? "viscous (explicit diffusion)"
+                      : "thermal (explicit heat conduction)")
+           << " limit; reduce the fluid time step to at most " << largest << " s";
     }
     return os.str();
 }
@@ -184,6 +180,7 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
     m_p_gauge = Field(layout, grid::Stagger::cell);
     for (const MassInletPatch& p : m_bc.mass_inlets)
         m_patch_faces.push_back(patch_faces(p, layout.geometry()));
+    if (m_params.thermal()) m_energy.emplace(layout, m_params, m_bc);
 }
 
 void GasSolver::set_mass_inlet_flow(std::size_t patch, double mass_flow) {
@@ -208,6 +205,13 @@ void GasSolver::set_dt(double dt) {
 }
 
 GasState GasSolver::make_state(double eps_f, double pressure) const {
+    if (m_energy) {
+        GasState s =
+            make_gas_state(m_layout, m_energy->density(m_params.temperature), eps_f, pressure);
+        s.temperature = Field(m_layout, grid::Stagger::cell, m_params.temperature);
+        complete_ghosts(s);
+        return s;
+    }
     GasState s = make_gas_state(m_layout, m_params.density(), eps_f, pressure);
     complete_ghosts(s);
     return s;
@@ -318,11 +322,22 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
             box.lo[ud(d)] = fw;
             box.hi[ud(d)] = fw + 1;
             const bool inlet = bc.type == GasBcType::velocity_inlet;
-            Field::for_each(box, [&](int i, int j, int k) {
-                Index3 c{i, j, k};
-                c[ud(d)] = cell;
-                u(i, j, k) = inlet ? into * bc.velocity / s.eps_f(c) : 0.0;
-            });
+            if (inlet && m_energy) {
+                // thermal: the superficial velocity U at the inlet temperature, mass flux
+                // ρ(T_in) U = (ρ_f ε_f)_face u with the boundary cell's ρ_f ε_f
+                const double rho_in = m_energy->density(bc.temperature);
+                Field::for_each(box, [&](int i, int j, int k) {
+                    Index3 c{i, j, k};
+                    c[ud(d)] = cell;
+                    u(i, j, k) = into * (rho_in * bc.velocity) / (s.rho_f(c) * s.eps_f(c));
+                });
+            } else {
+                Field::for_each(box, [&](int i, int j, int k) {
+                    Index3 c{i, j, k};
+                    c[ud(d)] = cell;
+                    u(i, j, k) = inlet ? into * bc.velocity / s.eps_f(c) : 0.0;
+                });
+            }
             // Mass-inlet patches: each of the N faces carries G = ṁ / (N A_face), and
             // u_n = G / (ρ_f ε_f) of the boundary cell, which is exactly the (ρ_f ε_f)_face of
             // the fluxes (average with the mirrored ghost), so Σ ρ_f ε_f u_n A_face = ṁ.
@@ -358,6 +373,10 @@ void GasSolver::complete_ghosts(GasState& s) const {
     grid::exchange(s.p);
     mirror_cell(s.p, true);
     apply_velocity_bcs(s);
+    if (m_energy) {
+        PYROBED_VERIFY(s.thermal(), "gas solver (thermal model): the state has no temperature");
+        m_energy->complete_ghosts(s.temperature);
+    }
 }
 
 void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
@@ -394,6 +413,18 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
 
 void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     complete_ghosts(s);
+    if (m_energy) {
+        // energy first, with the fluxes of u^n: T^{n+1}, then ρ^{n+1} = p_th M/(R T^{n+1}) and
+        // the prescribed normal velocities (inlets, patches) for the new ρ
+        m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
+        const Field& T = s.temperature;
+        Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+            s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
+        });
+        grid::exchange(s.rho_f);
+        mirror_cell(s.rho_f, false);
+        apply_velocity_bcs(s);
+    }
     const auto& geom = m_layout.geometry();
     // the spacings once (geom.spacing() divides; a store to a field might alias geom for the
     // compiler, so it would divide again at every use)
@@ -630,6 +661,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     GasStepReport report;
     report.continuity_residual = allreduce(worst, MPI_MAX, comm);
     report.net_outflow = allreduce(outflow, MPI_SUM, comm);
+    if (m_energy) report.heat = m_heat;
 
     s.eps_f_prev = s.eps_f;
     s.rho_f_prev = s.rho_f;
@@ -665,7 +697,20 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
     const double nu = m_params.viscosity / rho_min;
     t.viscous_number = 2.0 * nu * t.dt * inv2;
     t.dt_viscous = 1.0 / (2.0 * nu * inv2);
+    if (m_energy) {
+        const MixtureProperties& mix = m_energy->mixture();
+        const double alpha = mix.conductivity / (rho_min * mix.heat_capacity);
+        t.thermal = true;
+        t.thermal_number = 2.0 * alpha * t.dt * inv2;
+        t.dt_thermal =
+            alpha > 0.0 ? 1.0 / (2.0 * alpha * inv2) : std::numeric_limits<double>::infinity();
+    }
     return t;
+}
+
+double GasSolver::gas_enthalpy(const GasState& s) const {
+    PYROBED_VERIFY(m_energy, "gas_enthalpy: the gas model is not thermal");
+    return m_energy->enthalpy(s);
 }
 
 double GasSolver::gas_mass(const GasState& s) const {

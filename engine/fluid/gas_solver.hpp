@@ -1,5 +1,6 @@
 #pragma once
-// The isothermal, non-reacting volume-averaged gas phase (PHYSICS.md §2, "model A"):
+// The non-reacting volume-averaged gas phase (PHYSICS.md §2, "model A"), isothermal or, with
+// GasModel::thermal, with the energy equation of gas_energy.hpp (ρ_f = p_th M/(R T_f) per cell):
 //
 //   ∂(ε_f ρ_f)/∂t + ∇·(ε_f ρ_f u) = R_f
 //   ∂(ε_f ρ_f u)/∂t + ∇·(ε_f ρ_f u u) = −ε_f ∇p − F_fp + ε_f ρ_f g + ∇·(ε_f τ)
@@ -13,18 +14,21 @@
 //   pressure    ∇·(a ∇p) = ∇·(ρ_f ε_f u*) + [(ε_f ρ_f)^{n+1} − (ε_f ρ_f)^n]/Δt − R_f,
 //               a = ρ_f ε_f² Δt / (ε_f ρ_f + Δt K)   on the faces
 //   correction  u^{n+1} = u* − Δt ε_f / (ε_f ρ_f + Δt K) ∇p
-// p is the full (non-incremental) pressure; its previous value is the PCG initial guess. The
-// solve works on p - p_ref (p_ref: the first pressure outlet's value, else 0), so that the
-// relative PCG tolerance measures the flow, not the atmospheric offset.
-// Every face and cell loop runs over owned entries, followed by grid::exchange and the
-// boundary conditions in the wall ghosts, so results do not depend on the rank count beyond
-// the pressure-solver tolerance.
+// Thermal model: the energy step comes first, with the fluxes of u^n, giving T^{n+1} and
+// ρ^{n+1} = p_th M/(R T^{n+1}); the predictor then uses m = (ε_f ρ_f)^{n+1} and the pressure
+// equation the density change. p is the full (non-incremental) pressure; its previous value is the
+// PCG initial guess. The solve works on p - p_ref (p_ref: the first pressure outlet's value, else
+// 0), so that the relative PCG tolerance measures the flow, not the atmospheric offset. Every face
+// and cell loop runs over owned entries, followed by grid::exchange and the boundary conditions in
+// the wall ghosts, so results do not depend on the rank count beyond the pressure-solver tolerance.
+#include "fluid/gas_energy.hpp"
 #include "fluid/gas_params.hpp"
 #include "fluid/gas_state.hpp"
 #include "fluid/pressure_solver.hpp"
 #include "grid/field.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,12 +41,15 @@ struct CouplingInputs {
     const std::array<grid::Field, 3>* drag_source = nullptr;      // S = Σ K v_p, N/m³, faces
     const grid::Field* mass_source = nullptr; // R_f, kg/m³/s, cells (slot for pyrolysis gas;
                                               // continuity only, not verified yet)
+    const grid::Field* heat_source = nullptr; // Q_p, W/m³, cells: heat from the particles
+                                              // (thermal model; owned cells read)
 };
 
 struct GasStepReport {
     PressureSolveResult pressure;     // iterations, residuals, rhs_mean_removed (kg/m³/s)
     double continuity_residual = 0.0; // max over cells |∂(ερ)/∂t + ∇·(ερu) − R| Δt/(ερ)
     double net_outflow = 0.0;         // kg/s leaving through the domain faces (inlets < 0)
+    GasHeatBudget heat;               // thermal model: the energy step's budget (else zeros)
 };
 
 /// Time-step limits from the state. Ratios > 1 exceed the limit.
@@ -54,7 +61,13 @@ struct TimeStepCheck {
     double dt_convective = 0.0;  // Δt at which cfl = cfl_max (inf for a quiescent gas)
     double viscous_number = 0.0; // 2 ν_max Δt Σ_d 1/Δx_d²  (explicit diffusion limit 1)
     double dt_viscous = 0.0;     // Δt at which viscous_number = 1
-    double ratio() const { return cfl_ratio > viscous_number ? cfl_ratio : viscous_number; }
+    bool thermal = false;        // thermal model: the next two are set
+    double thermal_number = 0.0; // 2 α_max Δt Σ_d 1/Δx_d², α = k/(ρ_min c_p) (limit 1)
+    double dt_thermal = 0.0;     // Δt at which thermal_number = 1
+    double ratio() const {
+        const double r = cfl_ratio > viscous_number ? cfl_ratio : viscous_number;
+        return r > thermal_number ? r : thermal_number;
+    }
     bool ok() const { return ratio() <= 1.0; }
 };
 
@@ -67,7 +80,8 @@ public:
     /// Checks params and BCs (InputError); collective over layout.comm() (pressure solver).
     GasSolver(const grid::Layout& layout, const GasParams& params, const GasBoundaryConditions& bc);
 
-    /// A state on this layout: ρ_f from the ideal-gas law, ε_f, p, u = 0, ghosts complete.
+    /// A state on this layout: ρ_f from the ideal-gas law, ε_f, p, u = 0, ghosts complete;
+    /// thermal model: T_f = GasParams::temperature uniform.
     GasState make_state(double eps_f = 1.0, double pressure = 0.0) const;
 
     /// Boundary values and ghosts of every state field: wall-normal velocities (walls, inlets,
@@ -91,6 +105,11 @@ public:
 
     /// Σ ε_f ρ_f V over the domain, kg. Collective.
     double gas_mass(const GasState& s) const;
+    /// Thermal model: Σ ε_f ρ_f c_p (T_f − T_ref) V, J (T_ref = GasParams::temperature; the
+    /// budget's enthalpy_before at the start of a step). InternalError otherwise. Collective.
+    double gas_enthalpy(const GasState& s) const;
+    /// The energy equation (thermal model), else null.
+    const GasEnergy* energy() const { return m_energy ? &*m_energy : nullptr; }
 
     /// Face averages of a cell field (e.g. K and S deposited in cells): exchanges `cell` and
     /// mirrors it into the wall ghosts, then faces[d] = ½ (left + right) on the owned faces
@@ -123,6 +142,8 @@ private:
     double m_p_ref = 0.0; // the pressure solve works on p - p_ref (first outlet's pressure)
     std::vector<PatchFaces> m_patch_faces; // per mass-inlet patch (global face ranges)
     PressureSolver m_psolve;
+    std::optional<GasEnergy> m_energy; // thermal model
+    GasHeatBudget m_heat;              // of the last energy step (thermal model)
     // work fields
     std::array<grid::Field, 3> m_mass_flux, m_ustar, m_coef;
     grid::Field m_rhs, m_p_gauge;

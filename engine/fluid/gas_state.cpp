@@ -4,17 +4,19 @@ namespace pyrobed::fluid {
 
 namespace {
 template <class State, class F> std::vector<std::pair<std::string, F*>> fields_of(State& s) {
-    return {{"eps_f", &s.eps_f},
-            {"eps_f_prev", &s.eps_f_prev},
-            {"rho_f", &s.rho_f},
-            {"rho_f_prev", &s.rho_f_prev},
-            {"p", &s.p},
-            {"u_x", &s.u[0]},
-            {"u_y", &s.u[1]},
-            {"u_z", &s.u[2]},
-            {"preconditioner_a_x", &s.preconditioner_a[0]},
-            {"preconditioner_a_y", &s.preconditioner_a[1]},
-            {"preconditioner_a_z", &s.preconditioner_a[2]}};
+    std::vector<std::pair<std::string, F*>> list{{"eps_f", &s.eps_f},
+                                                 {"eps_f_prev", &s.eps_f_prev},
+                                                 {"rho_f", &s.rho_f},
+                                                 {"rho_f_prev", &s.rho_f_prev},
+                                                 {"p", &s.p},
+                                                 {"u_x", &s.u[0]},
+                                                 {"u_y", &s.u[1]},
+                                                 {"u_z", &s.u[2]},
+                                                 {"preconditioner_a_x", &s.preconditioner_a[0]},
+                                                 {"preconditioner_a_y", &s.preconditioner_a[1]},
+                                                 {"preconditioner_a_z", &s.preconditioner_a[2]}};
+    if (s.thermal()) list.emplace_back("temperature", &s.temperature);
+    return list;
 }
 } // namespace
 

@@ -4,8 +4,10 @@
 // faces normal to d). The caller writes the new ε_f (deposited by DPVM) into eps_f before each
 // GasSolver::step(); the step rolls eps_f into eps_f_prev at its end.
 //
-// Slots for the later equations: `scalars` holds transported cell fields (temperature, species
-// mass fractions) by name; a cold-flow state has none and no step computes any.
+// The thermal model (GasModel::thermal) adds the cell field `temperature` (T_f, K); the
+// isothermal state leaves it empty (size 0) and its named fields are those of before.
+// Slot for the later equations: `scalars` holds transported cell fields (species mass
+// fractions) by name; a cold-flow state has none and no step computes any.
 #include "grid/field.hpp"
 
 #include <array>
@@ -29,17 +31,21 @@ struct GasState {
     grid::Field rho_f_prev; // density at the previous step, cell
     grid::Field p;          // pressure, Pa, cell (the model-A pressure; outlet value = given)
     std::array<grid::Field, 3> u;   // gas velocity, m/s, u[d] on the faces normal to d
-    std::vector<GasScalar> scalars; // later: temperature, species (empty in cold flow)
+    grid::Field temperature;        // T_f, K, cell; thermal model only (else empty)
+    std::vector<GasScalar> scalars; // later: species (empty in cold flow)
     // the face coefficients of the pressure equation the pressure preconditioner was last set
     // up from (PressureSolverParams::preconditioner_every > 1): a restart or a move to new
     // blocks rebuilds the same preconditioner from them, so runs continue bit for bit
     std::array<grid::Field, 3> preconditioner_a;
     double time = 0.0;
     long long step = 0;
+
+    bool thermal() const { return temperature.size() > 0; }
 };
 
 /// Every field of the state (the scalars aside) with its checkpoint name, in one fixed order:
-/// checkpoints and the moves between layouts iterate this list.
+/// checkpoints and the moves between layouts iterate this list. "temperature" comes last and
+/// only when the state has one (thermal model).
 std::vector<std::pair<std::string, grid::Field*>> named_fields(GasState& s);
 std::vector<std::pair<std::string, const grid::Field*>> named_fields(const GasState& s);
 
