@@ -87,3 +87,41 @@ TEST_CASE("a time step beyond the CFL limit is reported", "[unit][bad_input][mpi
     CHECK_THAT(describe_time_step(ok.check_time_step(ok.make_state(0.5, 101325.0))),
                Contains("within the limits"));
 }
+
+TEST_CASE("bad thermal gas input is rejected with clear messages", "[unit][bad_input][energy]") {
+    const auto geom = test::box({0.01, 0.01, 0.02}, {4, 4, 8});
+    GasParams prm = test::air(1e-5);
+    prm.model = GasModel::thermal;
+    prm.heat_capacity = 1121.0;
+    prm.conductivity = 0.0565;
+    GasBoundaryConditions bc = test::all(test::wall());
+    bc.at(2, -1) = test::inlet(0.3);
+    bc.at(2, -1).temperature = 773.0;
+    bc.at(2, +1) = test::outlet(101325.0);
+    REQUIRE_NOTHROW(validate(prm, bc, geom, {false, false, false}));
+
+    GasParams no_cp = prm;
+    no_cp.heat_capacity = 0.0;
+    CHECK_THROWS_WITH(validate(no_cp, bc, geom, {false, false, false}),
+                      Contains("heat capacity c_p = 0 J/kg/K must be positive and finite"));
+    GasParams negative_k = prm;
+    negative_k.conductivity = -0.1;
+    CHECK_THROWS_WITH(validate(negative_k, bc, geom, {false, false, false}),
+                      Contains("conductivity k = -0.1 W/m/K must be finite and >= 0 (allowed "
+                               "[0, inf) W/m/K)"));
+    GasBoundaryConditions cold_inlet = bc;
+    cold_inlet.at(2, -1).temperature = 0.0;
+    CHECK_THROWS_WITH(validate(prm, cold_inlet, geom, {false, false, false}),
+                      Contains("gas velocity inlet z-lo: temperature 0 K must be positive"));
+    GasBoundaryConditions wall = bc;
+    wall.at(0, -1).thermal = WallThermal::fixed;
+    CHECK_THROWS_WITH(validate(prm, wall, geom, {false, false, false}),
+                      Contains("gas wall x-lo (fixed): temperature 0 K must be positive"));
+    CHECK_THROWS_WITH(validate(test::air(1e-5), wall, geom, {false, false, false}),
+                      Contains("face x-lo: a fixed-temperature wall needs the thermal gas model"));
+    GasBoundaryConditions patch = bc;
+    patch.mass_inlets.push_back({0, -1, {0.0, 0.0}, {0.005, 0.01}, 1e-6}); // no temperature
+    CHECK_THROWS_WITH(validate(prm, patch, geom, {false, false, false}),
+                      Contains("gas mass-inlet patch 0 on face x-lo: temperature 0 K must be "
+                               "positive and finite"));
+}

@@ -261,3 +261,118 @@ TEST_CASE("thermal gas: a fixed-temperature wall's heat flow is the budget's",
     CHECK(r.worst_residual < 1e-12);
     CHECK(r.worst_wall_flux < 1e-12); // the same sum in another order
 }
+
+namespace {
+
+// The rank-invariance case of test_rank_invariance.cpp made thermal: inlet at 873 K (bottom),
+// outlet (top), a fixed wall at 700 K (x-lo, free slip), a mass-inlet patch at 600 K (x-hi),
+// a travelling ε_f field, a heat source, van Leer, 20 steps.
+GasState thermal_run(MPI_Comm comm, const grid::GridGeometry& geom) {
+    const auto lay = test::layout(geom, {false, false, false}, comm);
+    GasParams prm = nitrogen(1e-4, ConvectionScheme::van_leer);
+    prm.gravity = {0.0, 0.0, -9.81};
+    GasBoundaryConditions bc = test::all(test::wall());
+    bc.at(2, -1) = test::inlet(0.3);
+    bc.at(2, -1).temperature = 873.0;
+    bc.at(2, +1) = test::outlet(101325.0);
+    bc.at(0, -1).type = GasBcType::free_slip_wall;
+    bc.at(0, -1).thermal = WallThermal::fixed;
+    bc.at(0, -1).temperature = 700.0;
+    bc.mass_inlets.push_back({0, +1, {0.002, 0.003}, {0.004, 0.006}, 1.2e-6, 600.0});
+    GasSolver solver(lay, prm, bc);
+    GasState s = solver.make_state(1.0, 101325.0);
+    auto eps_at = [&](int i, int j, int k, double t) {
+        const double x = geom.centre(0, i) / geom.hi[0], y = geom.centre(1, j) / geom.hi[1],
+                     z = geom.centre(2, k) / geom.hi[2];
+        return 0.65 + 0.2 * std::sin(2 * pi * (x + 0.3 * y)) * std::cos(pi * (z - 50.0 * t)) *
+                          (1.0 - 0.5 * z);
+    };
+    grid::Field q(lay, grid::Stagger::cell);
+    grid::Field::for_each(q.owned(), [&](int i, int j, int k) {
+        q(i, j, k) = 2e6 * std::cos(2 * pi * geom.centre(0, i) / geom.hi[0]) *
+                     std::sin(pi * geom.centre(2, k) / geom.hi[2]);
+    });
+    CouplingInputs in;
+    in.heat_source = &q;
+    for (int n = 0; n <= 20; ++n) {
+        grid::Field& e = n == 0 ? s.eps_f_prev : s.eps_f;
+        grid::Field::for_each(e.owned(), [&](int i, int j, int k) {
+            e(i, j, k) = eps_at(i, j, k, n * prm.dt);
+            if (n == 0) s.eps_f(i, j, k) = e(i, j, k);
+        });
+        if (n > 0) solver.step(s, in);
+    }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("thermal gas: the temperature does not depend on the rank count",
+          "[mpi][rank_invariance][energy]") {
+    const auto geom = test::box({0.008, 0.006, 0.012}, {8, 6, 12});
+    const GasState par = thermal_run(MPI_COMM_WORLD, geom);
+    const GasState ser = thermal_run(MPI_COMM_SELF, geom);
+    double dmax = 0.0, tmin = 1e30, tmax = -1e30;
+    long long cells = 0;
+    grid::Field::for_each(par.temperature.owned(), [&](int i, int j, int k) {
+        dmax = std::max(dmax, std::abs(par.temperature(i, j, k) - ser.temperature(i, j, k)));
+        tmin = std::min(tmin, ser.temperature(i, j, k));
+        tmax = std::max(tmax, ser.temperature(i, j, k));
+        ++cells;
+    });
+    dmax = test::max_all(dmax, MPI_COMM_WORLD);
+    const double range = test::max_all(tmax, MPI_COMM_WORLD) + test::max_all(-tmin, MPI_COMM_WORLD);
+    const double total = sum_all(static_cast<double>(cells), MPI_COMM_WORLD);
+    if (grid::test::world_rank() == 0)
+        std::printf("thermal rank invariance at %d ranks: T range %.2f K, max |T - T_serial| "
+                    "%.2e K\n",
+                    grid::test::world_size(), range, dmax);
+    CHECK(total == 8.0 * 6.0 * 12.0);
+    CHECK(range > 10.0); // inlet, wall, patch and source do change T
+    // the temperature step itself is the same arithmetic on any partition; the velocities
+    // differ by the PCG tolerance (1e-12, test_rank_invariance: u to 1e-15 relative), so T by
+    // ~1e-12 of its range at most
+    CHECK(dmax < 1e-9 * range);
+}
+
+TEST_CASE("gas mixture properties follow PHYSICS.md §2", "[unit][energy]") {
+    const auto sp = reference_species();
+    REQUIRE(sp.size() == 3);
+    const double y[3] = {0.9, 0.06, 0.04};
+    const MixtureProperties m = mixture_properties(sp, y);
+    // by hand: 1/(0.9/28.013 + 0.06/100 + 0.04/30) = 1/0.0340609 = 29.3591 kg/kmol;
+    // c_p = 0.9·1121 + 0.06·2500 + 0.04·1100 = 1202.9 J/kg/K; μ = 3.522e-5; k = 0.05343
+    CHECK(m.molar_mass == Approx(1.0 / (0.9 / 28.013 + 0.0006 + 0.04 / 30.0)).epsilon(1e-15));
+    CHECK(m.molar_mass == Approx(29.3591).epsilon(1e-5));
+    CHECK(m.heat_capacity == Approx(1202.9).epsilon(1e-14));
+    CHECK(m.viscosity == Approx(3.522e-5).epsilon(1e-14));
+    CHECK(m.conductivity == Approx(0.05343).epsilon(1e-13));
+    const double pure[3] = {1.0, 0.0, 0.0};
+    const MixtureProperties n2 = mixture_properties(sp, pure);
+    CHECK(n2.molar_mass == Approx(28.013).epsilon(1e-15));
+    CHECK(n2.heat_capacity == 1121.0);
+}
+
+TEST_CASE("the temperature is a named gas field only in the thermal model", "[unit][energy]") {
+    const auto geom = test::box({0.006, 0.006, 0.006}, {6, 6, 6});
+    const auto lay = test::layout(geom, {false, false, false}, MPI_COMM_SELF);
+    GasSolver cold(lay, test::air(1e-5), test::all(test::wall()));
+    const GasState a = cold.make_state();
+    CHECK_FALSE(a.thermal());
+    CHECK(named_fields(a).size() == 11);
+    for (const auto& [name, f] : named_fields(a)) CHECK(name != "temperature");
+    GasSolver hot(lay, nitrogen(1e-5, ConvectionScheme::upwind), test::all(test::wall()));
+    const GasState b = hot.make_state();
+    REQUIRE(b.thermal());
+    const auto list = named_fields(b);
+    REQUIRE(list.size() == 12);
+    CHECK(list.back().first == "temperature");
+    CHECK(list.back().second == &b.temperature);
+    CHECK(b.temperature(2, 3, 4) == 773.0);
+    CHECK(b.rho_f(2, 3, 4) == Approx(101325.0 * 28.013 / (universal_gas_constant * 773.0)));
+    const TimeStepCheck c = hot.check_time_step(b);
+    CHECK(c.thermal);
+    // α = k/(ρ c_p) = 0.0565/(0.44163 · 1121) = 1.1413e-4 m²/s; 2 α Δt · 3/Δx² with Δx = 1 mm
+    CHECK(c.thermal_number == Approx(2.0 * 0.0565 / (b.rho_f(0, 0, 0) * 1121.0) * 1e-5 * 3e6));
+    CHECK_FALSE(cold.check_time_step(a).thermal);
+}
