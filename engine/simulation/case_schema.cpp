@@ -148,11 +148,19 @@ config::Schema build_schema() {
                               "Gas phase and coupling (PHYSICS.md §2-3; docs/fluid.md). model = "
                               "\"none\" is a DEM-only scene.",
                               SectionKind::table, Presence::optional);
-    gas.add(Key::enumeration("model", {"none", "isothermal"},
+    gas.add(Key::enumeration("model", {"none", "isothermal", "thermal"},
                              "none: no gas; isothermal: volume-averaged gas at one temperature, "
-                             "two-way coupled to the particles")
+                             "two-way coupled to the particles; thermal: the same with the gas "
+                             "energy equation (T_f per cell, ρ_f = p M/(R T_f))")
                 .with_default("\"none\""));
-    const std::vector<std::string> on = {"isothermal"};
+    const std::vector<std::string> on = {"isothermal", "thermal"};
+    const std::vector<std::string> thermal = {"thermal"};
+    // temperatures of inlets and patches: required with model = "thermal", not allowed
+    // otherwise; the schema's conditions take one key, so the default nan stands for "not
+    // given" and the reader checks (an explicit nan is out of range)
+    const std::string thermal_only =
+        " (K; required with model = \"thermal\", not allowed otherwise; the default nan means "
+        "not given)";
     gas.add(Key::int3("cells", "[1, 100000]", "grid cells per axis (cell >= 1.6 d_p advised)")
                 .when("model", on));
     gas.add(Key::floating("dt_s", "s", "(0, inf)",
@@ -162,14 +170,23 @@ config::Schema build_schema() {
                 .when("model", on));
     gas.add(Key::floating("molar_mass_kg_kmol", "kg/kmol", "(0, inf)", "molar mass (N2: 28.013)")
                 .when("model", on));
-    gas.add(Key::floating("temperature_k", "K", "(0, inf)", "gas temperature").when("model", on));
+    gas.add(Key::floating("temperature_k", "K", "(0, inf)",
+                          "gas temperature (isothermal); the initial gas temperature, uniform "
+                          "(thermal)")
+                .when("model", on));
+    gas.add(Key::floating("heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                          "specific heat capacity c_p of the gas (N2: 1121)")
+                .when("model", thermal));
+    gas.add(Key::floating("conductivity_w_m_k", "W/m/K", "[0, inf)",
+                          "thermal conductivity k_f of the gas (N2: 0.0565)")
+                .when("model", thermal));
     gas.add(Key::floating("pressure_pa", "Pa", "(0, inf)",
                           "thermodynamic pressure of the ideal-gas law")
                 .when("model", on));
     gas.add(Key::enumeration("drag", {"gidaspow", "wen_yu", "ergun"}, "drag law (PHYSICS.md §3.2)")
                 .when("model", on));
     gas.add(Key::enumeration("convection", {"upwind", "van_leer"},
-                             "convection scheme of the gas momentum")
+                             "convection scheme of the gas momentum (and energy, thermal)")
                 .when("model", on)
                 .with_default("\"upwind\""));
     gas.add(Key::floating("pressure_tolerance", "-", "(0, 1)",
@@ -200,14 +217,28 @@ config::Schema build_schema() {
         gas.add(
             Key::floating(f + "_pressure_pa", "Pa", "(-inf, inf)", "pressure on the " + f + " face")
                 .when(f, {"pressure_outlet"}));
+        gas.add(Key::floating(f + "_temperature_k", "K", "(0, inf)",
+                              "temperature of the gas entering through the " + f + " inlet" +
+                                  thermal_only)
+                    .when(f, {"velocity_inlet"})
+                    .with_default("nan"));
+        gas.add(Key::enumeration(f + "_thermal", {"adiabatic", "fixed"},
+                                 "thermal condition of the " + f +
+                                     " wall: adiabatic (no heat flux) or fixed (at " + f +
+                                     "_wall_temperature_k); fixed needs model = \"thermal\"")
+                    .when(f, {"no_slip", "free_slip"})
+                    .with_default("\"adiabatic\""));
+        gas.add(Key::floating(f + "_wall_temperature_k", "K", "(0, inf)",
+                              "temperature of the fixed-temperature " + f + " wall")
+                    .when(f + "_thermal", {"fixed"}));
     }
     auto& inlets = s.add_section(
         "gas.mass_inlets",
         "Mass-inlet patches on wall faces (docs/fluid.md), e.g. a feeder's carrier gas: the mass "
         "flow enters through a rectangle of a no_slip or free_slip face, shared evenly by the "
         "gas-grid faces whose centres lie in it (lo <= centre < hi); the tangential velocity is "
-        "zero on the patch. Only with model = \"isothermal\"; patches on one face must not "
-        "overlap.",
+        "zero on the patch. Only with model = \"isothermal\" or \"thermal\"; patches on one "
+        "face must not overlap.",
         SectionKind::array, Presence::optional);
     inlets.add(Key::enumeration("face", {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"},
                                 "the face holding the patch; its gas.<face> is no_slip or "
@@ -221,6 +252,9 @@ config::Schema build_schema() {
                            "the face; the rectangle holds at least one face centre"));
     inlets.add(Key::floating("mass_flow_kg_s", "kg/s", "(0, inf)",
                              "gas mass flow into the domain through the patch"));
+    inlets.add(Key::floating("temperature_k", "K", "(0, inf)",
+                             "temperature of the gas entering through the patch" + thermal_only)
+                   .with_default("nan"));
     inlets.add(Key::floating("ramp_s", "s", "[0, inf)",
                              "the mass flow grows linearly from 0 over this time (a gentle "
                              "start-up); 0 = full flow at once")
@@ -615,8 +649,8 @@ private:
         if (config::get_string(t, "model") == "none") {
             const auto inlets = config::get_tables(t, "mass_inlets");
             if (!inlets.empty())
-                error(*inlets[0], "[[gas.mass_inlets]] needs gas.model = \"isothermal\" (the "
-                                  "gas model is \"none\")");
+                error(*inlets[0], "[[gas.mass_inlets]] needs gas.model = \"isothermal\" or "
+                                  "\"thermal\" (the gas model is \"none\")");
             return;
         }
         auto& g = c.gas;
@@ -630,6 +664,12 @@ private:
         q.molar_mass = config::get_float(t, "molar_mass_kg_kmol");
         q.temperature = config::get_float(t, "temperature_k");
         q.p_thermo = config::get_float(t, "pressure_pa");
+        const bool is_thermal = config::get_string(t, "model") == "thermal";
+        if (is_thermal) {
+            q.model = fluid::GasModel::thermal;
+            q.heat_capacity = config::get_float(t, "heat_capacity_j_kg_k");
+            q.conductivity = config::get_float(t, "conductivity_w_m_k");
+        }
         q.gravity = c.domain.gravity_m_s2;
         q.convection = config::get_string(t, "convection") == "van_leer"
                            ? fluid::ConvectionScheme::van_leer
@@ -668,6 +708,22 @@ private:
                 }
                 if (bc.type == GasBcType::pressure_outlet)
                     bc.pressure = config::get_float(t, f + "_pressure_pa");
+                if (bc.type == GasBcType::velocity_inlet)
+                    bc.temperature =
+                        thermal_temperature(t, f + "_temperature_k", "gas." + f + "_temperature_k",
+                                            is_thermal, *t.get(f));
+                if (bc.type == GasBcType::no_slip_wall || bc.type == GasBcType::free_slip_wall) {
+                    const std::string key = f + "_thermal";
+                    if (config::get_string(t, key) == "fixed") {
+                        bc.thermal = fluid::WallThermal::fixed;
+                        bc.temperature = config::get_float(t, f + "_wall_temperature_k");
+                        if (!is_thermal)
+                            error(*t.get(key), "gas." + key +
+                                                   " = \"fixed\" needs gas.model = \"thermal\" "
+                                                   "(the gas model is \"isothermal\"); allowed: "
+                                                   "\"adiabatic\"");
+                    }
+                }
                 const bool periodic = c.domain.periodic[static_cast<std::size_t>(a)];
                 if (periodic != (bc.type == GasBcType::periodic))
                     error(*t.get(f),
@@ -677,6 +733,22 @@ private:
                                         : "\"periodic\" needs domain.periodic on this axis"));
             }
         mass_inlets(c, t);
+    }
+
+    /// An inlet temperature key (default nan = not given): required when thermal, not allowed
+    /// otherwise. Returns the value (0 when not thermal).
+    double thermal_temperature(const toml::table& t, const std::string& key,
+                               const std::string& path, bool is_thermal, const toml::node& anchor) {
+        const double v = config::get_float(t, key);
+        if (is_thermal && std::isnan(v))
+            error(anchor, "missing required key '" + path +
+                              "' (K, allowed (0, inf)) for model = 'thermal': the temperature of "
+                              "the entering gas");
+        if (!is_thermal && !std::isnan(v))
+            error(*t.get(key), path + " = " + config::format_value(*t.get(key)) +
+                                   " (K) applies only with gas.model = \"thermal\" (the "
+                                   "isothermal gas has one temperature, gas.temperature_k)");
+        return is_thermal ? v : 0.0;
     }
 
     /// [[gas.mass_inlets]]: on a wall face, non-empty, inside the face, holding at least one
@@ -695,6 +767,8 @@ private:
             p.lo = config::get_float2(t, "lo_m");
             p.hi = config::get_float2(t, "hi_m");
             p.mass_flow = config::get_float(t, "mass_flow_kg_s");
+            p.temperature = thermal_temperature(t, "temperature_k", path + ".temperature_k",
+                                                config::get_string(gas, "model") == "thermal", t);
             const toml::node& lo = *t.get("lo_m");
             const toml::node& hi = *t.get("hi_m");
             const std::string shown_lo = path + ".lo_m = " + config::format_value(lo);

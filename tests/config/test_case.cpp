@@ -212,8 +212,34 @@ TEST_CASE("mass-inlet patches are read from [[gas.mass_inlets]]", "[unit]") {
     } catch (const InputError& e) {
         msg = e.what();
     }
-    CHECK(msg == "inline.toml:49:1: [[gas.mass_inlets]] needs gas.model = \"isothermal\" (the gas "
-                 "model is \"none\")");
+    CHECK(msg == "inline.toml:49:1: [[gas.mass_inlets]] needs gas.model = \"isothermal\" or "
+                 "\"thermal\" (the gas model is \"none\")");
+}
+
+TEST_CASE("the thermal gas keys are read into GasParams and the boundary conditions", "[unit]") {
+    std::string text = slurp("cases/verify/small_bed.toml") +
+                       "\n[[gas.mass_inlets]]\nface = \"x_hi\"\nlo_m = [0.0, 0.01]\n"
+                       "hi_m = [0.002, 0.012]\nmass_flow_kg_s = 2e-6\ntemperature_k = 300.0\n";
+    const std::vector<std::string> sets = {
+        "gas.model=\"thermal\"",         "gas.heat_capacity_j_kg_k=1121.0",
+        "gas.conductivity_w_m_k=0.0565", "gas.z_lo_temperature_k=873.0",
+        "gas.x_lo_thermal=\"fixed\"",    "gas.x_lo_wall_temperature_k=700.0"};
+    const Case c = simulation::parse_case(text, "inline.toml", sets);
+    const auto& g = c.gas;
+    CHECK(g.params.model == fluid::GasModel::thermal);
+    CHECK(g.params.heat_capacity == 1121.0);
+    CHECK(g.params.conductivity == 0.0565);
+    CHECK(g.params.temperature == 773.0); // the initial temperature
+    CHECK(g.bc.at(2, -1).temperature == 873.0);
+    CHECK(g.bc.at(0, -1).thermal == fluid::WallThermal::fixed);
+    CHECK(g.bc.at(0, -1).temperature == 700.0);
+    CHECK(g.bc.at(0, +1).thermal == fluid::WallThermal::adiabatic); // the default
+    REQUIRE(g.bc.mass_inlets.size() == 1);
+    CHECK(g.bc.mass_inlets[0].temperature == 300.0);
+    // the isothermal case stays isothermal, with no temperatures on its faces
+    const Case iso = simulation::parse_case(slurp("cases/verify/small_bed.toml"), "iso.toml", {});
+    CHECK(iso.gas.params.model == fluid::GasModel::isothermal);
+    CHECK(iso.gas.bc.at(2, -1).temperature == 0.0);
 }
 
 TEST_CASE("bad-input corpus: each file gives exactly its expected error", "[unit]") {
