@@ -112,9 +112,13 @@ BalancedCuts balance(const CostHistogram& h, int ranks, std::array<int, 3> fixed
             best = c;
             best_area = area;
         }
-    PYROBED_VERIFY(found, "no decomposition of " << ranks << " ranks fits the bin grid "
-                                                 << h.bins[0] << "x" << h.bins[1] << "x"
-                                                 << h.bins[2]);
+    if (!found)
+        throw InputError("no decomposition of " + std::to_string(ranks) +
+                         " simulation ranks into blocks fits the bin grid " +
+                         std::to_string(h.bins[0]) + " x " + std::to_string(h.bins[1]) + " x " +
+                         std::to_string(h.bins[2]) +
+                         " (each block at least 2 r_max + skin wide and, with a gas, 3 cells): "
+                         "run on another number of ranks, or on a finer gas grid");
     return best;
 }
 

@@ -190,12 +190,16 @@ config::Schema build_schema() {
                           "gas temperature (isothermal); the initial gas temperature, uniform "
                           "(thermal)")
                 .when("model", on));
+    const std::string gas_heat = "gas.model = \"thermal\", or an isothermal gas that heats "
+                                 "particles (heat.convection, heat.pfp_conduction)";
     gas.add(Key::floating("heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
                           "specific heat capacity c_p of the gas (N2: 1121)")
-                .when("model", thermal));
+                .when("model", on)
+                .required_when(gas_heat));
     gas.add(Key::floating("conductivity_w_m_k", "W/m/K", "[0, inf)",
                           "thermal conductivity k_f of the gas (N2: 0.0565)")
-                .when("model", thermal));
+                .when("model", on)
+                .required_when(gas_heat));
     gas.add(Key::floating("pressure_pa", "Pa", "(0, inf)",
                           "thermodynamic pressure of the ideal-gas law")
                 .when("model", on));
@@ -782,6 +786,20 @@ private:
                   std::string("heat.") +
                       (h.convection ? "convection = true" : "pfp_conduction = \"rong_horio\"") +
                       " needs a gas phase (gas.model = \"isothermal\" or \"thermal\")");
+        if (c.gas.enabled && !c.gas.params.thermal() && (h.convection || h.pfp)) {
+            const toml::table& g = sub_table(root_, "gas");
+            const std::string w = std::string("heat.") +
+                                  (h.convection ? "convection = true" : "pfp_conduction") +
+                                  " with an isothermal gas (a bath)";
+            if (h.convection && !g.get("heat_capacity_j_kg_k"))
+                required_by_heat(g, "gas", "heat_capacity_j_kg_k", "J/kg/K", "(0, inf)", w);
+            if (!g.get("conductivity_w_m_k"))
+                required_by_heat(g, "gas", "conductivity_w_m_k", "W/m/K", "[0, inf)", w);
+        }
+        if (h.pfp && c.gas.enabled && !(c.gas.params.conductivity > 0))
+            error(*t.get("pfp_conduction"),
+                  "heat.pfp_conduction = \"rong_horio\" conducts through the gas, whose "
+                  "conductivity gas.conductivity_w_m_k is 0 W/m/K");
         if (c.gas.enabled && c.gas.substeps % h.every_steps != 0)
             error(*t.get("every_steps"), "heat.every_steps = " + std::to_string(h.every_steps) +
                                              " must divide the DEM steps per fluid step (" +
@@ -810,11 +828,16 @@ private:
         q.temperature = config::get_float(t, "temperature_k");
         q.p_thermo = config::get_float(t, "pressure_pa");
         const bool is_thermal = config::get_string(t, "model") == "thermal";
-        if (is_thermal) {
-            q.model = fluid::GasModel::thermal;
-            q.heat_capacity = config::get_float(t, "heat_capacity_j_kg_k");
-            q.conductivity = config::get_float(t, "conductivity_w_m_k");
-        }
+        // required for the thermal model here, for an isothermal gas that heats particles by
+        // heat() (which reads them from params)
+        if (is_thermal) q.model = fluid::GasModel::thermal;
+        const std::string why = "gas.model = \"thermal\"";
+        if (is_thermal || t.get("heat_capacity_j_kg_k"))
+            q.heat_capacity =
+                required_by_heat(t, "gas", "heat_capacity_j_kg_k", "J/kg/K", "(0, inf)", why);
+        if (is_thermal || t.get("conductivity_w_m_k"))
+            q.conductivity =
+                required_by_heat(t, "gas", "conductivity_w_m_k", "W/m/K", "[0, inf)", why);
         q.gravity = c.domain.gravity_m_s2;
         q.convection = config::get_string(t, "convection") == "van_leer"
                            ? fluid::ConvectionScheme::van_leer

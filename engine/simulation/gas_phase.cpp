@@ -28,7 +28,7 @@ bool same_blocks(const grid::Layout& a, const grid::Layout& b) {
 } // namespace
 
 GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-                   const decomposition::Decomposition& dec, const coupling::ParticleFields& fields)
+                   const decomposition::Decomposition& dec, const SceneFields& fields)
     : m_layout(grid::balanced_layout(geometry, dec.periodic(), dec.comm(), 2))
     , m_coupling_layout(geometry, dec, 2)
     , m_shared(same_blocks(m_layout, m_coupling_layout))

@@ -273,3 +273,63 @@ TEST_CASE("the hot-cold mixing bed gives the same temperatures on 1..4 ranks", "
         CHECK(diff < 1e-10 * 900);
     }
 }
+
+namespace {
+
+/// hot_cold_mixing in a closed box of thermal gas at 600 K (x periodic, adiabatic walls for
+/// gas and grains): convection (Gunn), contact and gas-lens conduction; fluid step 5e-6 s =
+/// 10 DEM steps, a heat step every `every` DEM steps.
+testing::Scene hot_cold_in_gas(long steps, int every) {
+    testing::Scene s = hot_cold_mixing(steps, false);
+    const auto at = s.extra.find("[heat]");
+    s.extra = s.extra.substr(0, at) +
+              "[gas]\nmodel = \"thermal\"\ncells = [9, 3, 9]\ndt_s = 5e-6\n"
+              "viscosity_pa_s = 3.58e-5\nmolar_mass_kg_kmol = 28.013\ntemperature_k = 600.0\n"
+              "pressure_pa = 101325.0\ndrag = \"gidaspow\"\npressure_tolerance = 1e-12\n"
+              "heat_capacity_j_kg_k = 1121.0\nconductivity_w_m_k = 0.0565\n"
+              "x_lo = \"periodic\"\nx_hi = \"periodic\"\ny_lo = \"no_slip\"\ny_hi = \"no_slip\"\n"
+              "z_lo = \"no_slip\"\nz_hi = \"no_slip\"\n"
+              "[heat]\nmodel = \"particles\"\nconvection = true\n"
+              "contact_conduction = \"batchelor_obrien_corrected\"\n"
+              "pfp_conduction = \"rong_horio\"\nlens_factor = 1.04\nmin_gap_m = 1e-6\n"
+              "every_steps = " +
+              std::to_string(every) + "\nwalls = \"adiabatic\"\n";
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("grains and gas in a closed adiabatic box: the gas gains what the grains lose",
+          "[mpi]") {
+    // Per fluid step the grains' Σ m c T changes by −Σ q_fp dt_heat (conduction moves heat
+    // between grains only) and the gas's transported enthalpy by the heat the deposit gives
+    // it, Σ Q V Δt_f = Σ heat_to_gas: the same numbers summed in another order, so the total
+    // is constant to the round-off of the sums (~1e-16 of each; the bound is 1e-12 of the
+    // grains' enthalpy, the issue's) while the exchanged heat is ~1e-7 of it per step (checked:
+    // a sign error or a lost deposit fails by 5 orders).
+    for (int every : {1, 10}) {
+        const auto c = testing::make_case(hot_cold_in_gas(200, every));
+        simulation::Simulation sim(c, MPI_COMM_WORLD);
+        sim.setup();
+        double e_prev = enthalpy(sim, 10.0), worst = 0, exchanged = 0;
+        int fluid_steps = 0;
+        for (int n = 1; n <= 200; ++n) {
+            sim.step();
+            if (n % 10 != 0) continue;
+            const double e = enthalpy(sim, 10.0);
+            const auto& heat = sim.last_gas_step().heat;
+            CHECK(heat.boundary_conduction == 0.0); // adiabatic, closed
+            CHECK(heat.boundary_convection == 0.0);
+            const double particles = e - e_prev, gas = heat.enthalpy_change;
+            worst = std::max(worst, std::abs(particles + gas) / e);
+            exchanged = std::max(exchanged, std::abs(heat.heat_source * heat.dt) / e);
+            e_prev = e;
+            ++fluid_steps;
+        }
+        WARN("every " << every << " DEM steps: worst |ΔE_grains + ΔE_gas| / E per fluid step "
+                      << worst << ", largest heat exchanged per fluid step / E " << exchanged);
+        CHECK(fluid_steps == 20);
+        CHECK(exchanged > 1e-9);
+        CHECK(worst < 1e-12);
+    }
+}
