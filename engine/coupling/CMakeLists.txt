@@ -3,7 +3,6 @@ add_library(pyrobed_coupling
   cell_window.cpp
   drag_models.cpp
   particle_fields.cpp
-  convection.cpp
   particle_gas.cpp
   reference_velocities.cpp)
 add_library(pyrobed::coupling ALIAS pyrobed_coupling)

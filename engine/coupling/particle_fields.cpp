@@ -32,16 +32,4 @@ ParticleFields ParticleFields::of(const particles::ParticleStore& p) {
     return f;
 }
 
-HeatExchangeFields HeatExchangeFields::declare(particles::ParticleStore& p) {
-    using particles::FieldInfo;
-    using particles::GhostMode;
-    HeatExchangeFields f;
-    // T_f: like the frozen gas above, but offered to the records (the gas a particle sees)
-    f.gas_temperature = p.declare<double>(FieldInfo{
-        "gas_temperature", "K", true, GhostMode::none, true, false, true, {}, "coupling"});
-    f.heat_to_gas = p.declare<double>(
-        FieldInfo{"heat_to_gas", "J", true, GhostMode::none, true, false, false, {}, "coupling"});
-    return f;
-}
-
 } // namespace pyrobed::coupling

@@ -39,14 +39,4 @@ struct ParticleFields {
     }
 };
 
-/// The heat exchange with a thermal gas (scenes with convection and gas.model = "thermal"): the
-/// gas temperature frozen at the particle and the heat the particle has given the gas since the
-/// last deposit (J, sums over the heat steps of one fluid step; −q_fp dt_heat each).
-struct HeatExchangeFields {
-    particles::FieldId<double> gas_temperature; // T_f at the particle, K
-    particles::FieldId<double> heat_to_gas;     // J
-
-    static HeatExchangeFields declare(particles::ParticleStore& p);
-};
-
 } // namespace pyrobed::coupling

@@ -95,37 +95,50 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
     grid::exchange(eps_s);
 }
 
-void ParticleGasCoupling::interpolate(const grid::Field& cell_field,
-                                      std::vector<double>& out) const {
-    const CellWindow w = window_of(cell_field);
-    const double* phi = cell_field.data();
-    out.resize(m_splits.size());
-    for (std::size_t i = 0; i < m_splits.size(); ++i) {
-        const auto k = w.cells(m_splits[i]);
-        const auto W = expand_weights(m_splits[i]);
-        const double base = phi[k[7]];
-        double acc = 0.0;
-        for (std::size_t j = 0; j < 7; ++j) acc += W[j] * (phi[k[j]] - base);
-        out[i] = base + acc;
+void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
+                                        const thermal::ParticleFields& heat_fields,
+                                        const GasHeatProperties& gas,
+                                        const grid::Field* gas_temperature,
+                                        double uniform_temperature, grid::Field* heat_density,
+                                        std::vector<double>& conductance_sum) const {
+    const auto pf = m_fields.view(p);
+    const auto hf = heat_fields.view(p);
+    if (!gas_temperature) { // a bath: the particles' heat only
+        for (std::size_t i = 0; i < m_splits.size(); ++i) {
+            const double hA =
+                gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
+                                         pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas);
+            hf.heat_convection[i] = hA * (uniform_temperature - hf.temperature[i]);
+            conductance_sum[i] += hA;
+        }
+        return;
     }
-}
-
-void ParticleGasCoupling::deposit(std::span<const double> amount, double scale,
-                                  grid::Field& cell_field) const {
-    PYROBED_VERIFY(amount.size() >= m_splits.size(), "deposit: " << amount.size() << " amounts for "
-                                                                 << m_splits.size()
-                                                                 << " mapped particles");
-    cell_field.fill(0.0);
-    const CellWindow w = window_of(cell_field);
-    double* c = cell_field.data();
+    PYROBED_VERIFY(heat_density, "exchange_heat: a gas temperature field without a heat field");
+    heat_density->fill(0.0);
+    const CellWindow w = window_of(*gas_temperature);
+    const CellWindow wq = window_of(*heat_density);
+    const double* T = gas_temperature->data();
+    double* Q = heat_density->data();
+    const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
     for (std::size_t i = 0; i < m_splits.size(); ++i) {
+        const double hA =
+            gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
+                                     pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas);
         const auto k = w.cells(m_splits[i]);
+        const auto kq = wq.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
-        const double q = scale * amount[i];
-        for (std::size_t j = 0; j < 8; ++j) c[k[j]] += W[j] * q;
+        const double tp = hf.temperature[i];
+        double q = 0.0;
+        for (std::size_t j = 0; j < 8; ++j) {
+            const double part = hA * W[j] * (T[k[j]] - tp);
+            q += part;
+            Q[kq[j]] -= part * inv_cell;
+        }
+        hf.heat_convection[i] = q;
+        conductance_sum[i] += hA;
     }
-    grid::reverse_sum(cell_field);
-    grid::exchange(cell_field);
+    grid::reverse_sum(*heat_density);
+    grid::exchange(*heat_density);
 }
 
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,

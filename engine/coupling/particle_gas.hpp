@@ -15,11 +15,13 @@
 // on when they happen. Deposits use the DPVM weights of the positions at deposit time; each
 // conserves its total (Σ cells = Σ particles) to round-off on any number of ranks.
 #include "base/agreed_failure.hpp"
+#include "coupling/convection.hpp"
 #include "coupling/dpvm.hpp"
 #include "coupling/drag_models.hpp"
 #include "coupling/particle_fields.hpp"
 #include "grid/field.hpp"
 #include "particles/particle_store.hpp"
+#include "thermal/particle_fields.hpp"
 
 #include <array>
 #include <span>
@@ -59,15 +61,16 @@ public:
     void deposit_exchange(particles::ParticleStore& p, std::array<grid::Field, 3>& K_face,
                           std::array<grid::Field, 3>& S_face, grid::Field* eps_s = nullptr);
 
-    /// A cell field at the owned particles with their DPVM weights (the interpolation of
-    /// sample_gas(): base + Σ_k w_k (φ_k − base), exact for constant fields); the field's ghost
-    /// layer must be current. out[i] for owned particle i.
-    void interpolate(const grid::Field& cell_field, std::vector<double>& out) const;
-    /// Deposit per-particle amounts with the DPVM weights: cell_field (zeroed first) gets
-    /// Σ_i W_i scale amount[i] over all ranks' particles (owned and ghost entries valid on
-    /// return): Σ cells = scale Σ particles to round-off.
-    void deposit(std::span<const double> amount, double scale, grid::Field& cell_field) const;
-
+    /// Convection over one fluid step (convection.hpp), on the stencils of map(): each owned
+    /// particle's heat_convection = Σ_c h A W_c (T_c − T_p) (W) from the cell temperatures
+    /// `gas_temperature` (cells of this layout, ghosts current), or h A (T_uniform − T_p) for a
+    /// gas of uniform temperature (gas_temperature = nullptr: a bath, heat_density unused);
+    /// heat_density (cells, zeroed first; owned and ghost entries valid on return) gets
+    /// −Σ h A W_c (T_c − T_p) / V_cell (W/m³) over all ranks' particles; conductance_sum[i] += h A.
+    void exchange_heat(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
+                       const GasHeatProperties& gas, const grid::Field* gas_temperature,
+                       double uniform_temperature, grid::Field* heat_density,
+                       std::vector<double>& conductance_sum) const;
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the
     /// momentum the gas receives when F = K_face u − S_face is evaluated with the velocities

@@ -28,14 +28,15 @@ bool same_blocks(const grid::Layout& a, const grid::Layout& b) {
 } // namespace
 
 GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-                   const decomposition::Decomposition& dec, const SceneFields& fields)
+                   const decomposition::Decomposition& dec, const SceneFields& fields,
+                   bool convection)
     : m_layout(grid::balanced_layout(geometry, dec.periodic(), dec.comm(), 2))
     , m_coupling_layout(geometry, dec, 2)
     , m_shared(same_blocks(m_layout, m_coupling_layout))
     , m_solver(m_layout, c.params, c.bc)
     , m_state(m_solver.make_state(1.0, 0.0))
     , m_fields(*fields.coupling)
-    , m_heat_fields(fields.heat_exchange)
+    , m_heat_fields(convection ? fields.thermal : std::nullopt)
     , m_heat_properties{c.params.viscosity, c.params.heat_capacity, c.params.conductivity}
     , m_coupling(m_coupling_layout, coupling::drag_law_from_name(c.drag), c.substeps,
                  c.params.viscosity, *fields.coupling)
@@ -53,7 +54,7 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
         m_p_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
         m_u_c = face_fields(m_coupling_layout);
     }
-    if (m_heat_fields) {
+    if (m_heat_fields && c.params.thermal()) {
         m_q_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
         if (!m_shared) {
             m_q_gas = grid::Field(m_layout, grid::Stagger::cell);
@@ -63,17 +64,21 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
     apply_ramps();
 }
 
-void GasPhase::convect(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
-                       double dt_heat, std::vector<double>& conductance_sum) {
-    if (!m_heat_fields) {
+void GasPhase::exchange_heat(particles::ParticleStore& p) {
+    m_conductance.assign(p.n_owned(), 0.0);
+    if (!m_case.params.thermal()) {
         // the isothermal gas is a bath at its temperature: it gives heat and receives none
-        coupling::convect(p, m_fields, heat_fields, m_heat_properties, nullptr,
-                          m_case.params.temperature, dt_heat, nullptr, conductance_sum);
+        m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, nullptr,
+                                 m_case.params.temperature, nullptr, m_conductance);
         return;
     }
-    coupling::convect(p, m_fields, heat_fields, m_heat_properties,
-                      &p[m_heat_fields->gas_temperature], 0.0, dt_heat,
-                      &p[m_heat_fields->heat_to_gas], conductance_sum);
+    const grid::Field* T = &m_state.temperature;
+    if (!m_shared) {
+        grid::redistribute({&m_state.temperature}, {&m_t_c});
+        grid::exchange(m_t_c); // the stencils read one ghost layer, never beyond a wall
+        T = &m_t_c;
+    }
+    m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, T, 0.0, &m_q_c, m_conductance);
 }
 
 void GasPhase::apply_ramps() {
@@ -137,7 +142,7 @@ void GasPhase::agree_failures() const {
 
 void GasPhase::to_gas_blocks() {
     if (m_shared) return;
-    if (m_heat_fields)
+    if (m_q_c.size() > 0)
         grid::redistribute(
             {&m_eps_f_c, &m_k[0], &m_k[1], &m_k[2], &m_s[0], &m_s[1], &m_s[2], &m_q_c},
             {&m_state.eps_f, &m_k_gas[0], &m_k_gas[1], &m_k_gas[2], &m_s_gas[0], &m_s_gas[1],
@@ -206,15 +211,7 @@ void GasPhase::receive_particles(particles::ParticleStore& p) {
     // pass over them; ε_f
     m_coupling.map(p);
     m_coupling.deposit_exchange(p, m_k, m_s, &m_eps_s);
-    if (m_heat_fields) {
-        // the heat the particles gave the gas over the sub-steps (J), as the power density of
-        // this fluid step (W/m³); the particles' sums restart at zero
-        auto& e = p[m_heat_fields->heat_to_gas];
-        const double scale =
-            1.0 / (m_solver.params().dt * m_coupling_layout.geometry().cell_volume());
-        m_coupling.deposit(std::span<const double>(e.data(), p.n_owned()), scale, m_q_c);
-        std::fill(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(p.n_owned()), 0.0);
-    }
+    if (m_heat_fields) exchange_heat(p);
     if (m_inject_gas_fraction >= 0) [[unlikely]]
         inject_overfilled_cell();
     set_gas_fraction();
@@ -226,7 +223,7 @@ void GasPhase::predict() {
     fluid::CouplingInputs in;
     in.drag_coefficient = m_shared ? &m_k : &m_k_gas;
     in.drag_source = m_shared ? &m_s : &m_s_gas;
-    if (m_heat_fields) in.heat_source = m_shared ? &m_q_c : &m_q_gas;
+    if (m_q_c.size() > 0) in.heat_source = m_shared ? &m_q_c : &m_q_gas;
     m_solver.predict(m_state, in);
 }
 
@@ -249,7 +246,6 @@ void GasPhase::sample(particles::ParticleStore& p) {
     const fluid::GasState& s = m_state;
     if (m_shared) {
         m_coupling.sample_gas(p, s.eps_f, s.rho_f, s.p, s.u);
-        if (m_heat_fields) sample_temperature(p, s.temperature);
         agree_failures();
         return;
     }
@@ -260,17 +256,7 @@ void GasPhase::sample(particles::ParticleStore& p) {
     for (grid::Field* f : {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]})
         grid::exchange(*f);
     m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
-    if (m_heat_fields) {
-        grid::redistribute({&s.temperature}, {&m_t_c});
-        grid::exchange(m_t_c);
-        sample_temperature(p, m_t_c);
-    }
     agree_failures();
-}
-
-void GasPhase::sample_temperature(particles::ParticleStore& p, const grid::Field& temperature) {
-    m_coupling.interpolate(temperature, m_sampled);
-    std::copy(m_sampled.begin(), m_sampled.end(), p[m_heat_fields->gas_temperature].begin());
 }
 
 } // namespace pyrobed::simulation

@@ -18,17 +18,19 @@ namespace pyrobed::simulation {
 
 class GasPhase {
 public:
-    /// The cut planes of dec must lie on cell faces (grid::make_decomposition).
+    /// The cut planes of dec must lie on cell faces (grid::make_decomposition). convection:
+    /// the particles exchange heat with the gas (heat.convection; fields.thermal present).
     GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
-             const decomposition::Decomposition& dec, const SceneFields& fields);
+             const decomposition::Decomposition& dec, const SceneFields& fields,
+             bool convection = false);
 
     /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
     /// first steps); samples the gas at the particles.
     void start(particles::ParticleStore& p);
-    /// Convective heat of the owned particles (a heat step of dt_heat, coupling/convection.hpp);
-    /// conductance_sum[i] gains h A.
-    void convect(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
-                 double dt_heat, std::vector<double>& conductance_sum);
+    /// With heat.convection: the convective heat of the owned particles in the last
+    /// receive_particles() (their heat_convection, W) and their h A (W/K); the gas (a thermal
+    /// one) received minus that heat, cell by cell. The caller applies it to T_p over Δt_f.
+    const std::vector<double>& convection_conductance() const { return m_conductance; }
     /// Drag and pressure-gradient forces on the owned particles (every DEM sub-step).
     void add_forces(particles::ParticleStore& p) const { m_coupling.add_forces(p); }
     /// One fluid step after the sub-steps, in the order the step pipeline runs (and times)
@@ -91,8 +93,8 @@ private:
     /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
     /// MPI_Alltoallv; nothing when the blocks are shared).
     void to_gas_blocks();
-    /// T_f (ghosts current) at the owned particles into their gas_temperature.
-    void sample_temperature(particles::ParticleStore& p, const grid::Field& temperature);
+    /// Convection of this fluid step on the stencils of the last map() (thermal scenes).
+    void exchange_heat(particles::ParticleStore& p);
     /// Inlet velocities of the ramps at the gas time of the next step.
     void apply_ramps();
 
@@ -102,8 +104,9 @@ private:
     fluid::GasSolver m_solver;
     fluid::GasState m_state;
     coupling::ParticleFields m_fields;
-    std::optional<coupling::HeatExchangeFields> m_heat_fields; // convection to a thermal gas
+    std::optional<thermal::ParticleFields> m_heat_fields; // with heat.convection
     coupling::GasHeatProperties m_heat_properties;
+    std::vector<double> m_conductance; // h A of the owned particles, W/K
     coupling::ParticleGasCoupling m_coupling;
     grid::Field m_eps_s;
     std::array<grid::Field, 3> m_k, m_s; // drag exchange on the particles' blocks
@@ -114,7 +117,6 @@ private:
     // heat exchange with a thermal gas: the particles' heat (W/m³) on the particles' blocks and
     // (not shared) on the gas blocks; T_f copied to the particles' blocks for sampling
     grid::Field m_q_c, m_q_gas, m_t_c;
-    std::vector<double> m_sampled; // scratch: a field at the owned particles
     int m_substeps = 1;
     GasCase m_case;
     std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1

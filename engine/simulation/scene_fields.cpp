@@ -6,8 +6,6 @@ SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
     SceneFields f;
     if (c.gas.enabled) f.coupling = coupling::ParticleFields::declare(p);
     if (c.heat.enabled) f.thermal = thermal::ParticleFields::declare(p);
-    if (c.heat.enabled && c.heat.convection && c.gas.params.thermal())
-        f.heat_exchange = coupling::HeatExchangeFields::declare(p);
     return f;
 }
 

@@ -15,8 +15,6 @@ namespace pyrobed::simulation {
 struct SceneFields {
     std::optional<coupling::ParticleFields> coupling; // scenes with a gas phase
     std::optional<thermal::ParticleFields> thermal;   // scenes with heat transfer
-    /// convection with a thermal gas: T_f at the particle and the heat for the gas
-    std::optional<coupling::HeatExchangeFields> heat_exchange;
 };
 
 SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c);

@@ -95,9 +95,12 @@ void Simulation::build_tasks() {
         m_time += m_dt;
     });
     // after the DEM step, at their own cadences (the step count is the new one)
-    if (m_case.heat.enabled) {
-        const std::int64_t n = m_case.heat.every_steps;
-        add("heat", Cadence::every_n_steps, n,
+    const auto& heat = m_case.heat;
+    const bool conduction =
+        heat.enabled && (heat.contact != thermal::ContactConduction::none || heat.pfp);
+    if (conduction) {
+        const std::int64_t n = heat.every_steps;
+        add("conduction", Cadence::every_n_steps, n,
             n == 1 ? every_step : "every " + std::to_string(n) + " steps", "heat", timer("heat"),
             [this] { heat_step(); });
     }
@@ -107,6 +110,8 @@ void Simulation::build_tasks() {
         const int t_coupling = timer("coupling"), t_fluid = timer("fluid");
         const auto gas = Cadence::every_n_steps;
         add("deposit", gas, n, fluid, "gas", t_coupling, [this] { m_gas->receive_particles(m_p); });
+        if (heat.enabled && heat.convection) // the exchange ran in the deposit, cell by cell
+            add("convection", gas, n, fluid, "heat", timer("heat"), [this] { convection_step(); });
         add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] { m_gas->predict(); });
         add("pressure solve", gas, n, fluid, "gas", timer("pressure"),
             [this] { m_gas_report.pressure = m_gas->project(); });
@@ -210,8 +215,9 @@ void Simulation::setup() {
     task(m_timers.id("neighbor"), [&] { rebuild(); });
     if (m_case.gas.enabled) {
         const auto& dom = m_case.domain;
-        m_gas = std::make_unique<GasPhase>(
-            m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec, m_fields);
+        m_gas = std::make_unique<GasPhase>(m_case.gas,
+                                           grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells},
+                                           m_dec, m_fields, m_case.heat.convection);
         m_gas->start(m_p);
     }
     compute_forces();
@@ -296,12 +302,19 @@ void Simulation::heat_step() {
     const double dt_heat = static_cast<double>(h.every_steps) * m_dt;
     const auto& tf = *m_fields.thermal;
     m_conductance_sum.assign(m_p.n_owned(), 0.0);
-    if (h.contact != thermal::ContactConduction::none || h.pfp)
-        m_conduction_stats =
-            thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
-    if (h.convection) m_gas->convect(m_p, tf, dt_heat, m_conductance_sum);
-    m_temperature_step =
-        thermal::advance_temperature(m_p, tf, m_inv_heat_capacity, m_conductance_sum, dt_heat);
+    m_conduction_stats =
+        thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
+    m_conduction_step = thermal::advance_temperature(
+        m_p, m_p[tf.temperature], {&m_p[tf.heat_contact], &m_p[tf.heat_pfp]}, m_inv_heat_capacity,
+        m_conductance_sum, dt_heat);
+}
+
+void Simulation::convection_step() {
+    // the heat of the deposit's exchange (GasPhase::receive_particles), over the fluid step
+    const auto& tf = *m_fields.thermal;
+    m_convection_step = thermal::advance_temperature(
+        m_p, m_p[tf.temperature], {&m_p[tf.heat_convection]}, m_inv_heat_capacity,
+        m_gas->convection_conductance(), m_gas->solver().params().dt);
 }
 
 void Simulation::rebuild() {
@@ -345,8 +358,9 @@ void Simulation::rebuild() {
                 std::string gas;
                 if (m_gas) {
                     const double t0 = MPI_Wtime();
-                    auto moved = std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(),
-                                                            m_dec, m_fields);
+                    auto moved =
+                        std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(), m_dec,
+                                                   m_fields, m_case.heat.convection);
                     moved->take_state(*m_gas);
                     m_gas = std::move(moved);
                     gas = " (gas grid moved, " + fmt_g(MPI_Wtime() - t0, 3) + " s)";
@@ -500,7 +514,9 @@ void Simulation::resume(const ResumeState& r) {
         task(m_timers.id("neighbor"), [&] { build_lists(table); });
     }
     // the gas state itself comes from the checkpoint's gas section (GasPhase::restart)
-    if (m_case.gas.enabled) m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec, m_fields);
+    if (m_case.gas.enabled)
+        m_gas =
+            std::make_unique<GasPhase>(m_case.gas, geom, m_dec, m_fields, m_case.heat.convection);
     check_health();
 }
 
@@ -555,22 +571,29 @@ void Simulation::check_health() {
     agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
 
     if (m_fields.thermal) {
-        // explicit heat step: dt_heat ΣG/(m c) > 1 overshoots (a particle passes its
-        // neighbours' temperature), > 2 diverges
+        // explicit heat steps: dt ΣG/(m c) > 1 overshoots (a particle passes its neighbours'
+        // or the gas's temperature), > 2 diverges
+        const bool conv = m_convection_step.heat_number > m_conduction_step.heat_number;
+        const auto& worst = conv ? m_convection_step : m_conduction_step;
         struct {
             double v;
             int rank;
-        } hl{m_temperature_step.heat_number, m_rank}, hg{};
+        } hl{worst.heat_number, m_rank}, hg{};
         MPI_Allreduce(&hl, &hg, 1, MPI_DOUBLE_INT, MPI_MAXLOC, m_comm);
         if (hg.v > 1.0) {
             std::string msg;
             if (hg.rank == m_rank)
-                msg = "heat step of " + fmt_g(static_cast<double>(m_case.heat.every_steps) * m_dt) +
-                      " s (heat.every_steps = " + std::to_string(m_case.heat.every_steps) +
-                      ") is " + fmt_g(hg.v, 3) + " times the thermal time m c_p / ΣG of particle " +
-                      std::to_string(m_temperature_step.heat_number_id) + at +
-                      ": the explicit temperature step overshoots (unstable above 2). Remedy: "
-                      "reduce heat.every_steps";
+                msg = std::string(
+                          conv ? "the convection step (the fluid step, gas.dt_s = " +
+                                     fmt_g(m_case.gas.params.dt) + " s)"
+                               : "the conduction step of " +
+                                     fmt_g(static_cast<double>(m_case.heat.every_steps) * m_dt) +
+                                     " s (heat.every_steps = " +
+                                     std::to_string(m_case.heat.every_steps) + ")") +
+                      " is " + fmt_g(hg.v, 3) + " times the thermal time m c_p / ΣG of particle " +
+                      std::to_string(worst.heat_number_id) + at +
+                      ": the explicit temperature step overshoots (unstable above 2). Remedy: " +
+                      (conv ? "reduce gas.dt_s" : "reduce heat.every_steps");
             raise_agreed(m_comm, msg, "heat step above the explicit limit"); // every rank
         }
     }

@@ -140,8 +140,10 @@ private:
     void pair_forces();
     void wall_forces();
     void drag_forces();
-    /// One heat step (heat.every_steps DEM steps): conduction, convection, T_p.
+    /// One conduction step (heat.every_steps DEM steps): contact, PFP, walls; T_p.
     void heat_step();
+    /// T_p from the convection of the fluid step's deposit.
+    void convection_step();
     void insert_particles();
     void rebuild();
     /// Ghosts, neighbour and wall lists and their history for the current owned particles.
@@ -174,7 +176,7 @@ private:
     std::vector<thermal::PlaneWall> m_heat_walls;
     std::vector<double> m_inv_heat_capacity; // 1/c_p per material
     std::vector<double> m_conductance_sum;   // scratch: Σ conductances per owned particle
-    thermal::TemperatureStep m_temperature_step;
+    thermal::TemperatureStep m_conduction_step, m_convection_step;
     thermal::ConductionStats m_conduction_stats;
     double m_extra_range = 0; // beyond r_i + r_j: the PFP lens (list and ghost range)
     fluid::GasStepReport m_gas_report;

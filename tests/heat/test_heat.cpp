@@ -83,7 +83,8 @@ TEST_CASE("two touching spheres in vacuum: the temperature difference decays at 
             g.assign(2, 0.0);
             const auto st = thermal::conduct(s.p, s.list, s.f, cm, {}, g);
             CHECK(st.contact_pairs == 1);
-            thermal::advance_temperature(s.p, s.f, inv_c, g, dt);
+            thermal::advance_temperature(s.p, s.p[s.f.temperature], {&s.p[s.f.heat_contact]}, inv_c,
+                                         g, dt);
         }
         const auto& T = s.p[s.f.temperature];
         const double rate = -std::log((T[1] - T[0]) / (300.0 - 800.0)) / (steps * dt);
@@ -299,8 +300,7 @@ testing::Scene hot_cold_in_gas(long steps, int every) {
 
 } // namespace
 
-TEST_CASE("grains and gas in a closed adiabatic box: the gas gains what the grains lose",
-          "[mpi]") {
+TEST_CASE("grains and gas in a closed adiabatic box: the gas gains what the grains lose", "[mpi]") {
     // Per fluid step the grains' Σ m c T changes by −Σ q_fp dt_heat (conduction moves heat
     // between grains only) and the gas's transported enthalpy by the heat the deposit gives
     // it, Σ Q V Δt_f = Σ heat_to_gas: the same numbers summed in another order, so the total
