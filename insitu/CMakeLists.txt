@@ -20,6 +20,7 @@ add_library(pyrobed_insitu
   record.cpp
   record_sender.cpp
   result_file.cpp
+  thermal_tasks.cpp
   window.cpp
   window_tasks.cpp
   wire.cpp)

@@ -52,6 +52,15 @@ void validate(const AnalysisConfig& c) {
     for (const std::string& t : c.tasks)
         if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
             bad("tasks", "\"" + t + "\"", "needs a gas phase (gas.model = \"isothermal\")");
+    for (const std::string& t : c.tasks)
+        if (const auto missing = missing_sample_fields(t); !missing.empty()) {
+            std::string fields;
+            for (const auto& n : missing) fields += (fields.empty() ? "" : ", ") + n;
+            bad("tasks", "\"" + t + "\"",
+                "needs the particle field(s) " + fields +
+                    " in the particle records, which this scene does not have (heat transfer: "
+                    "[heat] model = \"particles\")");
+        }
     if (c.gas.enabled)
         for (std::size_t a = 0; a < 3; ++a) {
             const std::string axis(1, "xyz"[a]);
@@ -100,6 +109,8 @@ std::vector<std::string> default_tasks(const AnalysisConfig& c) {
     std::vector<std::string> t = {"particle_count", "height_profile", "speed_histogram"};
     if (c.gas.enabled)
         for (auto& g : gas_task_names()) t.push_back(g);
+    for (auto& h : thermal_task_names())
+        if (missing_sample_fields(h).empty()) t.push_back(h);
     return t;
 }
 

@@ -16,7 +16,9 @@ struct AnalysisConfig {
 
     /// Windowed tasks to run, by name (the particle tasks by default): particle_count,
     /// height_profile, speed_histogram; with a gas phase also bed_pressure_drop, bed_height,
-    /// gas_fraction_field (they consume gas_sample records).
+    /// gas_fraction_field (they consume gas_sample records); when the particle_sample records
+    /// carry the thermal fields (configure_particle_kinds()) also temperature_profile and
+    /// heat_rates.
     std::vector<std::string> tasks = {"particle_count", "height_profile", "speed_histogram"};
 
     // particle_count: materials 0 .. material_count-1; other ids are counted as "other".
@@ -57,7 +59,8 @@ struct AnalysisConfig {
 /// Throws InputError "analysis.<key> = <value>: <reason>, allowed <range>" for the first bad key.
 void validate(const AnalysisConfig& c);
 
-/// The task names that apply: the particle tasks, and the gas tasks when c.gas.enabled.
+/// The task names that apply: the particle tasks, the gas tasks when c.gas.enabled, and the
+/// thermal tasks when the configured particle_sample kind has their columns.
 std::vector<std::string> default_tasks(const AnalysisConfig& c);
 
 /// The keys that fix the meaning of accumulators (a restored state must match them).

@@ -68,6 +68,12 @@ Window AnalysisEngine::empty_window(std::int64_t index) const {
     return w;
 }
 
+Window::AccumulatorMerge AnalysisEngine::task_merge() const {
+    return [this](std::size_t t, std::span<Exact> into, std::span<const Exact> from) {
+        m_tasks[t]->merge(into, from);
+    };
+}
+
 Window& AnalysisEngine::pending(std::int64_t index) {
     auto it = m_pending.find(index);
     if (it == m_pending.end()) it = m_pending.emplace(index, empty_window(index)).first;
@@ -126,7 +132,7 @@ std::map<std::int64_t, Window> AnalysisEngine::reduce(std::span<const Window> lo
             if (it == merged.end())
                 merged.emplace(w.index, std::move(w));
             else
-                it->second.merge(w);
+                it->second.merge(w, task_merge());
         }
     return merged;
 }
@@ -185,7 +191,7 @@ void AnalysisEngine::restore(std::span<const std::byte> blob) {
     m_history = unpack_windows(history, "analysis state history");
     for (const Window& w : unpack_windows(open, "analysis state windows")) {
         PYROBED_VERIFY(w.acc.size() == m_tasks.size(), "analysis state: task count mismatch");
-        pending(w.index).merge(w);
+        pending(w.index).merge(w, task_merge());
     }
     if (!m_history.empty()) m_closed_below = m_history.back().index + 1;
 }

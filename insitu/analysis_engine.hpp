@@ -67,6 +67,8 @@ public:
 private:
     Window empty_window(std::int64_t index) const;
     Window& pending(std::int64_t index);
+    /// Merges accumulators the way each task defines (sums; min/max where a task keeps them).
+    Window::AccumulatorMerge task_merge() const;
     void consume_sample(const RecordBatch& b);
     void consume_snapshot(const RecordBatch& b);
     void close_window(std::int64_t index);

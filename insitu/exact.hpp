@@ -9,7 +9,11 @@
 //   velocity sums   F = 64: resolution 2^-64 m/s (5.4e-20), one sample |v| < 2^62 m/s,
 //                   a sum |sum| < 2^63 m/s (9.2e18);
 //   volume sums     F = 96: resolution 2^-96 m^3 (1.3e-29), one sample < 2^30 m^3,
-//                   a sum < 2^31 m^3 (2.1e9).
+//                   a sum < 2^31 m^3 (2.1e9);
+//   temperatures    F = 64: resolution 2^-64 K, one sample |T| < 2^62 K, a sum < 2^63 K;
+//   heat rates      F = 64: resolution 2^-64 W, one sample |q| < 2^62 W, a sum |sum| < 2^63 W.
+// Minima and maxima are kept exactly too (sample_stats_*: count, sum, min, max of quantized
+// values; merged by min/max, which is as order-independent as addition).
 // A value outside the per-sample range (or not finite) throws NumericalError.
 #include <cmath>
 #include <cstddef>
@@ -27,6 +31,8 @@ __extension__ typedef __int128 Exact; // GCC/Clang extension; __extension__ keep
 
 inline constexpr int velocity_bits = 64;
 inline constexpr int volume_bits = 96;
+inline constexpr int temperature_bits = 64;
+inline constexpr int heat_rate_bits = 64;
 
 /// round(value * 2^bits) as an exact integer.
 inline Exact quantize(double value, int bits) {
@@ -41,6 +47,33 @@ inline Exact quantize(double value, int bits) {
 /// The real value of a fixed-point integer (one rounding: int128 -> double is correctly rounded).
 inline double dequantize(Exact q, int bits) {
     return std::ldexp(static_cast<double>(q), -bits);
+}
+
+/// Four accumulator cells [count, sum, min, max] of quantized samples; all zero = no sample yet
+/// (so a zero accumulator is the identity of the merge). Adding and merging are commutative and
+/// associative: the result does not depend on the order of samples or partial accumulators.
+inline constexpr std::size_t sample_stats_cells = 4;
+inline void sample_stats_add(Exact* a, Exact q) {
+    if (a[0] == 0) {
+        a[2] = a[3] = q;
+    } else {
+        a[2] = q < a[2] ? q : a[2];
+        a[3] = q > a[3] ? q : a[3];
+    }
+    a[0] += 1;
+    a[1] += q;
+}
+inline void sample_stats_merge(Exact* into, const Exact* from) {
+    if (from[0] == 0) return;
+    if (into[0] == 0) {
+        into[2] = from[2];
+        into[3] = from[3];
+    } else {
+        into[2] = from[2] < into[2] ? from[2] : into[2];
+        into[3] = from[3] > into[3] ? from[3] : into[3];
+    }
+    into[0] += from[0];
+    into[1] += from[1];
 }
 
 /// Appends plain values to a byte buffer (memcpy; no alignment assumptions).

@@ -39,26 +39,38 @@ namespace {
 
 using enum FieldType;
 
-// The kinds, one line per field. Keep the index constants in record.hpp in step.
+// The particle kinds' core columns, one line per field. Keep the index constants in record.hpp
+// in step; the configured extra columns follow them (configure_particle_kinds()).
+std::vector<FieldSpec> particle_core(KindId id) {
+    std::vector<FieldSpec> f = {{"id", u64, 1, "-"},
+                                {"material", i32, 1, "-"},
+                                {"diameter", f64, 1, "m"},
+                                {"x", f64, 3, "m"},
+                                {"v", f64, 3, "m/s"}};
+    if (id == KindId::particle_snapshot) f.push_back({"omega", f64, 3, "rad/s"});
+    return f;
+}
+
+RecordKind particle_kind(KindId id, const std::vector<FieldSpec>& extra) {
+    RecordKind k{id, id == KindId::particle_sample ? "particle_sample" : "particle_snapshot",
+                 particle_core(id), true};
+    for (const FieldSpec& f : extra) {
+        PYROBED_VERIFY(k.find(f.name) < 0, "record kind '" << k.name << "': extra column '"
+                                                           << f.name << "' given twice or is a "
+                                                           << "core column");
+        PYROBED_VERIFY(f.components >= 1, "record kind '" << k.name << "': extra column '" << f.name
+                                                          << "' has " << f.components
+                                                          << " components");
+        k.fields.push_back(f);
+    }
+    return k;
+}
+
+// The kinds, one line per field.
 std::vector<RecordKind> make_kinds() {
     std::vector<RecordKind> k(kind_count);
-    k[0] = {KindId::particle_sample,
-            "particle_sample",
-            {{"id", u64, 1, "-"},
-             {"material", i32, 1, "-"},
-             {"diameter", f64, 1, "m"},
-             {"x", f64, 3, "m"},
-             {"v", f64, 3, "m/s"}},
-            true};
-    k[1] = {KindId::particle_snapshot,
-            "particle_snapshot",
-            {{"id", u64, 1, "-"},
-             {"material", i32, 1, "-"},
-             {"diameter", f64, 1, "m"},
-             {"x", f64, 3, "m"},
-             {"v", f64, 3, "m/s"},
-             {"omega", f64, 3, "rad/s"}},
-            true};
+    k[0] = particle_kind(KindId::particle_sample, {});
+    k[1] = particle_kind(KindId::particle_snapshot, {});
     // One row from simulation rank 0. Add health indicators here (one line each).
     k[2] = {KindId::status,
             "status",
@@ -85,9 +97,14 @@ std::vector<RecordKind> make_kinds() {
     return k;
 }
 
-const std::vector<RecordKind>& kinds() {
-    static const std::vector<RecordKind> k = make_kinds();
+std::vector<RecordKind>& kinds() {
+    static std::vector<RecordKind> k = make_kinds();
     return k;
+}
+
+ParticleKindColumns& extra_columns() {
+    static ParticleKindColumns c;
+    return c;
 }
 
 Column make_column(FieldType t) {
@@ -131,6 +148,19 @@ std::uint64_t RecordKind::layout_hash() const {
         mix(static_cast<std::uint64_t>(f.components));
     }
     return h;
+}
+
+void configure_particle_kinds(ParticleKindColumns extra) {
+    // build both first: a bad column leaves the kinds as they were
+    RecordKind sample = particle_kind(KindId::particle_sample, extra.sample);
+    RecordKind snapshot = particle_kind(KindId::particle_snapshot, extra.snapshot);
+    kinds()[static_cast<std::size_t>(KindId::particle_sample)] = std::move(sample);
+    kinds()[static_cast<std::size_t>(KindId::particle_snapshot)] = std::move(snapshot);
+    extra_columns() = std::move(extra);
+}
+
+const ParticleKindColumns& particle_kind_columns() {
+    return extra_columns();
 }
 
 const RecordKind& record_kind(KindId id) {

@@ -4,9 +4,13 @@
 // source (simulation) rank, at one step, as structure-of-arrays columns. Batches serialize to a
 // byte buffer with memcpy only (wire.hpp), so no typed access is ever misaligned.
 //
-// Adding a column to a kind is one line in the kind's table in record.cpp (e.g. a new health
-// indicator in `status`); both sides of the transport build the kinds from the same code, and a
-// layout hash in every message catches a mismatch.
+// Adding a column to `status` or `gas_sample` is one line in the kind's table in record.cpp. The
+// particle kinds have fixed core columns (the index constants below) followed by extra columns
+// that every rank, simulation or analysis, configures once at start from the scene's particle
+// field registry (configure_particle_kinds(), filled by service/record_fields.hpp): a new
+// particle field reaches the records and the VTK files by its declaration alone. Both sides of
+// the transport build the kinds the same way, and a layout hash in every message catches a
+// mismatch.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -58,12 +62,28 @@ const RecordKind& record_kind(KindId id);
 /// All kinds, indexed by id.
 std::span<const RecordKind> record_kinds();
 
-/// Field indices of the built-in kinds (checked against the tables by a unit test).
+/// The extra columns of the particle kinds, after their core columns: particle fields of the
+/// scene (name, type, components, unit as the field registry declares them).
+struct ParticleKindColumns {
+    std::vector<FieldSpec> sample;   // particle_sample: after sample_field::v
+    std::vector<FieldSpec> snapshot; // particle_snapshot: after snapshot_field::omega
+    friend bool operator==(const ParticleKindColumns&, const ParticleKindColumns&) = default;
+};
+
+/// Sets the extra columns of particle_sample and particle_snapshot (default: none). Call on
+/// every rank at start, before any batch of these kinds exists (a batch looks its kind up by
+/// id). InternalError if a name repeats or is a core column's. Not thread-safe.
+void configure_particle_kinds(ParticleKindColumns extra);
+/// The extra columns configured now.
+const ParticleKindColumns& particle_kind_columns();
+
+/// Field indices of the built-in kinds (checked against the tables by a unit test). The extra
+/// columns of the particle kinds start at `first_extra`; find them by name (kind().find()).
 namespace sample_field {
-inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4;
+inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, first_extra = 5;
 }
 namespace snapshot_field {
-inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5;
+inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5, first_extra = 6;
 }
 namespace gas_sample_field {
 inline constexpr int cell = 0, eps_f = 1, p = 2;

@@ -4,13 +4,16 @@
 
 namespace pyrobed::insitu {
 
-void Window::merge(const Window& other) {
+void Window::merge(const Window& other, const AccumulatorMerge& merge_task) {
     PYROBED_VERIFY(other.index == index && other.acc.size() == acc.size(),
                    "merging window " << other.index << " into window " << index);
     for (const auto& [step, time] : other.samples) samples.emplace(step, time);
     for (std::size_t t = 0; t < acc.size(); ++t) {
         PYROBED_VERIFY(acc[t].size() == other.acc[t].size(), "window accumulator size mismatch");
-        for (std::size_t i = 0; i < acc[t].size(); ++i) acc[t][i] += other.acc[t][i];
+        if (merge_task)
+            merge_task(t, acc[t], other.acc[t]);
+        else
+            for (std::size_t i = 0; i < acc[t].size(); ++i) acc[t][i] += other.acc[t][i];
     }
     complete = complete || other.complete;
 }

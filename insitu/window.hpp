@@ -4,6 +4,7 @@
 // sample steps that are complete (all sources delivered) with their times. Partial windows from
 // different ranks merge exactly (integer sums, union of steps), in any order.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <span>
 #include <vector>
@@ -22,8 +23,12 @@ struct Window {
     /// Closed with every sample step delivered (false: closed by finish()).
     bool complete = false;
 
-    /// Adds `other` (same index and layout) exactly.
-    void merge(const Window& other);
+    /// Merges one task's accumulator `from` into `into` (same size).
+    using AccumulatorMerge =
+        std::function<void(std::size_t task, std::span<Exact> into, std::span<const Exact> from)>;
+    /// Merges `other` (same index and layout) exactly: the union of the sample steps, each
+    /// task's accumulator by `merge_task` (empty: element-wise addition).
+    void merge(const Window& other, const AccumulatorMerge& merge_task = {});
 };
 
 void write_window(ByteWriter& w, const Window& win);

@@ -9,6 +9,7 @@
 #include "base/error.hpp"
 #include "insitu/gas_tasks.hpp"
 #include "insitu/task_output.hpp"
+#include "insitu/thermal_tasks.hpp"
 
 namespace pyrobed::insitu {
 
@@ -341,6 +342,8 @@ const std::vector<Entry>& registry() {
         {"bed_pressure_drop", make_bed_pressure_drop},
         {"bed_height", make_bed_height},
         {"gas_fraction_field", make_gas_fraction_field},
+        {"temperature_profile", make_temperature_profile},
+        {"heat_rates", make_heat_rates},
     };
     return r;
 }
@@ -355,6 +358,22 @@ std::vector<std::string> window_task_names() {
 
 std::vector<std::string> gas_task_names() {
     return {"bed_pressure_drop", "bed_height", "gas_fraction_field"};
+}
+
+std::vector<std::string> thermal_task_names() {
+    return {"temperature_profile", "heat_rates"};
+}
+
+std::vector<std::string> missing_sample_fields(const std::string& task) {
+    std::vector<std::string> needed;
+    if (task == "temperature_profile") needed = {temperature_column};
+    if (task == "heat_rates")
+        needed = {heat_convection_column, heat_contact_column, heat_pfp_column};
+    std::vector<std::string> missing;
+    const RecordKind& kind = record_kind(KindId::particle_sample);
+    for (const auto& f : needed)
+        if (kind.find(f) < 0) missing.push_back(f);
+    return missing;
 }
 
 bool samples_gas(const AnalysisConfig& c) {

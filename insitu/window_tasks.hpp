@@ -20,12 +20,21 @@
 
 namespace pyrobed::insitu {
 
+/// Mean and range of a particle quantity of one material (index) over a window, for the status.
+struct MaterialRange {
+    int material = 0;
+    std::int64_t samples = 0; // particle-samples
+    double mean = 0, min = 0, max = 0;
+};
+
 /// For the live status: a few scalars (as text) and one profile for a text plot.
 struct TaskSummary {
     std::string name;
     std::vector<std::pair<std::string, std::string>> scalars;
     std::string plot_x_label, plot_y_label;
     std::vector<double> plot_x, plot_y;
+    /// T_p per material (K) of the latest closed window: filled by temperature_profile.
+    std::vector<MaterialRange> temperature{};
 };
 
 class WindowTask {
@@ -37,6 +46,12 @@ public:
     /// Adds one batch; slot = index of the batch's sample step inside its window.
     virtual void accumulate(const RecordBatch& b, std::int64_t slot,
                             std::span<Exact> acc) const = 0;
+    /// Merges a partial accumulator `from` into `into` (same size; both from accumulate() and
+    /// merge() of zero accumulators). Must be exact, commutative and associative, with the zero
+    /// accumulator as identity. Default: addition (counts and sums).
+    virtual void merge(std::span<Exact> into, std::span<const Exact> from) const {
+        for (std::size_t i = 0; i < into.size(); ++i) into[i] += from[i];
+    }
     /// The task's HDF5 group from the closed windows; `task` is this task's index in Window::acc.
     virtual ResultGroup results(std::span<const Window> windows, std::size_t task) const = 0;
     virtual std::string csv(std::span<const Window> windows, std::size_t task) const = 0;
@@ -48,6 +63,11 @@ public:
 std::vector<std::string> window_task_names();
 /// The names of the tasks that consume gas_sample records (they need a gas phase).
 std::vector<std::string> gas_task_names();
+/// The tasks that need particle fields beyond the core columns in particle_sample records
+/// (temperature_profile: temperature; heat_rates: heat_convection, heat_contact, heat_pfp).
+std::vector<std::string> thermal_task_names();
+/// The particle_sample columns `task` needs that the configured kind lacks (empty: it can run).
+std::vector<std::string> missing_sample_fields(const std::string& task);
 /// Whether the configured tasks consume gas_sample records (then every simulation rank sends
 /// one at every sample step, after its particle_sample).
 bool samples_gas(const AnalysisConfig& c);

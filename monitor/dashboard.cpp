@@ -181,6 +181,14 @@ std::string render_dashboard(const LiveStatus& s, int width, std::optional<doubl
     f.line("overlap      max " + fmt("%.3f", 100.0 * s.max_overlap_ratio) + " % of diameter");
     f.line("analysis     " + std::to_string(s.analysis_waits) + " waits, " +
            fmt("%.2f", s.analysis_wait_seconds) + " s waiting");
+    if (!s.particle_temperature.empty()) {
+        // e.g. "T_p          sand 612.4 K (300 - 900), biomass 350.2 K (300 - 410)"
+        std::string t;
+        for (const MaterialTemperature& m : s.particle_temperature)
+            t += (t.empty() ? "" : ", ") + m.material + " " + num(m.mean) + " K (" + num(m.min) +
+                 " - " + num(m.max) + ")";
+        f.line("T_p          " + t + "   mean (range)");
+    }
     f.line("checkpoint   " + (s.latest_checkpoint.path.empty()
                                   ? std::string("none yet")
                                   : s.latest_checkpoint.path + " (step " +

@@ -75,6 +75,13 @@ bool is_final_state(std::string_view state) {
 }
 
 void to_json(nlohmann::json& j, const LiveStatus& s) {
+    json temperature = json::array();
+    for (const MaterialTemperature& t : s.particle_temperature)
+        temperature.push_back({{"material", t.material},
+                               {"samples", t.samples},
+                               {"mean_k", number(t.mean)},
+                               {"min_k", number(t.min)},
+                               {"max_k", number(t.max)}});
     json tasks = json::array();
     for (const TaskSummary& t : s.tasks) {
         json scalars = json::array();
@@ -106,6 +113,7 @@ void to_json(nlohmann::json& j, const LiveStatus& s) {
              : json{{"path", s.latest_checkpoint.path}, {"step", s.latest_checkpoint.step}}},
         {"simulation_ranks", s.simulation_ranks},
         {"analysis_ranks", s.analysis_ranks},
+        {"particle_temperature", temperature},
         {"tasks", tasks}};
 }
 
@@ -142,6 +150,16 @@ void from_json(const nlohmann::json& j, LiveStatus& s) {
     }
     read(j, "simulation_ranks", s.simulation_ranks);
     read(j, "analysis_ranks", s.analysis_ranks);
+    if (const auto it = j.find("particle_temperature"); it != j.end())
+        for (const json& t : *it) {
+            MaterialTemperature m;
+            t.at("material").get_to(m.material);
+            read(t, "samples", m.samples);
+            read(t, "mean_k", m.mean);
+            read(t, "min_k", m.min);
+            read(t, "max_k", m.max);
+            s.particle_temperature.push_back(std::move(m));
+        }
     if (const auto it = j.find("tasks"); it != j.end()) {
         for (const json& t : *it) {
             TaskSummary task;

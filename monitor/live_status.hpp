@@ -36,6 +36,15 @@ struct ParticleCounts {
     friend bool operator==(const ParticleCounts&, const ParticleCounts&) = default;
 };
 
+/// Mean and range of the particle temperature T_p of one material (K), over the latest closed
+/// analysis window (the temperature_profile task).
+struct MaterialTemperature {
+    std::string material;     // material name
+    std::int64_t samples = 0; // particle-samples in the window
+    double mean = 0.0, min = 0.0, max = 0.0;
+    friend bool operator==(const MaterialTemperature&, const MaterialTemperature&) = default;
+};
+
 /// The newest checkpoint that was written and verified; empty path: none yet.
 struct CheckpointRef {
     std::string path; // relative to the run directory
@@ -59,9 +68,10 @@ struct LiveStatus {
     std::int64_t analysis_waits = 0;    // sends that blocked on a full analysis queue
     double analysis_wait_seconds = 0.0; // wall time spent in those waits [s]
     CheckpointRef latest_checkpoint;    //
-    int simulation_ranks = 0;           // 0: not reported
-    int analysis_ranks = 0;             //
-    std::vector<TaskSummary> tasks;     // in case-file order
+    std::vector<MaterialTemperature> particle_temperature; // scenes with heat transfer [K]
+    int simulation_ranks = 0;                              // 0: not reported
+    int analysis_ranks = 0;                                //
+    std::vector<TaskSummary> tasks;                        // in case-file order
     friend bool operator==(const LiveStatus&, const LiveStatus&) = default;
 };
 

@@ -5,6 +5,7 @@ add_library(pyrobed_service
   checkpoints.cpp
   gas_state_section.cpp
   gas_vtk.cpp
+  record_fields.cpp
   run_service.cpp
   vtk_output.cpp
   simulation_state.cpp)

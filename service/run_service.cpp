@@ -11,6 +11,7 @@
 #include "service/checkpoints.hpp"
 #include "service/gas_state_section.hpp"
 #include "service/gas_vtk.hpp"
+#include "service/record_fields.hpp"
 #include "service/simulation_state.hpp"
 #include "service/vtk_output.hpp"
 #include "simulation/simulation.hpp"
@@ -116,6 +117,14 @@ public:
                   : st == state_failed  ? "failed: see log.txt"
                                         : "running";
         s.tasks.clear();
+        s.particle_temperature.clear();
+        for (const auto& t : tasks)
+            for (const insitu::MaterialRange& r : t.temperature) {
+                const auto m = static_cast<std::size_t>(r.material);
+                s.particle_temperature.push_back(
+                    {m < m_materials.size() ? m_materials[m] : std::string("other"), r.samples,
+                     r.mean, r.min, r.max});
+            }
         for (const auto& t : tasks) {
             monitor::TaskSummary m{t.name, t.scalars, std::nullopt};
             if (!t.plot_x.empty())
@@ -150,6 +159,13 @@ insitu::AnalysisHooks make_hooks(const simulation::Case& c, const Comms& comms,
         copy(b.column<double>(x), cols.position);
         copy(b.column<double>(v), cols.velocity);
         copy(b.column<double>(omega), cols.angular_velocity);
+        // every other exported particle field (the kind's extra columns), under its name
+        const auto& fields = b.kind().fields;
+        for (auto f = static_cast<std::size_t>(first_extra); f < fields.size(); ++f) {
+            ExtraPointColumn e{fields[f].name, fields[f].components, {}};
+            std::visit([&](const auto& vals) { e.values = vals; }, b.columns()[f]);
+            cols.extra.push_back(std::move(e));
+        }
         // VTK is for looking, not for the run: a failed write (disk full) is a warning
         try {
             write_particle_piece(vtk_dir, step, piece, n_pieces, cols);
@@ -362,6 +378,7 @@ private:
                     for (int d = 0; d < 3; ++d)
                         w[3 * i + static_cast<std::size_t>(d)] = p.omega[i][d];
             }
+            fill_extra_columns(p, b); // the scene's recorded / exported module fields
             m_link->send(b);
             if (kind == KindId::particle_sample && m_link->due(KindId::gas_sample, step))
                 m_link->send(gas_sample(step));
@@ -533,6 +550,9 @@ RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions&
     // every rank: mpirun forwards SIGUSR1 to all of them (analysis ranks ignore the request;
     // the simulation ranks act on it at the next step boundary)
     install_stop_signal_handlers();
+    // every rank, before any record exists: the particle kinds' columns from the scene's field
+    // registry (the same on both sides of the transport; the layout hash checks it)
+    configure_particle_records(c);
     if (comms.is_simulation()) {
         SimulationRun run(c, comms, o);
         return run.run();

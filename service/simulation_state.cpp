@@ -23,6 +23,16 @@ std::span<const double> as_doubles(const std::vector<Vec3>& v, std::size_t n) {
     return std::span<const double>(reinterpret_cast<const double*>(v.data()), 3 * n);
 }
 
+/// The stored element type of a particle field ("f64" also for Vec3, stored as 3 components).
+template <class T> const char* element_type() {
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Vec3>)
+        return "f64";
+    else if constexpr (std::is_same_v<T, std::int32_t>)
+        return "i32";
+    else
+        return "u64";
+}
+
 void save(simulation::Simulation& sim, Writer& w) {
     const auto& p = sim.particles();
     const std::size_t n = p.n_owned();
@@ -44,6 +54,10 @@ void save(simulation::Simulation& sim, Writer& w) {
                 else
                     w.write_global<T>(name, first_n(*vec, n));
                 w.attribute(name, "unit", f.info.unit);
+                // for export-vtk: which fields go to VTK, and how to read them without the
+                // registry of the scene that wrote them
+                w.attribute(name, "exported", std::int64_t{f.info.exported ? 1 : 0});
+                w.attribute(name, "element_type", element_type<T>());
             },
             f.data);
     }

@@ -6,15 +6,27 @@
 
 #include <cstdint>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace pyrobed::service {
+
+/// A point array beyond the core ones: a particle field of the registry (name, components).
+struct ExtraPointColumn {
+    std::string name;
+    int components = 1;
+    std::variant<std::vector<double>, std::vector<std::int32_t>, std::vector<std::int64_t>,
+                 std::vector<std::uint64_t>>
+        values; // components * n, tuple-major
+};
 
 struct ParticleColumns {
     std::vector<std::uint64_t> id;
     std::vector<std::int32_t> material;
     std::vector<double> diameter;                             // m
     std::vector<double> position, velocity, angular_velocity; // 3 n, SI
+    /// Every other exported field (temperature, heat rates, mass, ...), written under its name.
+    std::vector<ExtraPointColumn> extra;
     std::size_t size() const { return id.size(); }
 };
 
@@ -32,7 +44,9 @@ namespace pyrobed::service {
 
 /// Collective: VTK files of the particles stored in checkpoint `file` (one piece per rank of
 /// `comm`, an even share each), for step and time of the checkpoint, added to out_dir's
-/// particles.pvd. Returns the .pvtp path.
+/// particles.pvd. Writes every particle dataset with the attribute exported = 1 (the core ones
+/// under their VTK names, the others under their own); a checkpoint without the attribute gives
+/// the core set (id, material, diameter, velocity, angular_velocity). Returns the .pvtp path.
 std::string export_checkpoint_vtk(const std::string& file, const std::string& out_dir,
                                   MPI_Comm comm);
 
