@@ -31,6 +31,7 @@ struct FieldSpec {
     FieldType type = FieldType::f64;
     int components = 1;
     std::string unit = "-";
+    friend bool operator==(const FieldSpec&, const FieldSpec&) = default;
 };
 
 /// The built-in kinds; the id travels in every message.

@@ -40,6 +40,8 @@ LiveStatus sample() {
     s.latest_checkpoint = {"checkpoints/ckpt_000000010000.h5", 10000};
     s.simulation_ranks = 2;
     s.analysis_ranks = 1;
+    s.particle_temperature = {{"biomass", 6080, 351.25, 300.0, 412.5},
+                              {"sand", 130000, 1043.0, 1011.0, 1073.0}};
     Profile rtd{"residence time [s]", "pdf [1/s]", {}, {}};
     for (int i = 0; i < 40; ++i) {
         rtd.x.push_back(0.05 * (i + 0.5));
@@ -71,6 +73,7 @@ TEST_CASE("live status JSON round trip", "[unit]") {
     CHECK(j.at("version") == status_format_version);
     CHECK(j.at("particles").at("by_material").at("sand") == 13000);
     CHECK(j.at("tasks").at(1).at("profile").is_null());
+    CHECK(j.at("particle_temperature").at(1).at("max_k") == 1073.0);
     CHECK(j.get<LiveStatus>() == s);
     CHECK(parse_status(to_json_text(s), "x") == s);
 
@@ -175,6 +178,10 @@ TEST_CASE("dashboard frame of a known status", "[unit]") {
     CHECK(contains(frame, "max 0.810 % of diameter"));
     CHECK(contains(frame, "3 waits, 0.52 s waiting"));
     CHECK(contains(frame, "checkpoints/ckpt_000000010000.h5 (step 10000)"));
+    CHECK(contains(frame, "T_p          biomass 351.2 K (300 - 412.5), sand 1043 K (1011 - 1073)"));
+    LiveStatus cold = sample();
+    cold.particle_temperature.clear();
+    CHECK_FALSE(contains(render_dashboard(cold, 100, 3.0), "T_p"));
     CHECK(contains(frame, "-- rtd ---"));
     CHECK(contains(frame, "  mean residence   1.23 s"));
     CHECK(contains(frame, "pdf [1/s] vs residence time [s] (40 points, averaged in groups)"));

@@ -1,9 +1,10 @@
 # The tests read VTK files back with VTK's own readers.
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 add_executable(test_service ../support/mpi_main.cpp test_checkpoint_resume.cpp test_run_vtk.cpp
-  test_legacy_checkpoint.cpp)
+  test_legacy_checkpoint.cpp test_record_fields.cpp)
 target_include_directories(test_service PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(test_service PRIVATE pyrobed::service pyrobed::checkpoint VTK::CommonCore
+target_link_libraries(test_service PRIVATE pyrobed::service pyrobed::checkpoint pyrobed::insitu
+  VTK::CommonCore
   VTK::CommonDataModel VTK::IOXML Catch2::Catch2 pyrobed_warnings)
 target_compile_definitions(test_service PRIVATE PYROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pyrobed_mpi_tests(service test_service)
@@ -64,5 +65,25 @@ foreach(split 250,350 520,560)
       ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml parallel.rebalance_threshold=1.01
       parallel.rebalance_check_every=1 split=${split})
   set_tests_properties(continuation_gas_rebalance_np3_k1_s${tag} PROPERTIES
+    ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+endforeach()
+
+# Thermal records end to end: temperature_profile and heat_rates bitwise equal for K = 0 and 1,
+# against the final checkpoint, VTK temperature arrays, the monitor's T_p line.
+add_test(NAME thermal_records
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/thermal_records.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/thermal_records
+    ${CMAKE_CURRENT_SOURCE_DIR}/thermal_bed.toml)
+set_tests_properties(thermal_records PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+# ... and the thermal bed's continuation: temperature_profile (exact min/max) and heat_rates
+# continue bitwise across a checkpoint taken mid-window
+foreach(cfg "1;0" "3;1")
+  list(GET cfg 0 np)
+  list(GET cfg 1 k)
+  add_test(NAME continuation_thermal_np${np}_k${k}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+      ${MPIEXEC_EXECUTABLE} ${np} ${k} ${CMAKE_CURRENT_BINARY_DIR}/continuation_thermal_np${np}_k${k}
+      ${CMAKE_CURRENT_SOURCE_DIR}/thermal_bed.toml)
+  set_tests_properties(continuation_thermal_np${np}_k${k} PROPERTIES
     ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
 endforeach()
