@@ -80,6 +80,8 @@ foreach(cfg "1;0" "2;0" "3;0" "3;1")
       ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml 20 120)
   set_tests_properties(agreed_failure_np${np}_k${k} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi TIMEOUT 180)
+endforeach()
+
 # Thermal records end to end: temperature_profile and heat_rates bitwise equal for K = 0 and 1,
 # against the final checkpoint, VTK temperature arrays, the monitor's T_p line.
 add_test(NAME thermal_records
