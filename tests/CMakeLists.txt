@@ -109,6 +109,15 @@ foreach(np 1 3)
   set_tests_properties(verify_packed_bed_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS "verification;mpi" TIMEOUT 300)
 endforeach()
+# Thermal packed bed against a 1-D two-phase energy balance (issue 12), at 1 and 3 ranks.
+foreach(np 1 3)
+  add_test(NAME verify_packed_bed_thermal_np${np} COMMAND /usr/bin/python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/verify/packed_bed_thermal.py $<TARGET_FILE:pyrobed>
+    ${PROJECT_SOURCE_DIR}/cases/verify/packed_bed_thermal.toml
+    ${CMAKE_CURRENT_BINARY_DIR}/runs/packed_bed_thermal_np${np} ${MPIEXEC_EXECUTABLE} ${np})
+  set_tests_properties(verify_packed_bed_thermal_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+    LABELS "verification;mpi" TIMEOUT 300)
+endforeach()
 add_test(NAME verify_settling_np1 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verify/settling.py
   $<TARGET_FILE:pyrobed> ${PROJECT_SOURCE_DIR}/cases/verify/settling_sand_50um.toml
   ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np1)

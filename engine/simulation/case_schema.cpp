@@ -172,11 +172,8 @@ config::Schema build_schema() {
     const std::vector<std::string> on = {"isothermal", "thermal"};
     const std::vector<std::string> thermal = {"thermal"};
     // temperatures of inlets and patches: required with model = "thermal", not allowed
-    // otherwise; the schema's conditions take one key, so the default nan stands for "not
-    // given" and the reader checks (an explicit nan is out of range)
-    const std::string thermal_only =
-        " (K; required with model = \"thermal\", not allowed otherwise; the default nan means "
-        "not given)";
+    // otherwise (the reader checks: the schema's conditions take one key)
+    const std::string thermal_only = " (K; not allowed with model = \"isothermal\")";
     gas.add(Key::int3("cells", "[1, 100000]", "grid cells per axis (cell >= 1.6 d_p advised)")
                 .when("model", on));
     gas.add(Key::floating("dt_s", "s", "(0, inf)",
@@ -241,7 +238,7 @@ config::Schema build_schema() {
                               "temperature of the gas entering through the " + f + " inlet" +
                                   thermal_only)
                     .when(f, {"velocity_inlet"})
-                    .with_default("nan"));
+                    .required_when("gas.model = \"thermal\""));
         gas.add(Key::enumeration(f + "_thermal", {"adiabatic", "fixed"},
                                  "thermal condition of the " + f +
                                      " wall: adiabatic (no heat flux) or fixed (at " + f +
@@ -274,7 +271,7 @@ config::Schema build_schema() {
                              "gas mass flow into the domain through the patch"));
     inlets.add(Key::floating("temperature_k", "K", "(0, inf)",
                              "temperature of the gas entering through the patch" + thermal_only)
-                   .with_default("nan"));
+                   .required_when("gas.model = \"thermal\""));
     inlets.add(Key::floating("ramp_s", "s", "[0, inf)",
                              "the mass flow grows linearly from 0 over this time (a gentle "
                              "start-up); 0 = full flow at once")
@@ -713,8 +710,8 @@ private:
     double required_by_heat(const toml::table& t, const std::string& path, const char* key,
                             const char* unit, const char* range, const std::string& why) {
         if (const toml::node* v = t.get(key)) return *v->value<double>();
-        error(t, "missing key '" + path + "." + key + "' (" + unit + ", " + range +
-                     ") required by " + why);
+        error(t, "missing required key '" + path + "." + key + "' (" + unit + ", allowed " + range +
+                     ") for " + why);
         return 0.0;
     }
 
@@ -903,16 +900,17 @@ private:
         mass_inlets(c, t);
     }
 
-    /// An inlet temperature key (default nan = not given): required when thermal, not allowed
-    /// otherwise. Returns the value (0 when not thermal).
+    /// An inlet temperature key: required when thermal, not allowed otherwise. Returns the
+    /// value (0 when not thermal or absent).
     double thermal_temperature(const toml::table& t, const std::string& key,
                                const std::string& path, bool is_thermal, const toml::node& anchor) {
-        const double v = config::get_float(t, key);
-        if (is_thermal && std::isnan(v))
+        const toml::node* given = t.get(key);
+        const double v = given ? *given->value<double>() : 0.0;
+        if (is_thermal && !given)
             error(anchor, "missing required key '" + path +
                               "' (K, allowed (0, inf)) for model = 'thermal': the temperature of "
                               "the entering gas");
-        if (!is_thermal && !std::isnan(v))
+        if (!is_thermal && given)
             error(*t.get(key), path + " = " + config::format_value(*t.get(key)) +
                                    " (K) applies only with gas.model = \"thermal\" (the "
                                    "isothermal gas has one temperature, gas.temperature_k)");
