@@ -11,14 +11,16 @@ frozen), low Mach (ρ = p M / (R T)), gas and solid energy with Gunn's exchange:
     ε ρ c_p ∂T_f/∂t + G c_p ∂T_f/∂z = h a (T_s − T_f),   ∂G/∂z = −ε ∂ρ/∂t = ε ρ/T_f ∂T_f/∂t
     (1 − ε) ρ_s c_s ∂T_s/∂t = h a (T_f − T_s),            a = 6 (1 − ε)/d,  h = Nu k_f / d,
     Nu = Gunn(ε, Re = d G / μ, Pr),
-integrated with scipy's LSODA on 40 cells per gas layer (upwind; 480 cells: converged to 2e-4 of
-ΔT, checked against 240). Gas conduction is left out: its Péclet number G c_p L / (ε k_f) is
+integrated with scipy's LSODA on 10 and 20 cells per gas layer (first-order upwind) and
+extrapolated (Richardson: 2 R(20) − R(10)); against 40 cells per layer the 20-cell solution is
+0.4 % of ΔT off and the extrapolation 0.1 %. Gas conduction is left out: its Péclet number G c_p L / (ε k_f) is
 ~4e5. Why 2 %: the cold front through the bed is sharp (the gas holds most of the heat
-capacity), and the run resolves it with 24 gas layers of van Leer convection. Measured with
-this case, its cells and scheme varied: the largest outlet difference is 19.5 % of ΔT with first-order upwind on 12
-layers, 4.1 % with van Leer on 12, 1.7 % with van Leer on 24 (bed mean: 3.3, 0.9, 0.4 %): the
-difference is the grid's smearing of the front and shrinks with it; 2 % bounds the 24-layer
-run. A wrong exchange area, Nu, heat capacity or deposit shifts the histories by 5-40 %.
+capacity), and the run resolves it with 32 gas layers of van Leer convection. Measured with this
+case, its layers and scheme varied (largest outlet difference / ΔT): first-order upwind on 12
+layers ~20 %, van Leer on 12 layers ~4 %, on 24 2.05 %, on 32 1.57 % (bed mean 0.4 %): the
+difference is the grid's smearing of the front and shrinks about linearly with the layer
+height (the limiter is first order at the front's edges); 2 % bounds the 32-layer run. A wrong
+exchange area, Nu, heat capacity or deposit shifts the histories by 5-40 %.
 """
 import glob
 import math
@@ -67,11 +69,34 @@ for name in files:
         t_bed.append(float(f["particles/temperature"][()].mean()))
 times, t_out, t_bed = map(np.array, (times, t_out, t_bed))
 
-PER = 40  # reference cells per gas layer
-N = nz * PER
-dz = L / N
-eps = np.repeat(eps_layers, PER)
-a = 6 * (1 - eps) / d
+def reference(per):
+    """The 1-D model on `per` cells per gas layer: (outlet gas, bed mean) at the checkpoint times."""
+    n = nz * per
+    dz = L / n
+    eps = np.repeat(eps_layers, per)
+    a = 6 * (1 - eps) / d
+
+    def rhs(_, y):
+        tf, ts = y[:n], y[n:]
+        dtf, dts = np.empty(n), np.empty(n)
+        g, up = G_in, Tin
+        for i in range(n):  # march the mass flux with the gas temperature's change
+            rho = p * M / (R * tf[i])
+            h = gunn(eps[i], d * g / mu) * kf / d
+            s = h * a[i] * (ts[i] - tf[i])
+            dtf[i] = (s - g * cp * (tf[i] - up) / dz) / (eps[i] * rho * cp)
+            dts[i] = -s / ((1 - eps[i]) * rho_cs)
+            g += dz * eps[i] * rho / tf[i] * dtf[i]
+            up = tf[i]
+        return np.concatenate([dtf, dts])
+
+    sol = solve_ivp(rhs, (0, times[-1]), np.full(2 * n, T0), method="LSODA", t_eval=times,
+                    rtol=1e-7, atol=1e-4)
+    assert sol.success, sol.message
+    w = 1 - eps
+    return sol.y[n - 1], (sol.y[n:] * w[:, None]).sum(axis=0) / w.sum()
+
+
 pr = cp * mu / kf
 G_in = p * M / (R * Tin) * U
 
@@ -81,28 +106,9 @@ def gunn(e, re):
         (1.33 - 2.4 * e + 1.2 * e * e) * re**0.7 * pr ** (1 / 3)
 
 
-def rhs(_, y):
-    tf, ts = y[:N], y[N:]
-    dtf, dts = np.empty(N), np.empty(N)
-    g, up = G_in, Tin
-    for i in range(N):  # march the mass flux with the gas temperature's change
-        rho = p * M / (R * tf[i])
-        h = gunn(eps[i], d * g / mu) * kf / d
-        s = h * a[i] * (ts[i] - tf[i])
-        dtf[i] = (s - g * cp * (tf[i] - up) / dz) / (eps[i] * rho * cp)
-        dts[i] = -s / ((1 - eps[i]) * rho_cs) if eps[i] < 1 else 0.0
-        g += dz * eps[i] * rho / tf[i] * dtf[i]
-        up = tf[i]
-    return np.concatenate([dtf, dts])
-
-
-sol = solve_ivp(rhs, (0, times[-1]), np.full(2 * N, T0), method="LSODA", t_eval=times,
-                rtol=1e-7, atol=1e-4)
-assert sol.success, sol.message
-ref_out = sol.y[N - 1]
-w = 1 - eps
-ref_bed = (sol.y[N:] * w[:, None]).sum(axis=0) / w.sum()
-
+# first-order upwind converges as 1/cells: Richardson's 2 R(2h) - R(h) removes that term
+(o10, b10), (o20, b20) = reference(10), reference(20)
+ref_out, ref_bed = 2 * o20 - o10, 2 * b20 - b10
 dT = T0 - Tin
 e_out = np.abs(t_out - ref_out) / dT
 e_bed = np.abs(t_bed - ref_bed) / dT
@@ -111,7 +117,9 @@ print(f"bed layers: eps_f {eps_layers.min():.3f} .. {eps_layers.max():.3f}, NTU 
 print("   t (ms)   T_out run    ref      T_bed run    ref    (K)")
 for k in range(len(times)):
     print(f"  {1e3 * times[k]:6.1f}   {t_out[k]:8.2f} {ref_out[k]:8.2f}   {t_bed[k]:8.2f} {ref_bed[k]:8.2f}")
-print(f"largest differences / ΔT: outlet gas {e_out.max():.4f}, bed {e_bed.max():.4f} (bound {TOL})")
+print(f"largest differences / ΔT: outlet gas {e_out.max():.4f}, bed {e_bed.max():.4f} (bound {TOL}); "
+      f"the reference's own: {np.abs(o20 - o10).max() / dT:.4f} between 10 and 20 cells per "
+      "layer, its extrapolation an order better")
 # the histories must have moved (a bed that never cooled would pass trivially)
 assert ref_bed[-1] < T0 - 0.3 * dT and ref_out[-1] < T0 - 0.3 * dT, "the bed barely cooled"
 sys.exit(0 if e_out.max() <= TOL and e_bed.max() <= TOL else 1)
