@@ -118,6 +118,14 @@ foreach(np 1 3)
   set_tests_properties(verify_packed_bed_thermal_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS "verification;mpi" TIMEOUT 300)
 endforeach()
+# The paper's bed with heat, reduced: stays at 773 K with the inlet at 773 K (0.1 K), cools
+# within [300, 773] K with the inlet at 300 K (tests/verify/thermal_bed.py).
+add_test(NAME verify_thermal_bed_np2 COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/verify/thermal_bed.py $<TARGET_FILE:pyrobed>
+  ${PROJECT_SOURCE_DIR}/cases/hu2019/thermal_ci.toml ${CMAKE_CURRENT_BINARY_DIR}/runs/thermal_bed_np2
+  ${MPIEXEC_EXECUTABLE} 2)
+set_tests_properties(verify_thermal_bed_np2 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  LABELS "verification;mpi" TIMEOUT 300)
 add_test(NAME verify_settling_np1 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verify/settling.py
   $<TARGET_FILE:pyrobed> ${PROJECT_SOURCE_DIR}/cases/verify/settling_sand_50um.toml
   ${CMAKE_CURRENT_BINARY_DIR}/runs/settling_np1)

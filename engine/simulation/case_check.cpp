@@ -27,7 +27,8 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
         h[a] = L[a] / g.cells[static_cast<std::size_t>(a)];
         inv_h2 += 1 / (h[a] * h[a]);
     }
-    out << "\ngas phase (isothermal, drag " << g.drag << ")\n";
+    out << "\ngas phase (" << (g.params.thermal() ? "thermal" : "isothermal") << ", drag "
+        << g.drag << ")\n";
     std::snprintf(line, sizeof line, "  grid %d x %d x %d cells of %.4g x %.4g x %.4g mm\n",
                   g.cells[0], g.cells[1], g.cells[2], 1e3 * h[0], 1e3 * h[1], 1e3 * h[2]);
     out << line;
@@ -65,6 +66,32 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
                   2 * nu * g.params.dt * inv_h2);
     out << line;
     return cell.status == coupling::CellSizeStatus::error ? 2 : 0;
+}
+
+/// The heat-transfer part of the report: mechanisms, cadences, each material's lumped time
+/// constant against the heat steps.
+void check_heat(const Case& c, std::ostream& out) {
+    const auto& h = c.heat;
+    char line[256];
+    const char* contact = h.contact == thermal::ContactConduction::none ? "none"
+                          : h.contact == thermal::ContactConduction::batchelor_obrien
+                              ? "Batchelor-O'Brien"
+                              : "Batchelor-O'Brien, soft-spring corrected";
+    out << "\nheat transfer\n  convection " << (h.convection ? "Gunn, every fluid step" : "none")
+        << (h.convection && c.gas.enabled && !c.gas.params.thermal()
+                ? " (the isothermal gas is a bath)"
+                : "")
+        << "\n  contact conduction " << contact << "\n  gas-lens conduction "
+        << (h.pfp ? "Rong-Horio" : "none");
+    if (h.pfp) {
+        std::snprintf(line, sizeof line, " (lens %.3g r, s_min %.3g m)", h.lens_factor,
+                      h.min_gap_m);
+        out << line;
+    }
+    std::snprintf(line, sizeof line, "\n  conduction every %lld DEM step(s) (%.4g s); walls %s\n",
+                  h.every_steps, static_cast<double>(h.every_steps) * c.time.dt_s,
+                  h.walls == thermal::WallThermal::fixed ? "fixed" : "adiabatic");
+    out << line;
 }
 
 } // namespace
@@ -122,6 +149,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     }
 
     if (c.gas.enabled && !ps.empty() && check_gas(c, 2 * rmax, out) != 0) status = 2;
+    if (c.heat.enabled) check_heat(c, out);
 
     // decomposition
     const double range = 2 * rmax + c.neighbor.skin_m;
