@@ -11,21 +11,25 @@
 #include "base/vec3.hpp"
 #include "thermal/heat_laws.hpp"
 
+#include <cmath>
+
 namespace pyrobed::coupling {
 
 struct GasHeatProperties {
     double viscosity = 0.0;     // μ_f, Pa s
     double heat_capacity = 0.0; // c_p,f, J/(kg K)
     double conductivity = 0.0;  // k_f, W/(m K)
+    double prandtl_cbrt() const { return std::cbrt(heat_capacity * viscosity / conductivity); }
 };
 
 /// h A of a particle of diameter d (m) with slip u_f − v (m/s) in gas of volume fraction eps and
 /// density rho (kg/m³), W/K.
+/// pr_third: Pr^⅓ of the gas (GasHeatProperties::prandtl_cbrt()).
 inline double gas_particle_conductance(double eps, double rho, const Vec3& slip, double d,
-                                       const GasHeatProperties& g) {
+                                       const GasHeatProperties& g, double pr_third) {
     const double re = eps * rho * d * norm(slip) / g.viscosity;
-    const double pr = g.heat_capacity * g.viscosity / g.conductivity;
-    return thermal::convective_conductance(thermal::gunn_nusselt(eps, re, pr), g.conductivity, d);
+    return thermal::convective_conductance(thermal::gunn_nusselt_cbrt_pr(eps, re, pr_third),
+                                           g.conductivity, d);
 }
 
 } // namespace pyrobed::coupling

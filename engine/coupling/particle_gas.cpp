@@ -103,11 +103,12 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
                                         std::vector<double>& conductance_sum) const {
     const auto pf = m_fields.view(p);
     const auto hf = heat_fields.view(p);
+    const double pr_third = gas.prandtl_cbrt();
     if (!gas_temperature) { // a bath: the particles' heat only
         for (std::size_t i = 0; i < m_splits.size(); ++i) {
             const double hA =
                 gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
-                                         pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas);
+                                         pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas, pr_third);
             hf.heat_convection[i] = hA * (uniform_temperature - hf.temperature[i]);
             conductance_sum[i] += hA;
         }
@@ -123,7 +124,7 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
     for (std::size_t i = 0; i < m_splits.size(); ++i) {
         const double hA =
             gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
-                                     pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas);
+                                     pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas, pr_third);
         const auto k = w.cells(m_splits[i]);
         const auto kq = wq.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);

@@ -307,8 +307,9 @@ config::Schema build_schema() {
                            "smallest gap s_min of the PFP integral (1e-6 m [S])")
                  .when("pfp_conduction", lens));
     heat.add(Key::integer("every_steps", "[1, 1e6]",
-                          "DEM steps per heat step; with a gas phase a divisor of the DEM steps "
-                          "per fluid step (docs/heat-transfer.md: the error of each choice)")
+                          "DEM steps per conduction step; with a gas phase a divisor or a multiple "
+                          "of the DEM steps per fluid step (docs/heat-transfer.md: the error of "
+                          "each choice)")
                  .when("model", heat_on));
     heat.add(Key::enumeration("walls", {"adiabatic", "fixed"},
                               "the plane walls: no heat exchange, or contact conduction to walls "
@@ -797,11 +798,12 @@ private:
             error(*t.get("pfp_conduction"),
                   "heat.pfp_conduction = \"rong_horio\" conducts through the gas, whose "
                   "conductivity gas.conductivity_w_m_k is 0 W/m/K");
-        if (c.gas.enabled && c.gas.substeps % h.every_steps != 0)
-            error(*t.get("every_steps"), "heat.every_steps = " + std::to_string(h.every_steps) +
-                                             " must divide the DEM steps per fluid step (" +
-                                             std::to_string(c.gas.substeps) +
-                                             " = gas.dt_s / time.dt_s)");
+        if (c.gas.enabled && c.gas.substeps % h.every_steps != 0 &&
+            h.every_steps % c.gas.substeps != 0)
+            error(*t.get("every_steps"),
+                  "heat.every_steps = " + std::to_string(h.every_steps) +
+                      " must divide the DEM steps per fluid step or be a multiple of them (" +
+                      std::to_string(c.gas.substeps) + " = gas.dt_s / time.dt_s)");
     }
 
     void gas(Case& c) {

@@ -29,6 +29,16 @@ namespace pyrobed::thermal {
 
 // ---- convection ----
 
+/// gunn_nusselt() with Pr^⅓ given (a gas of uniform properties computes it once): Re^0.7 as
+/// Re^0.2 Re^0.5, one pow and one square root per call.
+inline double gunn_nusselt_cbrt_pr(double eps_f, double re, double pr_third) {
+    const double re02 = std::pow(re, 0.2);
+    const double re07 = re02 * std::sqrt(re);
+    const double a = 7.0 - 10.0 * eps_f + 5.0 * eps_f * eps_f;
+    const double b = 1.33 - 2.4 * eps_f + 1.2 * eps_f * eps_f;
+    return a * (1.0 + 0.7 * re02 * pr_third) + b * re07 * pr_third;
+}
+
 /// Gunn (1978) Nusselt number of a particle in a bed (PHYSICS.md §3.4, Hu et al. eq. 25):
 ///   Nu = (7 - 10 ε_f + 5 ε_f²)(1 + 0.7 Re^0.2 Pr^⅓) + (1.33 - 2.4 ε_f + 1.2 ε_f²) Re^0.7 Pr^⅓
 /// eps_f: gas volume fraction at the particle, (0, 1]; re: particle Reynolds number
@@ -38,12 +48,8 @@ namespace pyrobed::thermal {
 inline double gunn_nusselt(double eps_f, double re, double pr) {
     PYROBED_ASSERT(eps_f > 0.0 && eps_f <= 1.0 && re >= 0.0 && pr > 0.0,
                    "gunn_nusselt: eps_f " << eps_f << ", re " << re << ", pr " << pr);
-    const double pr_third = std::cbrt(pr);
-    const double a = 7.0 - 10.0 * eps_f + 5.0 * eps_f * eps_f;
-    const double b = 1.33 - 2.4 * eps_f + 1.2 * eps_f * eps_f;
-    return a * (1.0 + 0.7 * std::pow(re, 0.2) * pr_third) + b * std::pow(re, 0.7) * pr_third;
+    return gunn_nusselt_cbrt_pr(eps_f, re, std::cbrt(pr));
 }
-
 /// Gas-particle conductance h A = Nu k_f / d_p · π d_p² = π Nu k_f d_p, W/K
 /// (q_i = h A (T_f - T_i)). nu: Nusselt number; k_f: gas conductivity, W/m/K; d_p: diameter, m.
 inline double convective_conductance(double nu, double k_f, double d_p) {
