@@ -51,7 +51,8 @@ void validate(const AnalysisConfig& c) {
     const auto gas_tasks = gas_task_names();
     for (const std::string& t : c.tasks)
         if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
-            bad("tasks", "\"" + t + "\"", "needs a gas phase (gas.model = \"isothermal\" or \"thermal\")");
+            bad("tasks", "\"" + t + "\"",
+                "needs a gas phase (gas.model = \"isothermal\" or \"thermal\")");
     for (const std::string& t : c.tasks)
         if (const auto missing = missing_sample_fields(t); !missing.empty()) {
             std::string fields;

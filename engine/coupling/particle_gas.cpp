@@ -106,9 +106,9 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
     const double pr_third = gas.prandtl_cbrt();
     if (!gas_temperature) { // a bath: the particles' heat only
         for (std::size_t i = 0; i < m_splits.size(); ++i) {
-            const double hA =
-                gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
-                                         pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas, pr_third);
+            const double hA = gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
+                                                       pf.gas_velocity[i] - p.v[i], 2 * p.radius[i],
+                                                       gas, pr_third);
             hf.heat_convection[i] = hA * (uniform_temperature - hf.temperature[i]);
             conductance_sum[i] += hA;
         }

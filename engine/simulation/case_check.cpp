@@ -27,8 +27,8 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
         h[a] = L[a] / g.cells[static_cast<std::size_t>(a)];
         inv_h2 += 1 / (h[a] * h[a]);
     }
-    out << "\ngas phase (" << (g.params.thermal() ? "thermal" : "isothermal") << ", drag "
-        << g.drag << ")\n";
+    out << "\ngas phase (" << (g.params.thermal() ? "thermal" : "isothermal") << ", drag " << g.drag
+        << ")\n";
     std::snprintf(line, sizeof line, "  grid %d x %d x %d cells of %.4g x %.4g x %.4g mm\n",
                   g.cells[0], g.cells[1], g.cells[2], 1e3 * h[0], 1e3 * h[1], 1e3 * h[2]);
     out << line;
