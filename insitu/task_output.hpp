@@ -15,6 +15,14 @@ namespace pyrobed::insitu::task_output {
 
 inline constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
+/// The bin of height z among `bins` equal bins of [z_min, z_max), or -1 outside (the profiles
+/// against height).
+inline int height_bin(double z, double z_min, double z_max, int bins) {
+    if (!(z >= z_min && z < z_max)) return -1;
+    const int b = static_cast<int>((z - z_min) / (z_max - z_min) * bins);
+    return b < bins - 1 ? b : bins - 1;
+}
+
 inline std::string fmt(double v) {
     char buf[32];
     std::snprintf(buf, sizeof(buf), "%.17g", v);

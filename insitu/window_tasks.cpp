@@ -120,12 +120,7 @@ public:
         return static_cast<std::size_t>(m_bins) * cells;
     }
 
-    /// The bin of height z, or -1 outside [z_min, z_max).
-    int bin(double z) const {
-        if (!(z >= m_z_min && z < m_z_max)) return -1;
-        const int b = static_cast<int>((z - m_z_min) / (m_z_max - m_z_min) * m_bins);
-        return std::min(b, m_bins - 1);
-    }
+    int bin(double z) const { return height_bin(z, m_z_min, m_z_max, m_bins); }
 
     void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
         auto x = b.column<double>(sample_field::x);
