@@ -92,7 +92,10 @@ std::vector<RecordKind> make_kinds() {
     // Add gas fields here (one line each; e.g. tar mass fraction with the species equations).
     k[3] = {KindId::gas_sample,
             "gas_sample",
-            {{"cell", i64, 1, "-"}, {"eps_f", f64, 1, "-"}, {"p", f64, 1, "Pa"}},
+            {{"cell", i64, 1, "-"},
+             {"eps_f", f64, 1, "-"},
+             {"p", f64, 1, "Pa"},
+             {"T_f", f64, 1, "K"}}, // the cell's temperature (isothermal: the gas's)
             true};
     return k;
 }

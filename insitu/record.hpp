@@ -87,7 +87,7 @@ namespace snapshot_field {
 inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5, first_extra = 6;
 }
 namespace gas_sample_field {
-inline constexpr int cell = 0, eps_f = 1, p = 2;
+inline constexpr int cell = 0, eps_f = 1, p = 2, T_f = 3;
 }
 namespace status_field {
 inline constexpr int step = 0, time = 1, wall_s = 2, particle_steps_per_s = 3, particles = 4,

@@ -16,9 +16,10 @@ void write_gas_vtk(const std::string& vtk_dir, std::int64_t step, double time,
     const grid::CellBox& box = layout.owned_cells();
     const auto& st = gas.state();
     const std::size_t n = static_cast<std::size_t>(box.cells());
-    std::vector<double> eps(n), p(n), rho(n), u(3 * n);
+    std::vector<double> eps(n), p(n), rho(n), u(3 * n), temperature(st.thermal() ? n : 0);
     std::size_t q = 0;
     grid::Field::for_each(box, [&](int i, int j, int k) {
+        if (st.thermal()) temperature[q] = st.temperature(i, j, k);
         eps[q] = st.eps_f(i, j, k);
         p[q] = st.p(i, j, k);
         rho[q] = st.rho_f(i, j, k);
@@ -40,6 +41,8 @@ void write_gas_vtk(const std::string& vtk_dir, std::int64_t step, double time,
                          {"pressure", 1, std::span<const double>(p)},
                          {"density", 1, std::span<const double>(rho)},
                          {"velocity", 3, std::span<const double>(u)}};
+    if (st.thermal())
+        piece.cell_fields.push_back({"temperature", 1, std::span<const double>(temperature)});
     const int rank = comm_rank(comm), size = comm_size(comm);
     // a failed write (disk full) is a warning, agreed by every rank before the next collective
     std::string problem;

@@ -398,12 +398,16 @@ private:
         auto cell = b.column<std::int64_t>(insitu::gas_sample_field::cell);
         auto eps = b.column<double>(insitu::gas_sample_field::eps_f);
         auto p = b.column<double>(insitu::gas_sample_field::p);
+        auto t = b.column<double>(insitu::gas_sample_field::T_f);
+        const bool thermal = gas.state().thermal();
+        const double uniform = gas.solver().params().temperature;
         std::size_t r = 0;
         grid::Field::for_each(own, [&](int i, int j, int k) {
             cell[r] =
                 i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
             eps[r] = gas.state().eps_f(i, j, k);
             p[r] = gas.state().p(i, j, k);
+            t[r] = thermal ? gas.state().temperature(i, j, k) : uniform;
             ++r;
         });
         return b;

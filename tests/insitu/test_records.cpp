@@ -83,6 +83,11 @@ TEST_CASE("record kinds: index constants match the field tables", "[unit]") {
     const RecordKind& st = record_kind(KindId::status);
     CHECK(st.index("step") == status_field::step);
     CHECK(st.index("max_overlap_ratio") == status_field::max_overlap_ratio);
+    const RecordKind& g = record_kind(KindId::gas_sample);
+    CHECK(g.index("cell") == gas_sample_field::cell);
+    CHECK(g.index("eps_f") == gas_sample_field::eps_f);
+    CHECK(g.index("p") == gas_sample_field::p);
+    CHECK(g.index("T_f") == gas_sample_field::T_f);
     CHECK_FALSE(st.every_rank);
     CHECK(s.layout_hash() != p.layout_hash());
     for (int k = 0; k < kind_count; ++k)
