@@ -72,12 +72,8 @@ void GasPhase::exchange_heat(particles::ParticleStore& p) {
                                  m_case.params.temperature, nullptr, m_conductance);
         return;
     }
-    const grid::Field* T = &m_state.temperature;
-    if (!m_shared) {
-        grid::redistribute({&m_state.temperature}, {&m_t_c});
-        grid::exchange(m_t_c); // the stencils read one ghost layer, never beyond a wall
-        T = &m_t_c;
-    }
+    // the gas has not changed since the last sample(), which copied T_f to the particles' blocks
+    const grid::Field* T = m_shared ? &m_state.temperature : &m_t_c;
     m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, T, 0.0, &m_q_c, m_conductance);
 }
 
@@ -167,6 +163,13 @@ void GasPhase::start(particles::ParticleStore& p) {
 void GasPhase::restart() {
     apply_ramps();
     m_solver.complete_ghosts(m_state);
+    copy_temperature(); // what sample() leaves for the next deposit's heat exchange
+}
+
+void GasPhase::copy_temperature() {
+    if (m_t_c.size() == 0) return; // shared blocks, or no heat exchange with a thermal gas
+    grid::redistribute({&m_state.temperature}, {&m_t_c});
+    grid::exchange(m_t_c); // the stencils read one ghost layer, never beyond a wall
 }
 
 void GasPhase::take_state(const GasPhase& old) {
@@ -249,12 +252,14 @@ void GasPhase::sample(particles::ParticleStore& p) {
         agree_failures();
         return;
     }
-    grid::redistribute({&s.eps_f, &s.rho_f, &s.p, &s.u[0], &s.u[1], &s.u[2]},
-                       {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]});
+    std::vector<const grid::Field*> from{&s.eps_f, &s.rho_f, &s.p, &s.u[0], &s.u[1], &s.u[2]};
+    std::vector<grid::Field*> to{&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]};
+    if (m_t_c.size() > 0) // T_f for the next deposit's heat exchange, in the same message
+        from.push_back(&s.temperature), to.push_back(&m_t_c);
+    grid::redistribute(from, to);
     // halo exchange only: sample_gas() reads no ghost beyond a wall (stencils stay inside the
     // domain on wall axes; the boundary cells' pressure gradient takes their inner face)
-    for (grid::Field* f : {&m_eps_f_c, &m_rho_f_c, &m_p_c, &m_u_c[0], &m_u_c[1], &m_u_c[2]})
-        grid::exchange(*f);
+    for (grid::Field* f : to) grid::exchange(*f);
     m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
     agree_failures();
 }

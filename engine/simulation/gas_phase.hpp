@@ -93,6 +93,8 @@ private:
     /// ε_f and the drag exchange from the particles' blocks to the gas solver's (one
     /// MPI_Alltoallv; nothing when the blocks are shared).
     void to_gas_blocks();
+    /// T_f to the particles' blocks (m_t_c) for the heat exchange (not shared blocks).
+    void copy_temperature();
     /// Convection of this fluid step on the stencils of the last map() (thermal scenes).
     void exchange_heat(particles::ParticleStore& p);
     /// Inlet velocities of the ramps at the gas time of the next step.
