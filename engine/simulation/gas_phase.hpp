@@ -35,7 +35,9 @@ public:
     void add_forces(particles::ParticleStore& p) const { m_coupling.add_forces(p); }
     /// One fluid step after the sub-steps, in the order the step pipeline runs (and times)
     /// them: receive_particles() maps the particles (DPVM), sets ε_f and the sub-step averages
-    /// of the drag exchange and the inlet ramps; predict(), project() (the pressure solve) and
+    /// of the drag exchange, exchanges heat with them (heat.convection: their heat_convection
+    /// and, with a thermal gas, the energy equation's source) and applies the inlet ramps;
+    /// predict(), project() (the pressure solve) and
     /// correct() advance the gas (fluid::GasSolver); sample() freezes the new gas at the
     /// particles for the next sub-steps.
     void receive_particles(particles::ParticleStore& p);

@@ -302,8 +302,7 @@ void Simulation::heat_step() {
     const double dt_heat = static_cast<double>(h.every_steps) * m_dt;
     const auto& tf = *m_fields.thermal;
     m_conductance_sum.assign(m_p.n_owned(), 0.0);
-    m_conduction_stats =
-        thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
+    thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
     m_conduction_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_contact], &m_p[tf.heat_pfp]}, m_inv_heat_capacity,
         m_conductance_sum, dt_heat);

@@ -177,7 +177,6 @@ private:
     std::vector<double> m_inv_heat_capacity; // 1/c_p per material
     std::vector<double> m_conductance_sum;   // scratch: Σ conductances per owned particle
     thermal::TemperatureStep m_conduction_step, m_convection_step;
-    thermal::ConductionStats m_conduction_stats;
     double m_extra_range = 0; // beyond r_i + r_j: the PFP lens (list and ghost range)
     fluid::GasStepReport m_gas_report;
     Thermo m_last_thermo;
