@@ -530,6 +530,35 @@ void Simulation::check_health() {
     const auto& dom = m_case.domain;
     const std::string at =
         " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    if (m_fields.thermal) {
+        // first, as the likely cause of wild temperatures: explicit heat steps with
+        // dt ΣG/(m c) > 1 overshoot (a particle passes its neighbours'
+        // or the gas's temperature), > 2 diverges
+        const bool conv = m_convection_step.heat_number > m_conduction_step.heat_number;
+        const auto& worst = conv ? m_convection_step : m_conduction_step;
+        struct {
+            double v;
+            int rank;
+        } hl{worst.heat_number, m_rank}, hg{};
+        MPI_Allreduce(&hl, &hg, 1, MPI_DOUBLE_INT, MPI_MAXLOC, m_comm);
+        if (hg.v > 1.0) {
+            std::string msg;
+            if (hg.rank == m_rank)
+                msg = std::string(
+                          conv ? "the convection step (the fluid step, gas.dt_s = " +
+                                     fmt_g(m_case.gas.params.dt) + " s)"
+                               : "the conduction step of " +
+                                     fmt_g(static_cast<double>(m_case.heat.every_steps) * m_dt) +
+                                     " s (heat.every_steps = " +
+                                     std::to_string(m_case.heat.every_steps) + ")") +
+                      " is " + fmt_g(hg.v, 3) + " times the thermal time m c_p / ΣG of particle " +
+                      std::to_string(worst.heat_number_id) + at +
+                      ": the explicit temperature step overshoots (unstable above 2). Remedy: " +
+                      (conv ? "reduce gas.dt_s" : "reduce heat.every_steps");
+            raise_agreed(m_comm, msg, "heat step above the explicit limit"); // every rank
+        }
+    }
+
     for (std::size_t i = 0; i < m_p.n_owned() && problem.empty(); ++i) {
         const Vec3 &x = m_p.x[i], &v = m_p.v[i], &w = m_p.omega[i], &f = m_p.force[i];
         const double s = x.x + x.y + x.z + v.x + v.y + v.z + w.x + w.y + w.z + f.x + f.y + f.z;
@@ -568,34 +597,6 @@ void Simulation::check_health() {
             }
     }
     agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
-
-    if (m_fields.thermal) {
-        // explicit heat steps: dt ΣG/(m c) > 1 overshoots (a particle passes its neighbours'
-        // or the gas's temperature), > 2 diverges
-        const bool conv = m_convection_step.heat_number > m_conduction_step.heat_number;
-        const auto& worst = conv ? m_convection_step : m_conduction_step;
-        struct {
-            double v;
-            int rank;
-        } hl{worst.heat_number, m_rank}, hg{};
-        MPI_Allreduce(&hl, &hg, 1, MPI_DOUBLE_INT, MPI_MAXLOC, m_comm);
-        if (hg.v > 1.0) {
-            std::string msg;
-            if (hg.rank == m_rank)
-                msg = std::string(
-                          conv ? "the convection step (the fluid step, gas.dt_s = " +
-                                     fmt_g(m_case.gas.params.dt) + " s)"
-                               : "the conduction step of " +
-                                     fmt_g(static_cast<double>(m_case.heat.every_steps) * m_dt) +
-                                     " s (heat.every_steps = " +
-                                     std::to_string(m_case.heat.every_steps) + ")") +
-                      " is " + fmt_g(hg.v, 3) + " times the thermal time m c_p / ΣG of particle " +
-                      std::to_string(worst.heat_number_id) + at +
-                      ": the explicit temperature step overshoots (unstable above 2). Remedy: " +
-                      (conv ? "reduce gas.dt_s" : "reduce heat.every_steps");
-            raise_agreed(m_comm, msg, "heat step above the explicit limit"); // every rank
-        }
-    }
 
     // largest overlap: global max with the particle that has it
     struct {

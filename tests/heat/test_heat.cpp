@@ -333,3 +333,26 @@ TEST_CASE("grains and gas in a closed adiabatic box: the gas gains what the grai
         CHECK(worst < 1e-12);
     }
 }
+
+TEST_CASE("an explicit conduction step that would overshoot stops the run, naming the remedy",
+          "[mpi]") {
+    // c_p = 1e-4 J/kg/K: the grains' thermal time m c_p / ΣG is ~3e-8 s, far below the 1 µs
+    // conduction step; the guard (every stability.check_every steps) must stop the run with
+    // an error on every rank before a temperature goes wild
+    testing::Scene s = hot_cold_mixing(200, false);
+    s.material = "heat_capacity_j_kg_k = 1e-4\nconductivity_w_m_k = 100.0\n"
+                 "youngs_modulus_pa = 5e9\npoisson_ratio = 0.3\n";
+    s.extra += "[stability]\ncheck_every = 10\n";
+    const auto c = testing::make_case(s);
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    try {
+        for (int n = 0; n < 200; ++n) sim.step();
+        FAIL("no guard stopped the unstable conduction step");
+    } catch (const NumericalError& e) {
+        const std::string what = e.what();
+        CHECK_THAT(what, Catch::Contains("the conduction step of"));
+        CHECK_THAT(what, Catch::Contains("reduce heat.every_steps"));
+        CHECK(sim.step_count() <= 20);
+    }
+}
