@@ -118,6 +118,8 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
     heat_density->fill(0.0);
     const CellWindow w = window_of(*gas_temperature);
     const CellWindow wq = window_of(*heat_density);
+    // fields of one layout and ghost width share their windows: one look-up of the cells
+    const bool same = w.box.lo == wq.box.lo && w.box.hi == wq.box.hi && w.stride == wq.stride;
     const double* T = gas_temperature->data();
     double* Q = heat_density->data();
     const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
@@ -126,7 +128,7 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
             gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
                                      pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas, pr_third);
         const auto k = w.cells(m_splits[i]);
-        const auto kq = wq.cells(m_splits[i]);
+        const auto kq = same ? k : wq.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
         const double tp = hf.temperature[i];
         double q = 0.0;
