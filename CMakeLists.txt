@@ -39,6 +39,7 @@ target_compile_options(pyrobed_opt INTERFACE -fno-math-errno -fno-trapping-math 
 add_subdirectory(engine/base)
 add_subdirectory(engine/particles)
 add_subdirectory(engine/thermal)
+add_subdirectory(engine/chemistry)
 add_subdirectory(engine/contact)
 add_subdirectory(engine/coupling)
 add_subdirectory(engine/decomposition)
