@@ -194,8 +194,8 @@ TEST_CASE("k1 ≈ K = k2 + k3: no cancellation in the active mass", "[unit][chem
         // The kernel: exp/expm1 and products, each within an ulp: 1e-14 relative.
         CHECK(std::abs(r.masses.active - static_cast<double>(active_ref)) <=
               1e-14 * static_cast<double>(active_ref));
-        // The naive two-exponential quotient loses ~1e-16/(z) relative; at z <= 1.2e-12 it is
-        // off by more than 1e-6 (or divides by 0): the test distinguishes the two.
+        // The naive two-exponential quotient loses ~1e-16/z relative (measured 2e-4 at
+        // |eps| = 1e-12, NaN at eps = 0): a check this tight tells the two apart.
         if (eps != 0.0 && std::abs(eps) <= 1e-12) {
             const double naive =
                 0.2 * std::exp(-k_active * t) +
