@@ -6,8 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
-#include <limits>
+#include <string>
 #include <vector>
 
 using namespace pyrobed;
