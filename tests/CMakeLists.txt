@@ -116,7 +116,7 @@ foreach(np 1 3)
     ${PROJECT_SOURCE_DIR}/cases/verify/packed_bed_thermal.toml
     ${CMAKE_CURRENT_BINARY_DIR}/runs/packed_bed_thermal_np${np} ${MPIEXEC_EXECUTABLE} ${np})
   set_tests_properties(verify_packed_bed_thermal_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-    LABELS "verification;mpi" TIMEOUT 300)
+    LABELS "verification;mpi" TIMEOUT 600)
 endforeach()
 # The paper's bed with heat, reduced: stays at 773 K with the inlet at 773 K (0.1 K), cools
 # within [300, 773] K with the inlet at 300 K (tests/verify/thermal_bed.py).

@@ -1,5 +1,4 @@
 add_library(pyrobed_thermal
-  heat_laws.cpp
   particle_fields.cpp
   conduction.cpp
   temperature.cpp)

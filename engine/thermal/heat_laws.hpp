@@ -15,15 +15,14 @@
 // heat q_i = -q_j is conserved to the last bit.
 //
 // Preconditions are stated per kernel and checked by PYROBED_ASSERT in debug builds; the
-// release pair loop does not check. validate_*() (heat_laws.cpp) check case-file parameters
-// and throw InputError; check_pair_geometry() checks one pair's geometry and throws
-// NumericalError. Outside their preconditions the kernels stay finite (documented per kernel).
+// release pair loop does not check. Case-file values are checked by the case schema (ranges
+// of the [heat] and [[materials]] keys). Outside their preconditions the kernels stay finite
+// (documented per kernel).
 #include "base/error.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <string_view>
 
 namespace pyrobed::thermal {
 
@@ -219,20 +218,5 @@ inline bool pfp_geometry_valid(double r_i, double r_j, double l, double lens_fac
     const double r_lens = lens_factor * rk;
     return !(l < r_lens + rl) || (l > rk - rl && l * l >= (r_lens - rl) * (r_lens + rl));
 }
-
-// ---- checks ----
-
-/// A conductivity read from a case file: finite and > 0 (W/m/K), else InputError naming key.
-void validate_conductivity(std::string_view key, double k_w_per_m_k);
-/// The PFP parameters: lens_factor in [1, 2] (2 keeps the lens circle on the near hemisphere
-/// of touching equal spheres; the paper uses 1.04), s_min finite and > 0 (m).
-void validate_pfp_parameters(std::string_view lens_key, double lens_factor,
-                             std::string_view s_min_key, double s_min_m);
-/// Elastic constants for the soft-spring correction: E > 0 (Pa), -1 < ν < 0.5.
-void validate_elastic(std::string_view youngs_key, double youngs_pa, std::string_view poisson_key,
-                      double poisson);
-/// One pair's geometry for the conduction kernels: radii > 0, l > 0, and pfp_geometry_valid;
-/// throws NumericalError naming the radii, the distance and the allowed range.
-void check_pair_geometry(double r_i, double r_j, double l, double lens_factor);
 
 } // namespace pyrobed::thermal

@@ -232,39 +232,3 @@ TEST_CASE("pair kernels are bitwise symmetric in the particle order", "[unit][th
     }
     REQUIRE(checked == 20000);
 }
-
-TEST_CASE("bad heat-law input is refused with the key, value and allowed range",
-          "[unit][thermal]") {
-    CHECK_NOTHROW(validate_conductivity("materials.sand.conductivity", 1.0));
-    CHECK_THROWS_WITH(validate_conductivity("materials.sand.conductivity", 0.0),
-                      "materials.sand.conductivity = 0 W/m/K: must be finite and > 0");
-    CHECK_THROWS_AS(validate_conductivity("k", -1.0), InputError);
-    CHECK_THROWS_AS(validate_conductivity("k", std::nan("")), InputError);
-    CHECK_THROWS_AS(validate_conductivity("k", INFINITY), InputError);
-
-    CHECK_NOTHROW(validate_pfp_parameters("lens", 1.04, "s_min", 1e-6));
-    CHECK_THROWS_WITH(validate_pfp_parameters("heat.lens_factor", 0.9, "s", 1e-6),
-                      Catch::Contains("heat.lens_factor = 0.9: must be in [1, 2]"));
-    CHECK_THROWS_AS(validate_pfp_parameters("lens", 2.5, "s", 1e-6), InputError);
-    CHECK_THROWS_WITH(validate_pfp_parameters("lens", 1.04, "heat.s_min_m", 0.0),
-                      Catch::Contains("heat.s_min_m = 0 m: must be finite and > 0"));
-
-    CHECK_NOTHROW(validate_elastic("E", 5e9, "nu", 0.3));
-    CHECK_THROWS_WITH(validate_elastic("materials.sand.youngs_modulus_pa", -5e9, "nu", 0.3),
-                      Catch::Contains("youngs_modulus_pa = -5e+09 Pa: must be finite and > 0"));
-    CHECK_THROWS_WITH(validate_elastic("E", 5e9, "materials.sand.poisson", 0.5),
-                      Catch::Contains("poisson = 0.5: must be in (-1, 0.5)"));
-
-    const double r = 260 * um;
-    CHECK_NOTHROW(check_pair_geometry(r, 200 * um, 4.5e-4, lens));
-    CHECK_NOTHROW(check_pair_geometry(r, r, 1.0, lens)); // far apart: nothing to check
-    CHECK_THROWS_WITH(check_pair_geometry(0.0, r, 5e-4, lens),
-                      Catch::Contains("radii must be finite and > 0"));
-    CHECK_THROWS_AS(check_pair_geometry(r, -r, 5e-4, lens), NumericalError);
-    CHECK_THROWS_WITH(check_pair_geometry(r, r, 0.0, lens),
-                      Catch::Contains("centre distance must be finite and > 0"));
-    // equal sand: the lens circle leaves the near hemisphere below l = sqrt(1.04² - 1) r = 74 µm
-    CHECK_THROWS_WITH(check_pair_geometry(r, r, 5e-5, lens),
-                      Catch::Contains("overlap too deep") && Catch::Contains("7.42709e-05 m"));
-    CHECK_NOTHROW(check_pair_geometry(r, r, 7.5e-5, lens));
-}
