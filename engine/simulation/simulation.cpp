@@ -155,8 +155,7 @@ void Simulation::insert_particles() {
                                  " of its diameter; move the insertion region or "
                                  "the particles away from the walls");
         }
-    m_extra_range = m_conduction.extra_range(m_rmax);
-    m_range = 2 * m_rmax + m_skin + m_extra_range;
+    set_range();
     if (m_case.gas.enabled) {
         // cut planes on cell faces: the gas cells of a block belong to its rank
         const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
@@ -206,6 +205,12 @@ void Simulation::insert_particles() {
                 m_p[m_fields.thermal->temperature].back() =
                     m_case.heat.insert_temperature_k[static_cast<std::size_t>(q.region)];
         }
+}
+
+void Simulation::set_range() {
+    // the list and ghost range: r_i + r_j + skin, plus the gas lens with PFP conduction
+    m_extra_range = m_conduction.extra_range(m_rmax);
+    m_range = 2 * m_rmax + m_skin + m_extra_range;
 }
 
 void Simulation::setup() {
@@ -447,8 +452,7 @@ void Simulation::resume(const ResumeState& r) {
     m_rmax = 0;
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_rmax = std::max(m_rmax, m_p.radius[i]);
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
-    m_extra_range = m_conduction.extra_range(m_rmax);
-    m_range = 2 * m_rmax + m_skin + m_extra_range;
+    set_range();
     const auto& dom = m_case.domain;
     const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
     m_dec = m_case.gas.enabled

@@ -145,6 +145,8 @@ private:
     /// T_p from the convection of the fluid step's deposit.
     void convection_step();
     void insert_particles();
+    /// m_range and m_extra_range from m_rmax.
+    void set_range();
     void rebuild();
     /// Ghosts, neighbour and wall lists and their history for the current owned particles.
     void build_lists(const contact::HistoryTable& table);
