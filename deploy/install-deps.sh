@@ -13,7 +13,7 @@ packages=(
   # case files, command line, tests
   libtomlplusplus-dev libcli11-dev catch2 nlohmann-json3-dev
   # plotting helpers (run with /usr/bin/python3)
-  python3-matplotlib python3-h5py
+  python3-matplotlib python3-h5py python3-scipy
 )
 
 if [[ $(id -u) -ne 0 ]]; then

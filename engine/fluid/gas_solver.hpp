@@ -43,6 +43,11 @@ struct CouplingInputs {
                                               // continuity only, not verified yet)
     const grid::Field* heat_source = nullptr; // Q_p, W/m³, cells: heat from the particles
                                               // (thermal model; owned cells read)
+    /// Production of the transported species by the particles (pyrolysis tar and gas),
+    /// kg/m³/s, cells, one field per transported species in the order of the gas's species
+    /// table after the carrier (N2): [0] tar, [1] gas. Null = 0. Their sum is part of
+    /// mass_source (the caller sets both; R_f = Σ_k R_k).
+    const std::vector<grid::Field>* species_source = nullptr;
 };
 
 struct GasStepReport {
