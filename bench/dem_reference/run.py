@@ -28,6 +28,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
+LAMMPS_INPUTS = HERE / "lammps"  # the reference scenes as LAMMPS inputs
+DEFAULT_BED = REPO / "bench" / "data" / "settled_bed.csv.gz"  # see bench/data/settled_bed.py
+sys.path.insert(0, str(REPO / "bench" / "data"))
+import settled_bed  # noqa: E402  (the bed's LAMMPS data file)
 
 # scene name -> (pyrobed case file, LAMMPS input, needs the settled bed)
 SCENES = {
@@ -150,7 +154,7 @@ def tail(path, n=20):
 def gunzip_to(src, dst, commands):
     """Decompress src into dst, recording the equivalent shell command."""
     if not src.is_file():
-        raise SystemExit(f"error: {src} not found (set --shared)")
+        raise SystemExit(f"error: {src} not found (see --bed)")
     with gzip.open(src, "rb") as fi, open(dst, "wb") as fo:
         shutil.copyfileobj(fi, fo)
     commands.append(f"gunzip -c {shlex.quote(str(src))} > {shlex.quote(str(dst))}")
@@ -181,7 +185,7 @@ def lammps_timing_table(log_text):
     return table_after(log_text, lambda l: l.startswith("Section |"))
 
 
-BED_D = 5.2e-4      # settled_bed.csv.gz has x,y,z only; d and rho as in the LAMMPS data file
+BED_D = 5.2e-4      # settled_bed.csv.gz has x,y,z only; d and rho as in settled_bed.py
 BED_RHO = 2649.0
 BOX_LO = (0.0, 0.0, 0.0)
 BOX_HI = (0.0381, 0.005, 0.08)
@@ -253,7 +257,6 @@ def positive_int(text):
 
 
 def main():
-    default_shared = os.environ.get("PYROBED_BENCH_SHARED", str(REPO.parent / "shared" / "bench"))
     ap = argparse.ArgumentParser(
         description="pyrobed vs LAMMPS throughput on the reference DEM scenes "
                     "(one JSON line per scene and rank count on stdout).")
@@ -269,9 +272,9 @@ def main():
     ap.add_argument("--lammps", default=None,
                     help="LAMMPS binary (default: lmp on PATH)")
     ap.add_argument("--no-lammps", action="store_true", help="run pyrobed only")
-    ap.add_argument("--shared", default=default_shared,
-                    help="directory with the LAMMPS inputs and the settled bed "
-                         f"(default $PYROBED_BENCH_SHARED or {default_shared})")
+    ap.add_argument("--bed", default=str(DEFAULT_BED),
+                    help="the settled bed of the dense-bed scene, gzipped CSV x,y,z in m "
+                         "(default bench/data/settled_bed.csv.gz in the repository)")
     ap.add_argument("--clamp-bed", action="store_true",
                     help="dense-bed only: move the settled-bed centres that overlap a wall (up to "
                          "1.3 um) to touch it, for both codes, and report the scene as "
@@ -290,7 +293,7 @@ def main():
         lmp = shutil.which(args.lammps or "lmp")
         if args.lammps and not lmp:
             raise SystemExit(f"error: LAMMPS binary {args.lammps} not found")
-    shared = Path(args.shared).resolve()
+    bed = Path(args.bed).resolve()
     mpirun = shutil.which("mpirun")
 
     out = Path(args.out).resolve() if args.out else Path(tempfile.mkdtemp(prefix="pyrobed-bench-"))
@@ -320,10 +323,12 @@ def main():
         tmp = Path(tmp)
         bed_csv = bed_data = None
         if any(SCENES[s][2] for s in args.scenes):
-            bed_csv = gunzip_to(shared / "settled_bed.csv.gz", tmp / "settled_bed.csv", commands)
+            bed_csv = gunzip_to(bed, tmp / "settled_bed.csv", commands)
             if lmp and not args.clamp_bed:
-                bed_data = gunzip_to(shared / "settled_bed.data.gz", tmp / "settled_bed.data",
-                                     commands)
+                bed_data = tmp / "settled_bed.data"
+                settled_bed.lammps_data(str(bed_csv), str(bed_data))
+                commands.append(f"bench/data/settled_bed.py lammps-data {shlex.quote(str(bed_csv))} "
+                                f"{shlex.quote(str(bed_data))}")
             if args.clamp_bed:
                 raw = bed_csv
                 bed_csv, bed_data = tmp / "settled_bed_clamped.csv", tmp / "settled_bed_clamped.data"
@@ -392,7 +397,7 @@ def main():
                     if log.exists():
                         log.unlink()
                     cmd = mpi_prefix(mpirun, ranks) + [
-                        lmp, "-in", str(shared / lmp_input), "-var", "steps", str(args.steps),
+                        lmp, "-in", str(LAMMPS_INPUTS / lmp_input), "-var", "steps", str(args.steps),
                         "-log", str(log)]
                     if needs_bed:
                         cmd += ["-var", "data", str(bed_data)]
