@@ -176,43 +176,72 @@ int cmd_run(RunRequest q) {
     return rc;
 }
 
-int cmd_inspect(const std::string& file) {
+/// The summary and checksum verification of `pyrobed inspect` (every rank makes the same
+/// collective calls; rank 0 prints). Throws CheckpointError if the file does not open as a
+/// checkpoint (truncated, not HDF5, not pyrobed's) or a read fails.
+int inspect_checkpoint(const std::string& file) {
+    const bool root = comm_rank(MPI_COMM_WORLD) == 0;
     checkpoint::Reader r(file, MPI_COMM_WORLD);
     const auto problems = r.verify();
-    if (comm_rank(MPI_COMM_WORLD) != 0)
-        return problems.empty() ? app::exit_ok : app::exit_input_error;
     auto attr_i = [&](const char* n) {
         return r.has_attribute("/", n) ? std::to_string(r.attribute_int64("/", n)) : "-";
     };
     auto attr_s = [&](const char* n) {
         return r.has_attribute("/", n) ? r.attribute_string("/", n) : std::string("-");
     };
-    std::cout << file << "\n";
-    std::cout << "  step            " << attr_i("step") << "\n";
+    std::ostringstream out;
+    out << file << "\n";
+    out << "  step            " << attr_i("step") << "\n";
     if (r.has_attribute("/", "time"))
-        std::cout << "  time            " << r.attribute_double("/", "time") << " s\n";
-    std::cout << "  particles       " << attr_i("particles_total") << "\n";
-    std::cout << "  written by      " << attr_i("sim_ranks") << " simulation rank(s)\n";
-    std::cout << "  code version    " << attr_s("code_version") << "\n";
-    std::cout << "  format version  " << attr_i("format_version") << "\n";
-    std::cout << "  sections        " << attr_s("sections") << "\n";
-    std::cout << "  datasets:\n";
+        out << "  time            " << r.attribute_double("/", "time") << " s\n";
+    out << "  particles       " << attr_i("particles_total") << "\n";
+    out << "  written by      " << attr_i("sim_ranks") << " simulation rank(s)\n";
+    out << "  code version    " << attr_s("code_version") << "\n";
+    out << "  format version  " << attr_i("format_version") << "\n";
+    out << "  sections        " << attr_s("sections") << "\n";
+    out << "  datasets:\n";
     for (const auto& d : r.datasets())
-        std::cout << "    " << d << "  [" << r.global_rows(d) << " x " << r.components(d) << "]\n";
-    if (r.exists("case/toml")) {
+        out << "    " << d << "  [" << r.global_rows(d) << " x " << r.components(d) << "]\n";
+    // a damaged case text is one of the problems verify() found: skip it, report those
+    const bool case_ok = std::none_of(problems.begin(), problems.end(), [](const std::string& p) {
+        return p.find("'case/toml'") != std::string::npos;
+    });
+    if (r.exists("case/toml") && case_ok) {
         const std::string text = r.read_text("case/toml");
-        std::cout << "  case (" << text.size() << " bytes, first lines):\n";
+        out << "  case (" << text.size() << " bytes, first lines):\n";
         std::istringstream in(text);
         std::string line;
-        for (int k = 0; k < 12 && std::getline(in, line); ++k) std::cout << "    " << line << "\n";
+        for (int k = 0; k < 12 && std::getline(in, line); ++k) out << "    " << line << "\n";
     }
     if (problems.empty()) {
-        std::cout << "  checksums       OK (every dataset read and verified)\n";
-        return app::exit_ok;
+        out << "  checksums       OK (every dataset read and verified)\n";
+    } else {
+        out << "  checksums       FAILED:\n";
+        for (const auto& p : problems) out << "    " << p << "\n";
     }
-    std::cout << "  checksums       FAILED:\n";
-    for (const auto& p : problems) std::cout << "    " << p << "\n";
+    if (root) std::cout << out.str() << std::flush;
+    if (problems.empty()) return app::exit_ok;
+    if (root)
+        std::cerr << "damaged checkpoint: " << file << ": " << problems.size()
+                  << " problem(s) found by the checksums (listed above); exit code 2\n";
     return app::exit_input_error;
+}
+
+/// `pyrobed inspect FILE` (docs/exit-codes.md): 0 = intact; 2 = the file is damaged, whichever
+/// check finds it (truncated or not HDF5 when opened, a flipped bit in the checksums, not a
+/// pyrobed checkpoint); 6 = the file cannot be opened for reading at all (permissions).
+int cmd_inspect(const std::string& file) {
+    int readable = std::ifstream(file, std::ios::binary).good() ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &readable, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    if (!readable)
+        throw checkpoint::CheckpointError(file + ": cannot be opened for reading (permissions?)");
+    try {
+        return inspect_checkpoint(file);
+    } catch (const checkpoint::CheckpointError& e) { // agreed on every rank by the Reader
+        if (comm_rank(MPI_COMM_WORLD) == 0)
+            std::cerr << "damaged checkpoint: " << file << ": " << e.what() << "; exit code 2\n";
+        return app::exit_input_error;
+    }
 }
 
 int cmd_export_vtk(const std::string& target, std::string out_dir) {
@@ -306,7 +335,8 @@ int main(int argc, char** argv) {
     check->add_option("--set", overrides, "override a case key")->take_all();
 
     auto* inspect = cli.add_subcommand(
-        "inspect", "summary and checksum verification of a checkpoint (exit 2 if damaged)");
+        "inspect", "summary and checksum verification of a checkpoint (exit 2 if damaged: "
+                   "truncated, a flipped bit, not a checkpoint)");
     inspect->add_option("file", target, "checkpoint file (.h5)")
         ->required()
         ->check(CLI::ExistingFile);

@@ -4,6 +4,7 @@
 #include "base/log.hpp"
 #include "base/signals.hpp"
 #include "checkpoint/h5_file.hpp"
+#include "checkpoint/mpi_agree.hpp"
 #include "checkpoint/rotation.hpp"
 #include "insitu/analysis_link.hpp"
 #include "insitu/analysis_server.hpp"
@@ -16,6 +17,10 @@
 #include "service/vtk_output.hpp"
 #include "simulation/simulation.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -237,8 +242,7 @@ public:
                     return !stopped;
                 });
             m_loop_seconds = m_sim.loop_seconds();
-            if (!stopped && m_last_ckpt_step != m_sim.step_count())
-                checkpoint_now("final"); // so that a finished run can be extended
+            if (!stopped && m_last_ckpt_step != m_sim.step_count()) final_checkpoint();
             send_status(stopped ? state_stopped : state_finished);
             m_link->finish();
             report(stopped);
@@ -465,6 +469,58 @@ private:
             if (fatal) throw;
         }
         m_last_ckpt_wall = MPI_Wtime();
+    }
+
+    /// The checkpoint at the end of a finished run, so that it can be extended. Its failure
+    /// (disk full) is fatal, exit code 6 (docs/exit-codes.md): a run that ended without its final
+    /// state must not look finished. The error names the newest checkpoint that exists, where
+    /// `pyrobed resume` would continue from.
+    void final_checkpoint() {
+        const auto kept = checkpoint::list_checkpoints(m_ckpt_dir); // newest first
+        try {
+            if (!kept.empty()) {
+                // the previous checkpoint's size plus 25 % and 1 MiB: the state grows little
+                // between checkpoints (contact histories, a few particles)
+                std::error_code ec;
+                const std::uintmax_t previous = fs::file_size(kept.front().path, ec);
+                if (!ec) reserve_space(previous + previous / 4 + (1u << 20));
+            }
+            checkpoint_now("final", /*fatal=*/true);
+        } catch (const checkpoint::CheckpointError& e) {
+            const std::string newest = kept.empty()
+                                           ? std::string("none exists (the run has no checkpoint)")
+                                           : kept.front().path.string() + " (step " +
+                                                 std::to_string(kept.front().step) + ")";
+            const std::string line = "the final checkpoint (step " +
+                                     std::to_string(m_sim.step_count()) +
+                                     ") was not written; the newest checkpoint: " + newest;
+            log::error(line);
+            throw checkpoint::CheckpointError(std::string(e.what()) + "\n" + line);
+        }
+    }
+
+    /// Collective over the simulation ranks: rank 0 allocates `bytes` in the checkpoint
+    /// directory (posix_fallocate of a probe file, removed again). A full disk or a file size
+    /// limit fails here with a CheckpointError on every rank, before HDF5 opens a file it could
+    /// not close: HDF5 1.10 crashes at MPI_Finalize closing a checkpoint whose flush failed
+    /// (checkpoint::Writer::abandon leaves it open), which would turn exit code 6 into a
+    /// segmentation fault.
+    void reserve_space(std::uintmax_t bytes) {
+        std::string err;
+        if (m_comms.sim_rank == 0) {
+            const std::string probe = m_ckpt_dir + "/.space_probe";
+            const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+            const int rc = fd < 0 ? errno : ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+            if (fd >= 0) ::close(fd);
+            ::unlink(probe.c_str());
+            if (rc != 0)
+                err = "checkpoint '" + probe + "': no room for the final checkpoint: " +
+                      fmt("%.3g", static_cast<double>(bytes) / 1e6) +
+                      " MB (the previous checkpoint's size + 25 % + 1 MiB) could not be " +
+                      "allocated: " + std::strerror(rc) + " (disk full or file size limit)";
+        }
+        if (auto msg = checkpoint::agree_on_error(m_comms.sim, err))
+            throw checkpoint::CheckpointError(*msg);
     }
 
     void emergency_checkpoint() noexcept {

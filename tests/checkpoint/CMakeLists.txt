@@ -30,3 +30,13 @@ add_test(NAME checkpoint_crash COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_F
   $<TARGET_FILE:test_checkpoint> "[.crash]")
 set_tests_properties(checkpoint_crash PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   LABELS checkpoint TIMEOUT 60)
+
+# The app's exit codes for checkpoints (docs/exit-codes.md): `pyrobed inspect` exits 2 for a
+# truncated and for a bit-flipped checkpoint; a run whose final checkpoint fails to write (file
+# size limit = disk full) exits 6 naming the newest checkpoint that exists.
+add_test(NAME checkpoint_exit_codes
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/exit_codes
+    ${PROJECT_SOURCE_DIR}/tests/service/mixing_bed.toml)
+set_tests_properties(checkpoint_exit_codes PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  LABELS "mpi;checkpoint" TIMEOUT 180)
