@@ -513,11 +513,13 @@ private:
             const int rc = fd < 0 ? errno : ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
             if (fd >= 0) ::close(fd);
             ::unlink(probe.c_str());
-            if (rc != 0)
+            // only a lack of space fails here; anything else (no fallocate on this file
+            // system, permissions) is left to the checkpoint writer to report
+            if (rc == ENOSPC || rc == EFBIG || rc == EDQUOT)
                 err = "checkpoint '" + probe + "': no room for the final checkpoint: " +
                       fmt("%.3g", static_cast<double>(bytes) / 1e6) +
                       " MB (the previous checkpoint's size + 25 % + 1 MiB) could not be " +
-                      "allocated: " + std::strerror(rc) + " (disk full or file size limit)";
+                      "allocated: " + std::strerror(rc) + " (disk full, quota or file size limit)";
         }
         if (auto msg = checkpoint::agree_on_error(m_comms.sim, err))
             throw checkpoint::CheckpointError(*msg);
