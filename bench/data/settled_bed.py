@@ -13,9 +13,9 @@ until the bed is at rest.
   settled_bed.py make [--with pyrobed|lammps] [--steps N] [--ranks P] [--work DIR] [--out FILE]
       regenerates it: the lattice-collapse scene for N steps (default 500,000 = 0.5 s) with
       pyrobed (default; positions and velocities from its final checkpoint) or LAMMPS (lmp), then
-      checks the result (and, from pyrobed, that the bed is at rest) before writing FILE (default
-      WORK/settled_bed.csv.gz; pass --out bench/data/settled_bed.csv.gz to replace the committed
-      bed). The collapse is chaotic: a new bed is a different bed with the same statistics, so
+      checks the result (and, from pyrobed, that the bed is at rest: RMS speed <= 0.01 m/s)
+      before writing FILE (default WORK/settled_bed.csv.gz; pass
+      --out bench/data/settled_bed.csv.gz to replace the committed bed). The collapse is chaotic: a new bed is a different bed with the same statistics, so
       benchmark figures are comparable only on the same file (the committed one).
   settled_bed.py lammps-data [FILE] OUT
       writes the bed as a LAMMPS data file (atom_style sphere, ids in file order; the
@@ -56,7 +56,8 @@ HEIGHT_RANGE = (0.053, 0.058)  # m, H = 2 <z>
 PACKING_RANGE = (0.57, 0.61)
 TOP_MAX = 0.060  # m
 OVERLAP_MAX = 0.01  # of d
-SPEED_MAX = 0.01  # m/s: at rest (the collapse starts at σ_v = 0.1 m/s and falls at ~1 m/s)
+RMS_SPEED_MAX = 0.01  # m/s: at rest (the collapse starts at σ_v = 0.1 m/s, falls at ~1 m/s);
+# the RMS, not the largest speed, so that a few rattlers in their cages do not fail a bed at rest
 
 
 def open_text(path):
@@ -176,8 +177,9 @@ def make_with_pyrobed(args):
         order = np.argsort(f["particles/id"][()])
         x = f["particles/position"][()][order]
         v = f["particles/velocity"][()][order]
-    speed = float(np.linalg.norm(v, axis=1).max())
-    print(f"final checkpoint {final}: largest speed {speed:.3g} m/s")
+    s = np.linalg.norm(v, axis=1)
+    speed = float(np.sqrt(np.mean(s**2)))
+    print(f"final checkpoint {final}: RMS speed {speed:.3g} m/s, largest {float(s.max()):.3g} m/s")
     return x, speed, f"pyrobed, bench/dem_reference/lattice_collapse.toml, {args.steps} steps"
 
 
@@ -231,6 +233,7 @@ def main():
         n = lammps_data(args.file, args.out)
         print(f"{args.out}: {n} atoms")
         return 0
+    args.work = os.path.abspath(args.work)
     os.makedirs(args.work, exist_ok=True)
     x, speed, origin = (make_with_pyrobed if args.code == "pyrobed" else make_with_lammps)(args)
     out = args.out or os.path.join(args.work, "settled_bed.csv.gz")
@@ -239,9 +242,9 @@ def main():
     print(f"{candidate}:")
     ok = check(candidate)
     if speed is not None:
-        at_rest = speed <= SPEED_MAX
-        print(f"  {'ok  ' if at_rest else 'FAIL'} largest speed (m/s): {speed:.3g} "
-              f"(allowed <= {SPEED_MAX})")
+        at_rest = speed <= RMS_SPEED_MAX
+        print(f"  {'ok  ' if at_rest else 'FAIL'} RMS speed (m/s): {speed:.3g} "
+              f"(allowed <= {RMS_SPEED_MAX})")
         ok = ok and at_rest
     if not ok:
         print(f"not settled or not the reference scene: {out} not written "
