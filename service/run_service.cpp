@@ -453,6 +453,7 @@ private:
     void checkpoint_now(const char* why, bool fatal = false) {
         ScopedTimer timer(m_sim.timers(), t_checkpoint);
         try {
+            reserve_checkpoint_space();
             const auto w =
                 write_checkpoint(m_ckpt_dir, m_sim.step_count(), m_sim.time(), m_registry,
                                  m_case.resolved_toml, m_case.checkpoint.keep, m_comms.sim);
@@ -478,13 +479,6 @@ private:
     void final_checkpoint() {
         const auto kept = checkpoint::list_checkpoints(m_ckpt_dir); // newest first
         try {
-            if (!kept.empty()) {
-                // the previous checkpoint's size plus 25 % and 1 MiB: the state grows little
-                // between checkpoints (contact histories, a few particles)
-                std::error_code ec;
-                const std::uintmax_t previous = fs::file_size(kept.front().path, ec);
-                if (!ec) reserve_space(previous + previous / 4 + (1u << 20));
-            }
             checkpoint_now("final", /*fatal=*/true);
         } catch (const checkpoint::CheckpointError& e) {
             const std::string newest = kept.empty()
@@ -499,24 +493,33 @@ private:
         }
     }
 
-    /// Collective over the simulation ranks: rank 0 allocates `bytes` in the checkpoint
-    /// directory (posix_fallocate of a probe file, removed again). A full disk or a file size
-    /// limit fails here with a CheckpointError on every rank, before HDF5 opens a file it could
-    /// not close: HDF5 1.10 crashes at MPI_Finalize closing a checkpoint whose flush failed
-    /// (checkpoint::Writer::abandon leaves it open), which would turn exit code 6 into a
-    /// segmentation fault.
-    void reserve_space(std::uintmax_t bytes) {
+    /// Collective over the simulation ranks, before every checkpoint: rank 0 allocates the
+    /// newest checkpoint's size + 25 % + 1 MiB (the state grows little between checkpoints:
+    /// contact histories, a few particles) in the checkpoint directory (posix_fallocate of a
+    /// probe file, removed again); nothing without an earlier checkpoint to size it by. A full
+    /// disk or a file size limit fails here with a CheckpointError on every rank, before HDF5
+    /// opens a file it could not close: HDF5 1.10 crashes at MPI_Finalize closing a checkpoint
+    /// whose flush failed (checkpoint::Writer::abandon leaves it open), which would turn any
+    /// exit code, even 0 after a failed periodic checkpoint, into a segmentation fault.
+    void reserve_checkpoint_space() {
         std::string err;
-        if (m_comms.sim_rank == 0) {
+        if (m_comms.sim_rank == 0) { // decides alone; the others learn the result below
+            const auto kept = checkpoint::list_checkpoints(m_ckpt_dir); // newest first
+            std::error_code ec;
+            const std::uintmax_t previous = kept.empty() ? 0 : fs::file_size(kept.front().path, ec);
+            const std::uintmax_t bytes = previous + previous / 4 + (1u << 20);
             const std::string probe = m_ckpt_dir + "/.space_probe";
-            const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-            const int rc = fd < 0 ? errno : ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
-            if (fd >= 0) ::close(fd);
-            ::unlink(probe.c_str());
+            int rc = 0;
+            if (previous > 0 && !ec) {
+                const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+                rc = fd < 0 ? errno : ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+                if (fd >= 0) ::close(fd);
+                ::unlink(probe.c_str());
+            }
             // only a lack of space fails here; anything else (no fallocate on this file
             // system, permissions) is left to the checkpoint writer to report
             if (rc == ENOSPC || rc == EFBIG || rc == EDQUOT)
-                err = "checkpoint '" + probe + "': no room for the final checkpoint: " +
+                err = "checkpoint '" + probe + "': no room for the next checkpoint: " +
                       fmt("%.3g", static_cast<double>(bytes) / 1e6) +
                       " MB (the previous checkpoint's size + 25 % + 1 MiB) could not be " +
                       "allocated: " + std::strerror(rc) + " (disk full, quota or file size limit)";

@@ -13,6 +13,9 @@
    under RLIMIT_FSIZE = half of C's size (SIGXFSZ ignored, so write() returns EFBIG: the disk
    full of tests/checkpoint/test_failed_write.cpp) exits 6; stderr and log.txt name the newest
    checkpoint that exists, C (step S); C still verifies; no checkpoint of step 2S, no .tmp.
+4. The same with a periodic checkpoint at step 1.5 S that fails first (logged, the run goes on):
+   still exit 6 and the newest checkpoint named (not HDF5's segmentation fault at exit over the
+   file of a failed write, which the space probe before every checkpoint prevents).
 
 The file size limit applies to the rank only (mpiexec -np 1 runs this script as a wrapper that
 sets it, ignores SIGXFSZ and execs pyrobed): Open MPI's own shared-memory files (PMIx, in the
@@ -150,6 +153,25 @@ left = sorted(os.listdir(ckpt_dir))
 expect(left == [os.path.basename(good)], f"checkpoints/ holds only the older checkpoint: {left}")
 rc, out, err = run(["inspect", good])
 expect(rc == 0, f"the older checkpoint still verifies: exit {rc} (0)")
+
+# 4. the same after a failed periodic checkpoint (the run continues past it): still 6, never
+#    HDF5's crash at exit over the file of the failed write (every checkpoint probes its space)
+run2 = os.path.join(workdir, "run_periodic")
+shutil.copytree(run_dir, run2)
+log2_start = os.path.getsize(os.path.join(run2, "log.txt"))  # the copy's earlier lines
+periodic = steps + steps // 2
+rc, out, err = run(["resume", run2, "--set", f"time.steps={2 * steps}",
+                    "--set", f"checkpoint.every_steps={periodic}"], limit_bytes=limit)
+with open(os.path.join(run2, "log.txt"), "rb") as f:
+    log2 = f.read()[log2_start:].decode(errors="replace")
+expect(rc == 6, f"resume whose periodic (step {periodic}) and final checkpoints hit the file "
+                f"size limit: exit {rc} (6)")
+expect(log2.count("checkpoint failed: ") >= 2,
+       f"log.txt reports both failed checkpoints: {log2.count('checkpoint failed: ')} (>= 2)")
+expect(f"the final checkpoint (step {2 * steps}) was not written" in err,
+       "stderr names the newest checkpoint after the failed periodic one")
+if rc != 6:
+    print(tail(out + err, 30))
 
 expect(checked >= 9, f"{checked} checks ran")
 if failures:
