@@ -54,6 +54,7 @@ foreach(module checkpoint vtkio insitu monitor service)
 endforeach()
 add_subdirectory(app)
 add_subdirectory(bench/thermal_kernels)
+add_subdirectory(bench/char_contact)
 
 if(PYROBED_TESTS)
   enable_testing()

@@ -9,7 +9,7 @@
 namespace pyrobed::contact {
 
 ContactModel ContactModel::build(const std::vector<std::string>& names,
-                                 const std::vector<PairLaw>& laws) {
+                                 const std::vector<PairLaw>& laws, double min_tc_s) {
     ContactModel m;
     m.n_materials = static_cast<int>(names.size());
     const auto n = names.size();
@@ -24,7 +24,7 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
     for (const auto& law : laws) {
         const int a = index(law.material_a);
         PYROBED_VERIFY(a >= 0, "unknown material " << law.material_a);
-        const auto c = coefficients(law);
+        const auto c = coefficients(law, min_tc_s);
         if (law.material_b == "wall") {
             m.wall[static_cast<std::size_t>(a)] = c;
             m.has_wall[static_cast<std::size_t>(a)] = 1;
@@ -70,8 +70,8 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     std::uint8_t* __restrict touching = shear.touching.data();
     const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
     const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
-    const lanes::Coefficients law_uniform =
-        lanes::splat(n > 0 ? model.law(mat[0], mat[0]) : model.pair[0]);
+    const lanes::Coefficients law_uniform = lanes::splat(
+        n > 0 ? pair_law(model.law(mat[0], mat[0]), 0.5 * m[0], sqm_uniform) : model.pair[0]);
     constexpr int W = lanes::W;
     const D zero = lanes::splat(0.0);
 
@@ -111,9 +111,13 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         if constexpr (!Uniform) {
             const D mi = lanes::gather(m, iq), mj = lanes::gather(m, jq);
             rsum = ri + rj;
-            sqm = lanes::sqrt(mi * mj / (mi + mj));
-            c = lanes::gather(
-                [&](int l) -> const LawCoefficients& { return model.law(mat[iq[l]], mat[jq[l]]); });
+            const D meff = mi * mj / (mi + mj);
+            sqm = lanes::sqrt(meff);
+            const auto law = [&](int l) -> const LawCoefficients& {
+                return model.law(mat[iq[l]], mat[jq[l]]);
+            };
+            c = lanes::gather(law);
+            lanes::limit_collision_time(c, meff, sqm, law); // light particles (rare)
         }
         const lanes::V3 vr = lanes::gather(v, iq) - lanes::gather(v, jq);
         const lanes::V3 wr = ri * lanes::gather(w, iq) + rj * lanes::gather(w, jq);
@@ -201,10 +205,14 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
             wc.xi[k] = Vec3{};
             continue;
         }
-        const LawCoefficients& c = model.wall[static_cast<std::size_t>(p.material[i])];
+        const LawCoefficients& law = model.wall[static_cast<std::size_t>(p.material[i])];
+        const double sqm = std::sqrt(p.mass[i]);
+        const Vec3& n = normal[static_cast<std::size_t>(wc.wall[k])];
+        const Vec3 wr = p.radius[i] * p.omega[i];
         const ContactResult res =
-            wall_law(c, normal[static_cast<std::size_t>(wc.wall[k])], overlap, p.v[i],
-                     p.radius[i] * p.omega[i], std::sqrt(p.mass[i]), dt, wc.xi[k]);
+            p.mass[i] < law.m_limit // a light particle: the collision-time limit
+                ? wall_law(pair_law(law, p.mass[i], sqm), n, overlap, p.v[i], wr, sqm, dt, wc.xi[k])
+                : wall_law(law, n, overlap, p.v[i], wr, sqm, dt, wc.xi[k]);
         p.force[i] += res.force;
         p.torque[i] -= p.radius[i] * res.n_cross_ft;
         stats.wall_contacts += 1;

@@ -20,9 +20,10 @@ struct ContactModel {
     std::vector<LawCoefficients> wall; // [a]
     std::vector<char> has_pair, has_wall;
 
-    /// material_names index the particles' material field.
+    /// material_names index the particles' material field. min_tc_s > 0: the collision-time
+    /// limit of every law (coefficients(), pair_law(); stability.min_tc_steps × time.dt_s).
     static ContactModel build(const std::vector<std::string>& material_names,
-                              const std::vector<PairLaw>& laws);
+                              const std::vector<PairLaw>& laws, double min_tc_s = 0);
     const LawCoefficients& law(int a, int b) const {
         return pair[static_cast<std::size_t>(a * n_materials + b)];
     }

@@ -110,6 +110,24 @@ template <class F> inline Coefficients gather(F law) {
             make([&](int l) { return law(l).mu; }), make([&](int l) { return law(l).inv_kt; })};
 }
 
+/// pair_law() in every lane whose m_eff is below the law's m_limit (law(l): lane l's
+/// coefficients); the other lanes keep theirs bit for bit. The same operations as the scalar
+/// pair_law(), so the lanes agree with it exactly.
+template <class F> inline void limit_collision_time(Coefficients& c, D meff, D sqm, F law) {
+    const Mask light = meff < make([&](int l) { return law(l).m_limit; });
+    if (!any(light)) return;
+    const D kn = meff * make([&](int l) { return law(l).k_per_mass; });
+    const D cn = sqm * make([&](int l) { return law(l).cn_per_sqm; });
+    const D kt = make([&](int l) { return law(l).kt_ratio; }) * kn;
+    const D ct = make([&](int l) { return law(l).ct_ratio; }) * cn;
+    const D inv_kt = make([&](int l) { return kt[l] > 0 ? 1.0 / kt[l] : 0.0; });
+    c.kn = select(light, kn, c.kn);
+    c.cn = select(light, cn, c.cn);
+    c.kt = select(light, kt, c.kt);
+    c.ct = select(light, ct, c.ct);
+    c.inv_kt = select(light, inv_kt, c.inv_kt);
+}
+
 struct Result {
     V3 force;      // on i (j receives -force)
     V3 n_cross_ft; // n × f_t

@@ -34,6 +34,9 @@ struct StabilityParams {
     double overlap_warn = 0.05; // largest overlap / smaller diameter
     double overlap_error = 0.25;
     std::int64_t check_every = 100; // NaN / escape / overlap checks every N steps
+    // contacts with t_c < min_tc_steps dt are softened to t_c = min_tc_steps dt, e_n kept
+    // (contact::pair_law, docs/light-particles.md); 0 = off
+    double min_tc_steps = 0;
 };
 
 struct OutputParams {

@@ -100,7 +100,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     char line[256];
     const auto names = material_names(c);
     const auto ps = generate_case_particles(c);
-    const auto model = contact::ContactModel::build(names, c.contact_pairs);
+    const auto model = contact_model(c);
     const bool walls = !contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic).empty();
     int status = 0;
 
@@ -146,6 +146,13 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
         std::snprintf(line, sizeof line, "  %-22s t_c = %-10.4g s  t_c/dt = %-8.3g %s\n",
                       ct.pair.c_str(), ct.tc_s, ct.ratio, verdict);
         out << line;
+        if (ct.limited()) {
+            std::snprintf(line, sizeof line,
+                          "  %-22s (softened by stability.min_tc_steps from t_c = %.4g s, "
+                          "t_c/dt = %.3g)\n",
+                          "", ct.tc_law_s, ct.tc_law_s / c.time.dt_s);
+            out << line;
+        }
     }
 
     if (c.gas.enabled && !ps.empty() && check_gas(c, 2 * rmax, out) != 0) status = 2;

@@ -147,6 +147,12 @@ config::Schema build_schema() {
                                "steps between NaN, escape and overlap "
                                "checks")
                       .with_default("100"));
+    stability.add(Key::floating("min_tc_steps", "-", "[0, 1000]",
+                                "contacts whose collision time is below min_tc_steps * dt get "
+                                "the stiffness and damping that make it min_tc_steps * dt, "
+                                "restitution kept (light particles against stiff ones); 0 off, "
+                                "else at least 2")
+                      .with_default("0.0"));
 
     auto& parallel =
         s.add_section("parallel", "Domain decomposition.", SectionKind::table, Presence::optional);
@@ -658,12 +664,18 @@ private:
         c.stability.overlap_warn = config::get_float(s, "overlap_warn");
         c.stability.overlap_error = config::get_float(s, "overlap_error");
         c.stability.check_every = config::get_int(s, "check_every");
+        c.stability.min_tc_steps = config::get_float(s, "min_tc_steps");
         if (!(c.stability.tc_ratio_error < c.stability.tc_ratio_warn))
             error(*s.get("tc_ratio_error"),
                   "stability.tc_ratio_error = " + config::format_value(*s.get("tc_ratio_error")) +
                       " (-) must be smaller than stability.tc_ratio_warn = " +
                       config::format_value(*s.get("tc_ratio_warn")),
                   s.get("tc_ratio_warn"));
+        if (c.stability.min_tc_steps > 0 && c.stability.min_tc_steps < 2)
+            error(*s.get("min_tc_steps"),
+                  "stability.min_tc_steps = " + config::format_value(*s.get("min_tc_steps")) +
+                      " (-) must be 0 (off) or at least 2: velocity Verlet is unstable for "
+                      "t_c / dt below pi / 2 (10 keeps restitution within ~1 %)");
         if (!(c.stability.overlap_warn < c.stability.overlap_error))
             error(*s.get("overlap_error"),
                   "stability.overlap_error = " + config::format_value(*s.get("overlap_error")) +

@@ -43,24 +43,34 @@ std::vector<CollisionTime> collision_times(const contact::ContactModel& model,
                                            const std::vector<std::string>& names,
                                            const std::vector<double>& min_mass, bool walls,
                                            double dt) {
+    // t_c grows with m_eff, and m_eff with either mass: the smallest masses give the shortest
+    // t_c of each pair, with the limit too (t_c = max(t_c of the law, t_min))
     std::vector<CollisionTime> out;
     const auto nm = names.size();
+    const auto entry = [&](std::string pair, const contact::LawCoefficients& law, double ma,
+                           double mb) {
+        const double meff = mb > 0 ? ma * mb / (ma + mb) : ma;
+        const double tc = contact::collision_time(law, meff);
+        out.push_back(
+            {std::move(pair), tc, tc / dt, contact::law_collision_time(law, meff), ma, mb});
+    };
     for (std::size_t a = 0; a < nm; ++a) {
         const double ma = min_mass[a];
         if (!std::isfinite(ma)) continue;
         for (std::size_t b = a; b < nm; ++b) {
             const double mb = min_mass[b];
             if (!std::isfinite(mb)) continue;
-            const double tc = contact::collision_time(
-                model.law(static_cast<int>(a), static_cast<int>(b)), ma * mb / (ma + mb));
-            out.push_back({names[a] + "-" + names[b], tc, tc / dt});
+            entry(names[a] + "-" + names[b], model.law(static_cast<int>(a), static_cast<int>(b)),
+                  ma, mb);
         }
-        if (walls) {
-            const double tc = contact::collision_time(model.wall[a], ma);
-            out.push_back({names[a] + "-wall", tc, tc / dt});
-        }
+        if (walls) entry(names[a] + "-wall", model.wall[a], ma, 0.0);
     }
     return out;
+}
+
+contact::ContactModel contact_model(const Case& c) {
+    return contact::ContactModel::build(material_names(c), c.contact_pairs,
+                                        c.stability.min_tc_steps * c.time.dt_s);
 }
 
 double gas_conductivity(const Case& c) {

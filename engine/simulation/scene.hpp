@@ -22,9 +22,12 @@ double gas_conductivity(const Case& c);
 std::vector<std::string> material_names(const Case& c);
 
 struct CollisionTime {
-    std::string pair; // "sand-sand", "sand-wall"
-    double tc_s = 0;
-    double ratio = 0; // t_c / dt
+    std::string pair;              // "sand-sand", "sand-wall"
+    double tc_s = 0;               // with the collision-time limit (stability.min_tc_steps)
+    double ratio = 0;              // t_c / dt
+    double tc_law_s = 0;           // of the law as given; > tc_s where the limit acts
+    double mass_a = 0, mass_b = 0; // smallest masses of the two materials, kg (b = 0: a wall)
+    bool limited() const { return tc_s > tc_law_s; }
 };
 
 /// Smallest t_c of every pair of materials present (min_mass[m] = +inf if m is absent) and of
@@ -33,5 +36,8 @@ std::vector<CollisionTime> collision_times(const contact::ContactModel& model,
                                            const std::vector<std::string>& names,
                                            const std::vector<double>& min_mass, bool walls,
                                            double dt);
+
+/// The contact laws of the case, with the collision-time limit stability.min_tc_steps × dt.
+contact::ContactModel contact_model(const Case& c);
 
 } // namespace pyrobed::simulation

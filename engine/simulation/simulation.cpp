@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -38,7 +39,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     MPI_Comm_rank(m_comm, &m_rank);
     MPI_Comm_size(m_comm, &m_size);
     m_material_names = simulation::material_names(c);
-    m_model = contact::ContactModel::build(m_material_names, c.contact_pairs);
+    m_model = contact_model(c); // with the collision-time limit (stability.min_tc_steps)
     m_walls = contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic);
     m_dt = c.time.dt_s;
     m_skin = c.neighbor.skin_m;
@@ -406,6 +407,7 @@ void Simulation::rebuild() {
 
     build_lists(table);
     ++m_rebuilds;
+    recheck_collision_times(); // masses change (conversion) and particles come (feeders)
 }
 
 void Simulation::build_lists(const contact::HistoryTable& table) {
@@ -639,22 +641,86 @@ std::vector<CollisionTime> Simulation::collision_times() const {
     return simulation::collision_times(m_model, m_material_names, mmin, !m_walls.empty(), m_dt);
 }
 
-void Simulation::check_time_step() const {
+namespace {
+// velocity Verlet on a linear spring is unstable for ω dt > 2, i.e. t_c/dt < π/2 (undamped)
+constexpr double verlet_tc_ratio_limit = std::numbers::pi / 2;
+
+std::string describe(const CollisionTime& ct, double dt) {
+    std::string s = "t_c/dt = " + fmt_g(ct.ratio, 3) + " for " + ct.pair +
+                    " contacts (t_c = " + fmt_g(ct.tc_s) + " s, time.dt_s = " + fmt_g(dt) + " s";
+    if (ct.limited())
+        s += "; softened by stability.min_tc_steps from t_c = " + fmt_g(ct.tc_law_s) + " s";
+    return s + ")";
+}
+
+std::string masses(const CollisionTime& ct) {
+    return "smallest masses " + fmt_g(ct.mass_a) + " kg" +
+           (ct.mass_b > 0 ? " and " + fmt_g(ct.mass_b) + " kg" : std::string(" (wall)"));
+}
+
+/// The remedies of a low t_c/dt, the per-pair softening first: it costs nothing and keeps e_n.
+std::string tc_remedy(const CollisionTime& ct, const StabilityParams& st) {
+    const std::string dt = "reduce time.dt_s to at most t_c/20 = " + fmt_g(ct.tc_law_s / 20) + " s";
+    if (st.min_tc_steps <= 0)
+        return "set stability.min_tc_steps = 10 (softens only the contacts shorter than 10 "
+               "steps, restitution kept; docs/light-particles.md), or " +
+               dt;
+    return "raise stability.min_tc_steps (now " + fmt_g(st.min_tc_steps) +
+           ") to at least stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) + ", or " + dt;
+}
+} // namespace
+
+void Simulation::check_time_step() {
     const auto& st = m_case.stability;
-    for (const auto& ct : collision_times()) {
-        const std::string what = "t_c/dt = " + fmt_g(ct.ratio, 3) + " for " + ct.pair +
-                                 " contacts (t_c = " + fmt_g(ct.tc_s) +
-                                 " s, time.dt_s = " + fmt_g(m_dt) + " s)";
+    const auto times = collision_times();
+    m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
+    for (std::size_t k = 0; k < times.size(); ++k) {
+        const auto& ct = times[k];
+        const std::string what = describe(ct, m_dt);
+        if (ct.ratio < verlet_tc_ratio_limit)
+            throw InputError(m_case.file + ": " + what + ", " + masses(ct) +
+                             ", is below pi/2, where velocity Verlet is unstable "
+                             "(allow_low_tc_ratio does not apply). Remedy: " +
+                             tc_remedy(ct, st));
         if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)
-            throw InputError(m_case.file + ": " + what +
-                             " is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) +
-                             ": the integration is unstable or "
-                             "inaccurate. Reduce time.dt_s to at most t_c/20 = " +
-                             fmt_g(ct.tc_s / 20) +
-                             " s, or set stability.allow_low_tc_ratio = true to run anyway");
-        if (ct.ratio < st.tc_ratio_warn)
+            throw InputError(
+                m_case.file + ": " + what +
+                " is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) +
+                ": the integration is unstable or inaccurate. Remedy: " + tc_remedy(ct, st) +
+                ", or set stability.allow_low_tc_ratio = true to run anyway");
+        if (ct.ratio < st.tc_ratio_warn) {
+            m_tc_warned[k] = ct.ratio;
             log::warn(what + " is below stability.tc_ratio_warn = " + fmt_g(st.tc_ratio_warn) +
                       "; restitution and contact times lose accuracy");
+        }
+    }
+}
+
+void Simulation::recheck_collision_times() {
+    const auto& st = m_case.stability;
+    const auto times = collision_times(); // global minima: every rank reaches the same verdict
+    if (m_tc_warned.size() != times.size())
+        m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
+    const std::string at =
+        " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    for (std::size_t k = 0; k < times.size(); ++k) {
+        const auto& ct = times[k];
+        const bool unstable = ct.ratio < verlet_tc_ratio_limit;
+        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio))
+            throw NumericalError(
+                describe(ct, m_dt) + at + ", " + masses(ct) + ", is below " +
+                (unstable ? std::string("pi/2, where velocity Verlet is unstable")
+                          : "stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error)) +
+                ": a particle became lighter (conversion, shrinkage) or a lighter one was fed "
+                "in, and its contacts would not be resolved by the step (restitution wrong, "
+                "energy gained). Stopped before the forces of this step. Remedy: " +
+                tc_remedy(ct, st));
+        if (ct.ratio < st.tc_ratio_warn && ct.ratio < m_tc_warned[k] / 1.5) {
+            m_tc_warned[k] = ct.ratio;
+            log::warn(describe(ct, m_dt) + at + ", " + masses(ct) +
+                      ", is below stability.tc_ratio_warn = " + fmt_g(st.tc_ratio_warn) +
+                      "; restitution and contact times lose accuracy");
+        }
     }
 }
 

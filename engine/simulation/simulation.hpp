@@ -126,6 +126,13 @@ public:
 
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
     void check_health();
+    /// The collision-time guard (collective; at every list build): t_c/dt of every pair of
+    /// materials present, from the smallest mass of each (one MPI_Allreduce), with the
+    /// collision-time limit. A contact left unresolved (t_c/dt below stability.tc_ratio_error,
+    /// or below π/2 whatever allow_low_tc_ratio says) throws NumericalError on every rank,
+    /// naming the pair, the masses, the step and the remedy. Masses that shrink or particles
+    /// fed in between list builds are checked at the next build, before its forces.
+    void recheck_collision_times();
 
 private:
     template <class F> void task(int id, F&& f) {
@@ -155,7 +162,7 @@ private:
     /// Apply the last step's closing half kick if it is still pending (step() leaves it to the
     /// next kick_drift, which fuses it into its pass over the particles).
     void complete_kick() const;
-    void check_time_step() const;
+    void check_time_step();
 
     const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;
@@ -191,6 +198,7 @@ private:
     int m_request_local = 0, m_request_global = 0;
     bool m_uniform = false; // all particles share material, radius, mass (fast paths)
     double m_overlap_warned = 0;
+    std::vector<double> m_tc_warned; // per collision_times() entry: t_c/dt last warned about
 
     TaskTimers m_timers;
     std::vector<StepTask> m_tasks;
