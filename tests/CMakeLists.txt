@@ -9,6 +9,7 @@ add_executable(test_dem
   dem/test_granular_gas.cpp
   dem/test_guards.cpp
   dem/test_insertion.cpp
+  dem/test_light_contacts.cpp
   dem/test_load_balance.cpp
   dem/test_pair_forces.cpp)
 target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

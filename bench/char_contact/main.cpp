@@ -11,13 +11,23 @@
 // the analytic t_c of the law used; oblique impacts (45°, μ = 0.1, spin) give the relative
 // velocity after the impact against a converged solution of the original law (Δt = t_c/4000).
 // Each number is the worst over 32 phases of the first touch between two steps and the speeds
-// 0.1, 0.3, 1 m/s. Build: cmake --build build --target bench_char_contact; run: no arguments.
+// 0.1, 0.3, 1 m/s.
+// `--pair-loop` instead times the engine's pair loop (contact::add_pair_forces, the two-material
+// path of the paper bed) on a jittered sand lattice with and without light particles, with the
+// collision-time limit off and on: the run-time cost of the per-pair softening.
+// Build: cmake --build build --target bench_char_contact; run: bench_char_contact [--pair-loop]
+#include "contact/contact_forces.hpp"
 #include "contact/spring_dashpot.hpp"
+#include "particles/neighbor_list.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -140,9 +150,97 @@ struct Light {
     double d, rho; // the char keeps the pattern's diameter; its density follows from the mass
 };
 
+/// Seconds per call of add_pair_forces (minimum over rounds, the variants run alternately) on
+/// n_side^3 sand grains on a jittered lattice (spacing 0.995 d: ~3 touching neighbours each)
+/// and n_light char particles (pattern 4, 2.3 % of the fresh mass) each touching one grain.
+void time_pair_loop(int only) {
+    const int n_side = 28; // 21,952 grains
+    const double d = 520e-6, a = 0.995 * d, rho = 2649;
+    const double m_sand = rho * pi / 6 * d * d * d;
+    const double d_char = std::cbrt(0.023) * 0.4e-3, m_char = 0.023 * 600 * pi / 6 * 0.064e-9;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<contact::PairLaw> laws;
+    for (const char* x : {"sand", "char"})
+        for (const char* y : {"sand", "char"})
+            laws.push_back({x, y, 1600, e_n, 0.1, 2.0 / 7.0, 0.5, ""});
+    const std::vector<std::string> names{"sand", "char"};
+    struct Variant {
+        const char* name = "";
+        int n_light = 0;
+        double min_tc_s = 0;
+        particles::ParticleStore p;
+        particles::NeighborList list;
+        contact::ContactModel model;
+        contact::PairHistory shear;
+        double best = 1e30;
+        double contacts = 0;
+    };
+    Variant vs[4];
+    const std::pair<const char*, int> what[4] = {{"sand only, limit off", 0},
+                                                 {"sand only, limit on (no pair softened)", 0},
+                                                 {"+ 0.4 % char, limit off (unresolved)", 88},
+                                                 {"+ 0.4 % char, limit on (char softened)", 88}};
+    for (int k = 0; k < 4; ++k) {
+        vs[k].name = what[k].first;
+        vs[k].n_light = what[k].second;
+        vs[k].min_tc_s = k % 2 ? 10 * dt_paper : 0.0;
+    }
+    for (auto& v : vs) {
+        std::mt19937_64 r2(11);
+        std::uint64_t id = 1;
+        for (int i = 0; i < n_side; ++i)
+            for (int j = 0; j < n_side; ++j)
+                for (int k = 0; k < n_side; ++k) {
+                    const Vec3 x{a * (i + 0.5) + 0.01 * d * u(r2), a * (j + 0.5) + 0.01 * d * u(r2),
+                                 a * (k + 0.5) + 0.01 * d * u(r2)};
+                    const Vec3 vel{0.1 * u(r2), 0.1 * u(r2), 0.1 * u(r2)};
+                    v.p.add(id++, 0, d / 2, m_sand, x, vel);
+                }
+        for (int c = 0; c < v.n_light; ++c) {
+            const auto host = static_cast<std::size_t>(c * 241 % (n_side * n_side * n_side));
+            Vec3 dir{u(rng), u(rng), u(rng)};
+            dir = (1.0 / norm(dir)) * dir;
+            const Vec3 x = v.p.x[host] + (0.5 * (d + d_char) - 1e-6) * dir;
+            v.p.add(id++, 1, d_char / 2, m_char, x, Vec3{0.5 * u(rng), 0, 0});
+        }
+        v.p.set_owned(v.p.n_local());
+        const double side = a * n_side + d;
+        v.list.build(v.p, 50e-6, {-d, -d, -d}, {side, side, side}, d + 50e-6);
+        v.model = contact::ContactModel::build(names, laws, v.min_tc_s);
+        v.shear.xi.assign(v.list.n_pairs(), Vec3{});
+        v.shear.touching.assign(v.list.n_pairs(), 0);
+    }
+    const int rounds = only >= 0 ? 1 : 60;
+    for (int round = 0; round < rounds; ++round)
+        for (auto& v : vs) {
+            if (only >= 0 && &v - vs != only) continue;
+            contact::ContactStats st;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int rep = 0; rep < 20; ++rep) {
+                st = {};
+                contact::add_pair_forces(v.p, v.list, v.model, v.shear, dt_paper, st, false);
+            }
+            const double s =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 20;
+            v.best = std::min(v.best, s);
+            v.contacts = st.contacts;
+        }
+    std::printf("pair loop, %d grains (+ char), minimum over 60 alternating rounds of 20 calls\n",
+                n_side * n_side * n_side);
+    for (const auto& v : vs)
+        std::printf("  %-48s %8.0f contacts  %8.3f ms/call  %6.3f x the first\n", v.name,
+                    v.contacts, 1e3 * v.best, v.best / vs[0].best);
+}
+
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    if (argc > 1 && std::strcmp(argv[1], "--pair-loop") == 0) {
+        // --pair-loop K: variant K only, one round (for valgrind --tool=callgrind)
+        time_pair_loop(argc > 2 ? std::atoi(argv[2]) : -1);
+        return 0;
+    }
     const Body sand = sphere(520e-6, 2649);
     const Body fresh = sphere(0.4e-3, 600);
     // char at the end of conversion: 2.3 % of the initial mass (PHYSICS.md §3.6)
@@ -188,7 +286,7 @@ int main() {
                 const Vec3 spin{0, 2000, 0};
                 const Outcome o_ref = collide(light, sand, law, ref, v, pi / 4, 0.5, spin);
                 for (int k = 0; k < n_phase; ++k) {
-                    const double ph = (k + 0.5) / n_phase;
+                    const double ph = double(k) / n_phase; // 0 = the first touch at a step
                     const Outcome o = collide(light, sand, used, rem, v, 0, ph, {});
                     e_err = std::max(e_err, std::abs(o.e - e_n) / e_n);
                     e_max = std::max(e_max, o.energy_ratio);

@@ -37,6 +37,7 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
             m.pair[k] = c;
             m.has_pair[k] = 1;
         }
+        m.m_limit_max = std::max(m.m_limit_max, c.m_limit);
     }
     return m;
 }
@@ -74,6 +75,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         n > 0 ? pair_law(model.law(mat[0], mat[0]), 0.5 * m[0], sqm_uniform) : model.pair[0]);
     constexpr int W = lanes::W;
     const D zero = lanes::splat(0.0);
+    const D m_limit_max = lanes::splat(model.m_limit_max);
 
     const auto np = static_cast<std::int32_t>(list.nbr.size());
     static thread_local std::vector<std::int32_t> touch; // touching pairs k (+ W - 1 spares)
@@ -117,7 +119,8 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
                 return model.law(mat[iq[l]], mat[jq[l]]);
             };
             c = lanes::gather(law);
-            lanes::limit_collision_time(c, meff, sqm, law); // light particles (rare)
+            // light particles (rare): one compare for the pair loop, per lane if it passes
+            if (lanes::any(meff < m_limit_max)) lanes::limit_collision_time(c, meff, sqm, law);
         }
         const lanes::V3 vr = lanes::gather(v, iq) - lanes::gather(v, jq);
         const lanes::V3 wr = ri * lanes::gather(w, iq) + rj * lanes::gather(w, jq);

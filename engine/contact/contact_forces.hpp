@@ -19,6 +19,7 @@ struct ContactModel {
     std::vector<LawCoefficients> pair; // [a * n + b], symmetric
     std::vector<LawCoefficients> wall; // [a]
     std::vector<char> has_pair, has_wall;
+    double m_limit_max = 0; // the largest m_limit of the pair laws (0: no collision-time limit)
 
     /// material_names index the particles' material field. min_tc_s > 0: the collision-time
     /// limit of every law (coefficients(), pair_law(); stability.min_tc_steps × time.dt_s).

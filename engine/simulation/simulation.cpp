@@ -671,29 +671,38 @@ std::string tc_remedy(const CollisionTime& ct, const StabilityParams& st) {
 } // namespace
 
 void Simulation::check_time_step() {
+    // every unresolved pair in one message (a light material usually brings several)
     const auto& st = m_case.stability;
     const auto times = collision_times();
     m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
+    std::string unresolved, remedy;
+    bool unstable_any = false;
     for (std::size_t k = 0; k < times.size(); ++k) {
         const auto& ct = times[k];
         const std::string what = describe(ct, m_dt);
-        if (ct.ratio < verlet_tc_ratio_limit)
-            throw InputError(m_case.file + ": " + what + ", " + masses(ct) +
-                             ", is below pi/2, where velocity Verlet is unstable "
-                             "(allow_low_tc_ratio does not apply). Remedy: " +
-                             tc_remedy(ct, st));
-        if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)
-            throw InputError(
-                m_case.file + ": " + what +
-                " is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) +
-                ": the integration is unstable or inaccurate. Remedy: " + tc_remedy(ct, st) +
-                ", or set stability.allow_low_tc_ratio = true to run anyway");
+        const bool unstable = ct.ratio < verlet_tc_ratio_limit;
+        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)) {
+            unresolved +=
+                (unresolved.empty() ? "" : "; ") + what + ", " + masses(ct) +
+                (unstable ? ", is below pi/2, where velocity Verlet is unstable "
+                            "(allow_low_tc_ratio does not apply)"
+                          : ", is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error));
+            unstable_any |= unstable;
+            if (remedy.empty()) remedy = tc_remedy(ct, st);
+            continue;
+        }
         if (ct.ratio < st.tc_ratio_warn) {
             m_tc_warned[k] = ct.ratio;
             log::warn(what + " is below stability.tc_ratio_warn = " + fmt_g(st.tc_ratio_warn) +
                       "; restitution and contact times lose accuracy");
         }
     }
+    if (!unresolved.empty())
+        throw InputError(m_case.file + ": " + unresolved +
+                         ": the integration is unstable or inaccurate. Remedy: " + remedy +
+                         (unstable_any ? std::string()
+                                       : ", or set stability.allow_low_tc_ratio = true to run "
+                                         "anyway"));
 }
 
 void Simulation::recheck_collision_times() {
@@ -703,18 +712,18 @@ void Simulation::recheck_collision_times() {
         m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     const std::string at =
         " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    std::string unresolved, remedy;
     for (std::size_t k = 0; k < times.size(); ++k) {
         const auto& ct = times[k];
         const bool unstable = ct.ratio < verlet_tc_ratio_limit;
-        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio))
-            throw NumericalError(
-                describe(ct, m_dt) + at + ", " + masses(ct) + ", is below " +
-                (unstable ? std::string("pi/2, where velocity Verlet is unstable")
-                          : "stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error)) +
-                ": a particle became lighter (conversion, shrinkage) or a lighter one was fed "
-                "in, and its contacts would not be resolved by the step (restitution wrong, "
-                "energy gained). Stopped before the forces of this step. Remedy: " +
-                tc_remedy(ct, st));
+        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)) {
+            unresolved += (unresolved.empty() ? "" : "; ") + describe(ct, m_dt) + ", " +
+                          masses(ct) + ", is below " +
+                          (unstable ? std::string("pi/2, where velocity Verlet is unstable")
+                                    : "stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error));
+            if (remedy.empty()) remedy = tc_remedy(ct, st);
+            continue;
+        }
         if (ct.ratio < st.tc_ratio_warn && ct.ratio < m_tc_warned[k] / 1.5) {
             m_tc_warned[k] = ct.ratio;
             log::warn(describe(ct, m_dt) + at + ", " + masses(ct) +
@@ -722,6 +731,13 @@ void Simulation::recheck_collision_times() {
                       "; restitution and contact times lose accuracy");
         }
     }
+    if (!unresolved.empty())
+        throw NumericalError(
+            "unresolved contacts" + at + ": " + unresolved +
+            ". A particle became lighter (conversion, shrinkage) or a lighter one was fed in, "
+            "and these contacts would not be resolved by the step (restitution wrong, energy "
+            "gained); stopped before the forces of this step. Remedy: " +
+            remedy);
 }
 
 // ---------------------------------------------------------------- diagnostics and run
