@@ -44,6 +44,11 @@ set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
 add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
 set_tests_properties(cli_check_low_tc_message PROPERTIES
   PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
+# the collision-time limit (docs/light-particles.md) lifts the same pairs to 10 steps and says so
+add_test(NAME cli_check_min_tc_steps COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+  --set stability.min_tc_steps=10)
+set_tests_properties(cli_check_min_tc_steps PROPERTIES PASS_REGULAR_EXPRESSION
+  "sand-sand +t_c = 0.0001 +s +t_c/dt = 10 .*softened by stability.min_tc_steps from t_c = 2.453e-05 s, t_c/dt = 2.45")
 set(PYROBED_COLDFLOW ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
 add_test(NAME cli_check_gas COMMAND pyrobed check ${PYROBED_COLDFLOW})
 set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION

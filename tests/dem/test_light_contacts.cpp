@@ -36,7 +36,7 @@ std::string law(const char* a, const char* b) {
 }
 
 std::string one(const char* material, double d, const Vec3& c, const Vec3& v) {
-    const double a = 2 * d;
+    const double a = d; // a box of one lattice site, at its centre
     const auto vec = [](const Vec3& x) {
         return "[" + g17(x.x) + ", " + g17(x.y) + ", " + g17(x.z) + "]";
     };
@@ -150,6 +150,34 @@ TEST_CASE("char-sand head-on impact with the collision-time limit", "[verificati
     // the steps; well under stability.overlap_warn of the char's diameter (5.7 µm)
     CHECK(max_overlap < 1.1 * v * 10e-6 / pi);
     CHECK(max_overlap < 0.05 * d_char);
+}
+
+TEST_CASE("char-wall impact with the collision-time limit", "[verification]") {
+    // the wall loop's softened law: char (pattern 4) at 0.5 m/s onto the wall x = 0, the sand
+    // grain far away; t_c = 10 dt, e_n within the 2 % of the pair test (the same law and
+    // integrator with m_eff = m instead of 0.998 m)
+    const double v = 0.5;
+    const Vec3 x1{0.5 * d_char + 2.3e-6, 0.005, 0.005}, x2{0.008, 0.005, 0.005};
+    const auto c = two_body_case(d_char, rho0, x1, {-v, 0, 0}, x2, {}, "min_tc_steps = 10.0\n");
+    simulation::Simulation sim(c, MPI_COMM_SELF);
+    sim.setup();
+    const auto& p = sim.particles();
+    const std::size_t i = p.material[0] == 0 ? 0 : 1;
+    double t_start = -1, t_end = -1, g_prev = p.x[i].x - 0.5 * d_char;
+    for (int k = 0; k < 200 && t_end < 0; ++k) {
+        sim.step();
+        const double g = sim.particles().x[i].x - 0.5 * d_char, t = sim.time();
+        if (t_start < 0 && g_prev > 0 && g <= 0) t_start = t - 1e-6 * g / (g - g_prev);
+        if (t_start >= 0 && g_prev <= 0 && g > 0) t_end = t - 1e-6 * g / (g - g_prev);
+        g_prev = g;
+    }
+    REQUIRE(t_end > t_start);
+    REQUIRE(t_start > 0);
+    for (int k = 0; k < 3; ++k) sim.step();
+    const double e = sim.particles().v[i].x / v;
+    INFO("e = " << e << ", contact time " << t_end - t_start << " s");
+    CHECK(e == Approx(0.95).epsilon(0.02));
+    CHECK(t_end - t_start == Approx(10e-6).epsilon(0.03));
 }
 
 TEST_CASE("the collision-time limit leaves unaffected scenes bitwise unchanged", "[unit]") {
