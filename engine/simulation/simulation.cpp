@@ -654,8 +654,9 @@ std::string describe(const CollisionTime& ct, double dt) {
 }
 
 std::string masses(const CollisionTime& ct) {
-    return "smallest masses " + fmt_g(ct.mass_a) + " kg" +
-           (ct.mass_b > 0 ? " and " + fmt_g(ct.mass_b) + " kg" : std::string(" (wall)"));
+    if (ct.mass_b > 0)
+        return "smallest masses " + fmt_g(ct.mass_a) + " kg and " + fmt_g(ct.mass_b) + " kg";
+    return "smallest mass " + fmt_g(ct.mass_a) + " kg (against a wall)";
 }
 
 /// The remedies of a low t_c/dt, the per-pair softening first: it costs nothing and keeps e_n.
