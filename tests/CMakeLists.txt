@@ -18,7 +18,7 @@ add_test(NAME dem_verification COMMAND test_dem "[verification]")
 add_test(NAME dem_unit COMMAND test_dem "[unit]")
 set_tests_properties(dem_verification dem_unit PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
 
-add_executable(test_mpi support/mpi_main.cpp mpi/test_parallel.cpp)
+add_executable(test_mpi support/mpi_main.cpp mpi/test_parallel.cpp mpi/test_light_parallel.cpp)
 target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_mpi PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
 # pyrobed_mpi_tests(NAME TARGET [ARGS...]): ctest entries NAME_np1 .. NAME_np4 running TARGET
