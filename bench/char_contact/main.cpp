@@ -211,22 +211,23 @@ void time_pair_loop(int only) {
         v.shear.xi.assign(v.list.n_pairs(), Vec3{});
         v.shear.touching.assign(v.list.n_pairs(), 0);
     }
-    const int rounds = only >= 0 ? 1 : 60;
+    const int rounds = only >= 0 ? 1 : 1000, calls = 2; // short rounds: the min dodges the load
     for (int round = 0; round < rounds; ++round)
         for (auto& v : vs) {
             if (only >= 0 && &v - vs != only) continue;
             contact::ContactStats st;
             const auto t0 = std::chrono::steady_clock::now();
-            for (int rep = 0; rep < 20; ++rep) {
+            for (int rep = 0; rep < calls; ++rep) {
                 st = {};
                 contact::add_pair_forces(v.p, v.list, v.model, v.shear, dt_paper, st, false);
             }
             const double s =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 20;
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                calls;
             v.best = std::min(v.best, s);
             v.contacts = st.contacts;
         }
-    std::printf("pair loop, %d grains (+ char), minimum over 60 alternating rounds of 20 calls\n",
+    std::printf("pair loop, %d grains (+ char), minimum over 1000 alternating rounds of 2 calls\n",
                 n_side * n_side * n_side);
     for (const auto& v : vs)
         std::printf("  %-48s %8.0f contacts  %8.3f ms/call  %6.3f x the first\n", v.name,
