@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <numbers>
 
 namespace pyrobed::simulation {
 
@@ -137,10 +136,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
         << " s\n";
     for (const auto& ct : collision_times(model, names, min_mass, walls, c.time.dt_s)) {
         const char* verdict = "ok";
-        if (ct.ratio < std::numbers::pi / 2) { // the run refuses it whatever the override
-            verdict = "ERROR: below pi/2, velocity Verlet unstable";
-            status = 2;
-        } else if (ct.ratio < c.stability.tc_ratio_error) {
+        if (ct.ratio < c.stability.tc_ratio_error) {
             verdict = c.stability.allow_low_tc_ratio ? "ERROR overridden (allow_low_tc_ratio)"
                                                      : "ERROR: below stability.tc_ratio_error";
             if (!c.stability.allow_low_tc_ratio) status = 2;

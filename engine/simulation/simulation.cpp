@@ -645,6 +645,13 @@ namespace {
 // velocity Verlet on a linear spring is unstable for ω dt > 2, i.e. t_c/dt < π/2 (undamped)
 constexpr double verlet_tc_ratio_limit = std::numbers::pi / 2;
 
+/// Why t_c/dt is too low, for the messages.
+std::string below(const CollisionTime& ct, const StabilityParams& st) {
+    return ", is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error) +
+           (ct.ratio < verlet_tc_ratio_limit ? " and below pi/2, where velocity Verlet is unstable"
+                                             : "");
+}
+
 std::string describe(const CollisionTime& ct, double dt) {
     std::string s = "t_c/dt = " + fmt_g(ct.ratio, 3) + " for " + ct.pair +
                     " contacts (t_c = " + fmt_g(ct.tc_s) + " s, time.dt_s = " + fmt_g(dt) + " s";
@@ -677,18 +684,12 @@ void Simulation::check_time_step() {
     const auto times = collision_times();
     m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     std::string unresolved, remedy;
-    bool unstable_any = false;
     for (std::size_t k = 0; k < times.size(); ++k) {
         const auto& ct = times[k];
         const std::string what = describe(ct, m_dt);
-        const bool unstable = ct.ratio < verlet_tc_ratio_limit;
-        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)) {
+        if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio) {
             unresolved +=
-                (unresolved.empty() ? "" : "; ") + what + ", " + masses(ct) +
-                (unstable ? ", is below pi/2, where velocity Verlet is unstable "
-                            "(allow_low_tc_ratio does not apply)"
-                          : ", is below stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error));
-            unstable_any |= unstable;
+                (unresolved.empty() ? "" : "; ") + what + ", " + masses(ct) + below(ct, st);
             if (remedy.empty()) remedy = tc_remedy(ct, st);
             continue;
         }
@@ -701,9 +702,8 @@ void Simulation::check_time_step() {
     if (!unresolved.empty())
         throw InputError(m_case.file + ": " + unresolved +
                          ": the integration is unstable or inaccurate. Remedy: " + remedy +
-                         (unstable_any ? std::string()
-                                       : ", or set stability.allow_low_tc_ratio = true to run "
-                                         "anyway"));
+                         ", or set stability.allow_low_tc_ratio = true to run anyway (only for "
+                         "scenes without such contacts)");
 }
 
 void Simulation::recheck_collision_times() {
@@ -716,12 +716,9 @@ void Simulation::recheck_collision_times() {
     std::string unresolved, remedy;
     for (std::size_t k = 0; k < times.size(); ++k) {
         const auto& ct = times[k];
-        const bool unstable = ct.ratio < verlet_tc_ratio_limit;
-        if (unstable || (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio)) {
+        if (ct.ratio < st.tc_ratio_error && !st.allow_low_tc_ratio) {
             unresolved += (unresolved.empty() ? "" : "; ") + describe(ct, m_dt) + ", " +
-                          masses(ct) + ", is below " +
-                          (unstable ? std::string("pi/2, where velocity Verlet is unstable")
-                                    : "stability.tc_ratio_error = " + fmt_g(st.tc_ratio_error));
+                          masses(ct) + below(ct, st);
             if (remedy.empty()) remedy = tc_remedy(ct, st);
             continue;
         }

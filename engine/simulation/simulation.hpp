@@ -129,8 +129,8 @@ public:
     /// The collision-time guard (collective; at every list build): t_c/dt of every pair of
     /// materials present, from the smallest mass of each (one MPI_Allreduce), with the
     /// collision-time limit. A contact left unresolved (t_c/dt below stability.tc_ratio_error,
-    /// or below π/2 whatever allow_low_tc_ratio says) throws NumericalError on every rank,
-    /// naming the pair, the masses, the step and the remedy. Masses that shrink or particles
+    /// unless allow_low_tc_ratio) throws NumericalError on every rank, naming the pairs, the
+    /// masses, the step and the remedy. Masses that shrink or particles
     /// fed in between list builds are checked at the next build, before its forces.
     void recheck_collision_times();
 

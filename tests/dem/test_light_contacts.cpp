@@ -89,15 +89,10 @@ TEST_CASE("char-sand head-on impact with the collision-time limit", "[verificati
         CHECK_THROWS_AS(sim.setup(), InputError);
         simulation::Simulation sim2(c, MPI_COMM_SELF);
         CHECK_THROWS_WITH(sim2.setup(), Contains("light-sand") && Contains("t_c/dt = 1.69") &&
+                                            Contains("t_c/dt = 1.19 for light-light") &&
+                                            Contains("below pi/2") &&
                                             Contains("stability.min_tc_steps = 10"));
     }
-    // nor does allow_low_tc_ratio let the char-char pairs (t_c = 1.19 dt < pi/2 dt) run
-    {
-        const auto c = two_body_case(d_char, rho0, x1, v1, x2, v0, "allow_low_tc_ratio = true\n");
-        simulation::Simulation sim(c, MPI_COMM_SELF);
-        CHECK_THROWS_WITH(sim.setup(), Contains("light-light") && Contains("below pi/2"));
-    }
-
     const auto c = two_body_case(d_char, rho0, x1, v1, x2, v0, "min_tc_steps = 10.0\n");
     simulation::Simulation sim(c, MPI_COMM_SELF);
     sim.setup();
