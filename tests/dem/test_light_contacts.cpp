@@ -175,6 +175,41 @@ TEST_CASE("char-wall impact with the collision-time limit", "[verification]") {
     CHECK(t_end - t_start == Approx(10e-6).epsilon(0.03));
 }
 
+TEST_CASE("softened contacts in a one-material scene (the uniform pair loop)", "[verification]") {
+    // two equal grains (1 mm, 2500 kg/m³, k_n = 1600 N/m, e_n = 0.95) at dt = t_c/3, softened
+    // to t_c = 10 dt: the loop for identical particles takes its constant law through
+    // pair_law(); e_n and t_c within the tolerances of the char-sand test (same t_c/dt)
+    const double d = 1e-3, m = 2500 * pi / 6 * d * d * d;
+    const double tc = contact_time(1600, 0.95, m / 2), dt = tc / 3, v = 0.1;
+    testing::Scene s;
+    s.dt = dt;
+    s.steps = 400;
+    s.skin = 1e-4;
+    s.extra = "[stability]\nmin_tc_steps = 10.0\n";
+    const double c1[3] = {0.0045, 0.005, 0.005}, c2[3] = {0.0045 + d + 0.5 * v * dt, 0.005, 0.005};
+    const double v1[3] = {v, 0, 0}, v2[3] = {-v, 0, 0};
+    s.inserts = testing::one_particle(c1, d, v1) + testing::one_particle(c2, d, v2);
+    simulation::Simulation sim(testing::make_case(s), MPI_COMM_SELF);
+    sim.setup();
+    const auto& p = sim.particles();
+    double t_start = -1, t_end = -1, g_prev = norm(p.x[0] - p.x[1]) - d;
+    for (int k = 0; k < 200 && t_end < 0; ++k) {
+        sim.step();
+        const double g = norm(sim.particles().x[0] - sim.particles().x[1]) - d, t = sim.time();
+        if (t_start < 0 && g_prev > 0 && g <= 0) t_start = t - dt * g / (g - g_prev);
+        if (t_start >= 0 && g_prev <= 0 && g > 0) t_end = t - dt * g / (g - g_prev);
+        g_prev = g;
+    }
+    REQUIRE(t_end > t_start);
+    REQUIRE(t_start > 0);
+    for (int k = 0; k < 3; ++k) sim.step();
+    const auto& q = sim.particles();
+    const double e = std::abs(q.v[1].x - q.v[0].x) / (2 * v);
+    INFO("e = " << e << ", contact time " << (t_end - t_start) / dt << " dt");
+    CHECK(e == Approx(0.95).epsilon(0.02));
+    CHECK(t_end - t_start == Approx(10 * dt).epsilon(0.03));
+}
+
 TEST_CASE("the collision-time limit leaves unaffected scenes bitwise unchanged", "[unit]") {
     // sand against fresh cellulose: t_c = 10.6 dt, above min_tc_steps = 10; and a sand-only
     // cluster moving through many steps and wall hits: bitwise the same with and without it
