@@ -9,6 +9,7 @@ add_executable(test_dem
   dem/test_granular_gas.cpp
   dem/test_guards.cpp
   dem/test_insertion.cpp
+  dem/test_light_contacts.cpp
   dem/test_load_balance.cpp
   dem/test_pair_forces.cpp)
 target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,7 +18,7 @@ add_test(NAME dem_verification COMMAND test_dem "[verification]")
 add_test(NAME dem_unit COMMAND test_dem "[unit]")
 set_tests_properties(dem_verification dem_unit PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
 
-add_executable(test_mpi support/mpi_main.cpp mpi/test_parallel.cpp)
+add_executable(test_mpi support/mpi_main.cpp mpi/test_parallel.cpp mpi/test_light_parallel.cpp)
 target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_mpi PRIVATE pyrobed::simulation Catch2::Catch2 pyrobed_warnings)
 # pyrobed_mpi_tests(NAME TARGET [ARGS...]): ctest entries NAME_np1 .. NAME_np4 running TARGET
@@ -43,6 +44,11 @@ set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
 add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
 set_tests_properties(cli_check_low_tc_message PROPERTIES
   PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
+# the collision-time limit (docs/light-particles.md) lifts the same pairs to 10 steps and says so
+add_test(NAME cli_check_min_tc_steps COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+  --set stability.min_tc_steps=10)
+set_tests_properties(cli_check_min_tc_steps PROPERTIES PASS_REGULAR_EXPRESSION
+  "sand-sand +t_c = 0.0001 +s +t_c/dt = 10 .*softened by stability.min_tc_steps from t_c = 2.453e-05 s, t_c/dt = 2.45")
 set(PYROBED_COLDFLOW ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
 add_test(NAME cli_check_gas COMMAND pyrobed check ${PYROBED_COLDFLOW})
 set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION
