@@ -100,7 +100,8 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
                                         const GasHeatProperties& gas,
                                         const grid::Field* gas_temperature,
                                         double uniform_temperature, grid::Field* heat_density,
-                                        std::vector<double>& conductance_sum) const {
+                                        std::vector<double>& conductance_sum,
+                                        const MassReleases* releases) const {
     const auto pf = m_fields.view(p);
     const auto hf = heat_fields.view(p);
     const double pr_third = gas.prandtl_cbrt();
@@ -136,6 +137,15 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
             const double part = hA * W[j] * (T[k[j]] - tp);
             q += part;
             Q[kq[j]] -= part * inv_cell;
+        }
+        if (releases) {
+            // the released gas enters the cell's energy equation at T_f (gas_energy.hpp); its
+            // enthalpy above that, m c_p (T_p − T_f), is a heat source of the gas
+            const double mcp = (releases->tar[i] * releases->tar_heat_capacity +
+                                releases->gas[i] * releases->gas_heat_capacity) /
+                               releases->dt * inv_cell;
+            if (mcp != 0.0)
+                for (std::size_t j = 0; j < 8; ++j) Q[kq[j]] += W[j] * mcp * (tp - T[k[j]]);
         }
         hf.heat_convection[i] = q;
         conductance_sum[i] += hA;
@@ -290,7 +300,8 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
 
 void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
                                            std::array<grid::Field, 3>& K_face,
-                                           std::array<grid::Field, 3>& S_face, grid::Field* eps_s) {
+                                           std::array<grid::Field, 3>& S_face, grid::Field* eps_s,
+                                           const MassReleases* releases) {
     const auto pf = m_fields.view(p);
     const std::size_t n = m_splits.size();
     const double w = 1.0 / (m_substeps * m_layout.geometry().cell_volume());
@@ -316,9 +327,44 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
         eps_s->fill(0.0);
         es = eps_s->data();
     }
+    // with releases: R_f, R_tar, R_gas (their windows are k_cell's: same layout and ghosts)
+    double *rm = nullptr, *rt = nullptr, *rg = nullptr;
+    double release_scale = 0.0;
+    if (releases) {
+        for (grid::Field* f : {releases->mass, releases->tar_source, releases->gas_source}) {
+            PYROBED_VERIFY(f && f->allocated().lo == k_cell.allocated().lo &&
+                               f->allocated().hi == k_cell.allocated().hi,
+                           "deposit_exchange: a release source is not a cell field of the "
+                           "coupling's layout");
+            f->fill(0.0);
+        }
+        PYROBED_VERIFY(releases->dt > 0.0 && releases->tar.size() >= n && releases->gas.size() >= n,
+                       "deposit_exchange: releases of "
+                           << releases->tar.size() << " particles over " << releases->dt << " s");
+        rm = releases->mass->data();
+        rt = releases->tar_source->data();
+        rg = releases->gas_source->data();
+        release_scale = inv_cell / releases->dt;
+    }
     for (std::size_t i = 0; i < n; ++i) {
         const auto k = wc.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
+        if (rm && (releases->tar[i] != 0.0 || releases->gas[i] != 0.0)) {
+            // R_k = m_k W / (Δt V_cell); R_f = R_tar + R_gas; I_pf = R_f v_p into S
+            const double r_tar = releases->tar[i] * release_scale;
+            const double r_gas = releases->gas[i] * release_scale;
+            const Vec3 rv = (r_tar + r_gas) * p.v[i];
+            for (std::size_t j = 0; j < 8; ++j) {
+                const std::ptrdiff_t c = k[j];
+                const double a = W[j] * r_tar, b = W[j] * r_gas;
+                rt[c] += a;
+                rg[c] += b;
+                rm[c] += a + b;
+                sc[0][c] += W[j] * rv.x;
+                sc[1][c] += W[j] * rv.y;
+                sc[2][c] += W[j] * rv.z;
+            }
+        }
         if (es) {
             const double q = sphere_volume(p.radius[i]) * inv_cell;
             for (std::size_t j = 0; j < 8; ++j) es[k[j]] += W[j] * q;
@@ -342,17 +388,21 @@ void ParticleGasCoupling::deposit_exchange(particles::ParticleStore& p,
     grid::reverse_sum(k_cell);
     grid::exchange(k_cell);
     for (auto& f : s_cell) grid::reverse_sum(f), grid::exchange(f);
+    if (releases)
+        for (grid::Field* f : {releases->mass, releases->tar_source, releases->gas_source})
+            grid::reverse_sum(*f), grid::exchange(*f);
 
     // each cell gives half of its value to each of its two faces along d (a boundary face gets
-    // half of its one cell), so Σ faces = Σ cells. Only faces next to a cell with K > 0 (own or
-    // ghost: S = Σ K v is 0 where K is) can be non-zero: the others keep the fill's 0, and the
-    // loop covers the box of those cells (a rank's block may reach far above its bed)
+    // half of its one cell), so Σ faces = Σ cells. Only faces next to a cell with K > 0 or a
+    // release (own or ghost: S = Σ K v + Σ R v is 0 where both are) can be non-zero: the others
+    // keep the fill's 0, and the loop covers the box of those cells (a rank's block may reach far
+    // above its bed)
     const auto& g = m_layout.geometry();
     grid::CellBox scan = m_layout.owned_cells();
     for (std::size_t d = 0; d < 3; ++d) scan.lo[d] -= 1, scan.hi[d] += 1;
     grid::CellBox busy{scan.hi, scan.lo}; // empty: lo > hi
     grid::Field::for_each(scan, [&](int i, int j, int k) {
-        if (k_cell(i, j, k) == 0.0) return;
+        if (k_cell(i, j, k) == 0.0 && (!releases || (*releases->mass)(i, j, k) == 0.0)) return;
         const Index3 c{i, j, k};
         for (std::size_t d = 0; d < 3; ++d) {
             busy.lo[d] = std::min(busy.lo[d], c[d]);

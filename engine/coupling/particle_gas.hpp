@@ -29,6 +29,19 @@
 
 namespace pyrobed::coupling {
 
+/// The mass the particles released over one fluid step (pyrolysis tar and gas) and where its
+/// sources go (cells of the coupling's layout, zeroed first; owned and ghost entries valid on
+/// return): R_k = Σ_i W m_k,i / (Δt_f V_cell) (kg/m³/s) for k = tar, gas, and R_f = Σ_k R_k.
+struct MassReleases {
+    std::span<const double> tar, gas; ///< kg released by each owned particle over the step
+    double dt = 0.0;                  ///< the fluid step Δt_f, s
+    grid::Field* mass = nullptr;      ///< R_f
+    grid::Field *tar_source = nullptr, *gas_source = nullptr; ///< R_tar, R_gas
+    /// heat: the enthalpy of the released gas at T_p relative to the cell, Σ R_k c_p,k (T_p −
+    /// T_f) W/m³, goes with the convection exchange into its heat density (exchange_heat())
+    double tar_heat_capacity = 0.0, gas_heat_capacity = 0.0; ///< J/kg/K
+};
+
 class ParticleGasCoupling {
 public:
     /// substeps: DEM sub-steps per fluid step (the gas receives their average); viscosity: μ_f
@@ -58,8 +71,12 @@ public:
     /// are split half to each of the cell's two faces, so Σ faces = Σ cells = Σ particles.
     /// With eps_s, also deposit_solid_fraction() into it in the same pass over the stencils
     /// (the same sums in the same order).
+    /// With releases: the sources of MassReleases in the same pass, and the momentum of the
+    /// released mass at the particle velocity, Σ W R v_p, added to S (the interphase term
+    /// I_pf: the gas sees F = K u − S); Σ cells R V Δt = Σ particles released to round-off.
     void deposit_exchange(particles::ParticleStore& p, std::array<grid::Field, 3>& K_face,
-                          std::array<grid::Field, 3>& S_face, grid::Field* eps_s = nullptr);
+                          std::array<grid::Field, 3>& S_face, grid::Field* eps_s = nullptr,
+                          const MassReleases* releases = nullptr);
 
     /// Convection over one fluid step (convection.hpp), on the stencils of map(): each owned
     /// particle's heat_convection = Σ_c h A W_c (T_c − T_p) (W) from the cell temperatures
@@ -67,10 +84,13 @@ public:
     /// gas of uniform temperature (gas_temperature = nullptr: a bath, heat_density unused);
     /// heat_density (cells, zeroed first; owned and ghost entries valid on return) gets
     /// −Σ h A W_c (T_c − T_p) / V_cell (W/m³) over all ranks' particles; conductance_sum[i] += h A.
+    /// With releases (and a gas temperature field): heat_density also gets the released gas's
+    /// enthalpy relative to the cell, Σ W (m_tar c_p,tar + m_gas c_p,gas)(T_p − T_c)/(Δt V_cell).
     void exchange_heat(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
                        const GasHeatProperties& gas, const grid::Field* gas_temperature,
                        double uniform_temperature, grid::Field* heat_density,
-                       std::vector<double>& conductance_sum) const;
+                       std::vector<double>& conductance_sum,
+                       const MassReleases* releases = nullptr) const;
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the
     /// momentum the gas receives when F = K_face u − S_face is evaluated with the velocities

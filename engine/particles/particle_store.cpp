@@ -40,6 +40,15 @@ const FieldEntry* ParticleStore::field(const std::string& name) const {
     return nullptr;
 }
 
+void ParticleStore::set_ghost_mode(const std::string& name, GhostMode mode) {
+    for (auto& f : m_fields)
+        if (f.info.name == name) {
+            f.info.ghost = mode;
+            return;
+        }
+    field_error("set_ghost_mode: no field '" + name + "'");
+}
+
 void ParticleStore::resize(std::size_t n) {
     for (auto& f : m_fields) std::visit([n](auto* vec) { vec->resize(n); }, f.data);
     if (m_owned > n) m_owned = n;

@@ -85,6 +85,10 @@ public:
     /// The handle of a declared field of type T; InternalError if absent or of another type.
     template <class T> FieldId<T> id_of(const std::string& name) const;
     bool has(const std::string& name) const { return field(name) != nullptr; }
+    /// Change when a declared field (a core one too) goes to ghosts, e.g. radius and mass
+    /// every step in a scene whose particles shrink (both ranks of a cross-rank pair then see
+    /// the same size). Call before ghosts are built; InternalError for an unknown name.
+    void set_ghost_mode(const std::string& name, GhostMode mode);
 
     const std::vector<FieldEntry>& fields() const { return m_fields; }
     const FieldEntry* field(const std::string& name) const;

@@ -8,5 +8,5 @@ add_library(pyrobed_simulation
   gas_phase.cpp)
 add_library(pyrobed::simulation ALIAS pyrobed_simulation)
 target_link_libraries(pyrobed_simulation PUBLIC pyrobed::contact pyrobed::decomposition
-  pyrobed::fluid pyrobed::coupling pyrobed::thermal
+  pyrobed::fluid pyrobed::coupling pyrobed::thermal pyrobed::chemistry
   PRIVATE pyrobed_warnings)

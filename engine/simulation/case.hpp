@@ -2,6 +2,8 @@
 // Case: the whole validated case file as plain structs. Built by read_case() (case_schema.hpp);
 // every module receives only its own section.
 #include "base/vec3.hpp"
+#include "chemistry/kinetics.hpp"
+#include "chemistry/shrinkage.hpp"
 #include "contact/contact_params.hpp"
 #include "decomposition/decomposition_params.hpp"
 #include "fluid/gas_params.hpp"
@@ -11,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +76,23 @@ struct GasCase {
     std::vector<double> mass_inlet_ramp_s;
 };
 
+/// [chemistry]: pyrolysis of the particles of one material (PHYSICS.md §3.5-3.6;
+/// docs/chemistry.md). No physics defaults: the case sets every constant.
+struct ChemistryCase {
+    bool enabled = false;
+    std::string reactive_material; // a [[materials]] name
+    int material = -1;             // its index
+    chemistry::KineticParams kinetics{};
+    /// [chemistry.tar_cracking]: k4 of the gas phase (for fluid::GasParams::tar_cracking)
+    std::optional<chemistry::Arrhenius> tar_cracking;
+    /// [chemistry.shrinkage]: a preset (pattern 1..4, 0 = explicit) and its values
+    int shrinkage_preset = 0;
+    chemistry::ShrinkagePattern shrinkage{};
+    /// c_p of the released tar and gas (J/kg/K): their enthalpy at T_p relative to the cell's
+    /// temperature, R c_p,k (T_p - T_f), goes to the gas energy (thermal gas only; else 0)
+    double tar_heat_capacity = 0.0, gas_heat_capacity = 0.0;
+};
+
 struct Case {
     std::string file;          // path of the case file as given
     std::string resolved_toml; // the case after --set overrides, as TOML text
@@ -86,6 +106,7 @@ struct Case {
     decomposition::ParallelParams parallel;
     GasCase gas;
     thermal::HeatParams heat;
+    ChemistryCase chemistry;
     OutputParams output;
     CheckpointParams checkpoint;
     AnalysisParams analysis;

@@ -322,6 +322,70 @@ config::Schema build_schema() {
                            "conductivity of the wall material (fixed walls)")
                  .when("walls", fixed_walls));
 
+    // ---- [chemistry]: pyrolysis of one material (PHYSICS.md §3.5-3.6; docs/chemistry.md)
+    auto& chem = s.add_section("chemistry",
+                               "Pyrolysis of the particles of one material: the competitive "
+                               "scheme cellulose -k1-> active, active -k2-> tar, active -k3-> Y "
+                               "char + (1 - Y) gas, and Di Blasi's shrinkage (PHYSICS.md "
+                               "§3.5-3.6; docs/chemistry.md). No physics defaults: the case "
+                               "sets every constant. Needs heat.model = \"particles\".",
+                               SectionKind::table, Presence::optional);
+    chem.add(Key::enumeration("model", {"none", "pyrolysis"},
+                              "none: no reactions; pyrolysis: the particles of "
+                              "reactive_material react at their temperature")
+                 .with_default("\"none\""));
+    const std::vector<std::string> pyro = {"pyrolysis"};
+    const std::string with_pyro = "chemistry.model = \"pyrolysis\"";
+    chem.add(Key::string("reactive_material", "the [[materials]] name whose particles react "
+                                              "(they start as pure cellulose)")
+                 .when("model", pyro));
+    chem.add(Key::floating("char_yield", "-", "[0, 1]",
+                           "Y: char per mass of active cellulose converted by k3 (paper: 0.35)")
+                 .when("model", pyro));
+    chem.add(Key::floating("tar_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                           "c_p of the released tar: its enthalpy at T_p relative to the cell "
+                           "goes to the gas energy (PHYSICS.md §2: 2500)")
+                 .when("model", pyro)
+                 .required_when("chemistry.model = \"pyrolysis\" with gas.model = \"thermal\""));
+    chem.add(Key::floating("gas_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                           "c_p of the released permanent gas (PHYSICS.md §2: 1100)")
+                 .when("model", pyro)
+                 .required_when("chemistry.model = \"pyrolysis\" with gas.model = \"thermal\""));
+    const auto reaction = [&](const char* name, const std::string& doc) {
+        auto& r = s.add_section(std::string("chemistry.") + name, doc, SectionKind::table,
+                                Presence::optional);
+        r.add(Key::floating("pre_exponential_per_s", "1/s", "(0, inf)",
+                            "A of k = A exp(-E/(R T)), R = 8.314 J/mol/K")
+                  .required_when(with_pyro));
+        r.add(Key::floating("activation_energy_j_mol", "J/mol", "[0, inf)", "E")
+                  .required_when(with_pyro));
+        r.add(Key::floating("enthalpy_j_kg", "J/kg", "(-inf, inf)",
+                            "ΔH per kg of reactant converted, > 0 endothermic")
+                  .required_when(with_pyro));
+    };
+    reaction("primary", "k1: cellulose -> active (paper: 2.8e19 1/s, 242.4e3 J/mol, 0 J/kg).");
+    reaction("tar", "k2: active -> tar (paper: 3.28e14 1/s, 196.5e3 J/mol, 255e3 J/kg).");
+    reaction("char_gas", "k3: active -> Y char + (1 - Y) gas (paper: 1.3e10 1/s, 150.5e3 J/mol, "
+                         "-20e3 J/kg).");
+    reaction("tar_cracking", "k4: tar -> gas in the gas phase (paper: 4.28e6 1/s, 108e3 J/mol, "
+                             "-42e3 J/kg); optional, read into the case for the gas phase.");
+    auto& shr = s.add_section("chemistry.shrinkage",
+                              "Di Blasi's volume law (PHYSICS.md §3.6): either pattern = 1..4 "
+                              "(the paper's presets) or all five values alpha, beta, gamma, "
+                              "solid_fraction, pore_fraction (solid + pore = 1).",
+                              SectionKind::table, Presence::optional);
+    shr.add(Key::integer("pattern", "[1, 4]",
+                         "1 constant size, 2 strong shrinkage, 3 medium, 4 constant density")
+                .required_when(with_pyro + ", unless the five values are given"));
+    for (const auto& [name, doc] : std::vector<std::pair<const char*, const char*>>{
+             {"alpha", "α: char solid volume per unit wood solid volume and mass fraction"},
+             {"beta", "β: fraction of the initial pores kept as the wood converts"},
+             {"gamma", "γ: fraction of the vanished solid volume that becomes pore"},
+             {"solid_fraction", "V_w0/V_0: initial solid volume fraction"},
+             {"pore_fraction", "V_gi/V_0: initial pore volume fraction"}})
+        shr.add(Key::floating(name, "-", "[0, 1]", doc)
+                    .required_when(with_pyro + ", unless pattern is given"));
+
     auto& output = s.add_section("output", "Output.", SectionKind::table, Presence::optional);
     output.add(Key::integer("thermo_every", "[1, 1e15]", "steps between thermo lines")
                    .with_default("1000"));
@@ -684,6 +748,7 @@ private:
 
         gas(c);
         heat(c);
+        chemistry(c);
 
         const toml::table& ck = sub_table(root_, "checkpoint");
         c.checkpoint.every_steps = config::get_int(ck, "every_steps");
@@ -804,6 +869,102 @@ private:
                   "heat.every_steps = " + std::to_string(h.every_steps) +
                       " must divide the DEM steps per fluid step or be a multiple of them (" +
                       std::to_string(c.gas.substeps) + " = gas.dt_s / time.dt_s)");
+    }
+
+    void chemistry(Case& c) {
+        const toml::table& t = sub_table(root_, "chemistry");
+        auto& ch = c.chemistry;
+        ch.enabled = config::get_string(t, "model") == "pyrolysis";
+        const char* subs[] = {"primary", "tar", "char_gas", "tar_cracking", "shrinkage"};
+        if (!ch.enabled) {
+            for (const char* n : subs)
+                if (const toml::node* v = t.get(n); v && v->is_table() && !v->as_table()->empty())
+                    error(*v, std::string("[chemistry.") + n +
+                                  "] has no effect: chemistry.model = \"none\"; remove it or "
+                                  "set chemistry.model = \"pyrolysis\"");
+            return;
+        }
+        const std::string why = "chemistry.model = \"pyrolysis\"";
+        ch.reactive_material = config::get_string(t, "reactive_material");
+        if (!known_material(ch.reactive_material)) {
+            error(*t.get("reactive_material"),
+                  "chemistry.reactive_material = \"" + ch.reactive_material +
+                      "\" is not a material in [[materials]]" +
+                      config::did_you_mean(ch.reactive_material, material_names_));
+        } else {
+            ch.material = static_cast<int>(
+                std::find(material_names_.begin(), material_names_.end(), ch.reactive_material) -
+                material_names_.begin());
+        }
+        if (!c.heat.enabled)
+            error(*t.get("model"),
+                  "chemistry.model = \"pyrolysis\" needs heat.model = \"particles\": the "
+                  "rates depend on the particle temperature and the reaction heat changes it");
+        ch.kinetics.char_yield = config::get_float(t, "char_yield");
+        const auto reaction = [&](const char* name,
+                                  bool required) -> std::optional<chemistry::Arrhenius> {
+            const toml::table& r = sub_table(t, name);
+            if (!required && r.empty()) return std::nullopt;
+            const std::string path = std::string("chemistry.") + name;
+            chemistry::Arrhenius a{};
+            a.pre_exponential_per_s =
+                required_by_heat(r, path, "pre_exponential_per_s", "1/s", "(0, inf)", why);
+            a.activation_energy_j_per_mol =
+                required_by_heat(r, path, "activation_energy_j_mol", "J/mol", "[0, inf)", why);
+            a.enthalpy_j_per_kg =
+                required_by_heat(r, path, "enthalpy_j_kg", "J/kg", "(-inf, inf)", why);
+            return a;
+        };
+        ch.kinetics.primary = reaction("primary", true).value_or(chemistry::Arrhenius{});
+        ch.kinetics.tar = reaction("tar", true).value_or(chemistry::Arrhenius{});
+        ch.kinetics.char_gas = reaction("char_gas", true).value_or(chemistry::Arrhenius{});
+        ch.tar_cracking = reaction("tar_cracking", false);
+
+        const toml::table& s = sub_table(t, "shrinkage");
+        const char* values[] = {"alpha", "beta", "gamma", "solid_fraction", "pore_fraction"};
+        int given = 0;
+        for (const char* k : values) given += s.get(k) ? 1 : 0;
+        if (const toml::node* pat = s.get("pattern")) {
+            if (given > 0)
+                error(*pat, "chemistry.shrinkage.pattern = " + config::format_value(*pat) +
+                                " and explicit shrinkage values are both given: choose the "
+                                "preset or the five values alpha, beta, gamma, solid_fraction, "
+                                "pore_fraction");
+            ch.shrinkage_preset = static_cast<int>(config::get_int(s, "pattern"));
+            ch.shrinkage = chemistry::shrinkage_pattern(ch.shrinkage_preset);
+        } else if (given == 0) {
+            error(s.empty() ? t : s,
+                  "missing [chemistry.shrinkage]: pattern = 1..4 (1 constant size, 2 strong "
+                  "shrinkage, 3 medium, 4 constant density) or the five values alpha, beta, "
+                  "gamma, solid_fraction, pore_fraction in [0, 1], for " +
+                      why);
+        } else {
+            const std::string path = "chemistry.shrinkage";
+            auto& p = ch.shrinkage;
+            p.alpha = required_by_heat(s, path, "alpha", "-", "[0, 1]", why);
+            p.beta = required_by_heat(s, path, "beta", "-", "[0, 1]", why);
+            p.gamma = required_by_heat(s, path, "gamma", "-", "[0, 1]", why);
+            p.solid_fraction = required_by_heat(s, path, "solid_fraction", "-", "[0, 1]", why);
+            p.pore_fraction = required_by_heat(s, path, "pore_fraction", "-", "[0, 1]", why);
+            if (given == 5 && !(std::abs(p.solid_fraction + p.pore_fraction - 1.0) <= 1e-12))
+                error(*s.get("pore_fraction"),
+                      "chemistry.shrinkage.solid_fraction + pore_fraction = " +
+                          num(p.solid_fraction + p.pore_fraction) +
+                          ": the two are fractions of the initial volume and must sum to 1");
+        }
+        if (c.gas.enabled && c.gas.params.thermal()) {
+            ch.tar_heat_capacity =
+                required_by_heat(t, "chemistry", "tar_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                                 why + " with gas.model = \"thermal\"");
+            ch.gas_heat_capacity =
+                required_by_heat(t, "chemistry", "gas_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                                 why + " with gas.model = \"thermal\"");
+        } else {
+            if (const toml::node* v = t.get("tar_heat_capacity_j_kg_k"))
+                ch.tar_heat_capacity = *v->value<double>();
+            if (const toml::node* v = t.get("gas_heat_capacity_j_kg_k"))
+                ch.gas_heat_capacity = *v->value<double>();
+        }
     }
 
     void gas(Case& c) {

@@ -29,7 +29,7 @@ bool same_blocks(const grid::Layout& a, const grid::Layout& b) {
 
 GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
                    const decomposition::Decomposition& dec, const SceneFields& fields,
-                   bool convection)
+                   bool convection, const ChemistryCase* chemistry)
     : m_layout(grid::balanced_layout(geometry, dec.periodic(), dec.comm(), 2))
     , m_coupling_layout(geometry, dec, 2)
     , m_shared(same_blocks(m_layout, m_coupling_layout))
@@ -61,7 +61,48 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
             m_t_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
         }
     }
+    if (chemistry && chemistry->enabled && fields.chemistry) {
+        m_chem_fields = fields.chemistry;
+        m_tar_cp = chemistry->tar_heat_capacity;
+        m_gas_cp = chemistry->gas_heat_capacity;
+        m_r_c = grid::Field(m_coupling_layout, grid::Stagger::cell);
+        m_species_c.emplace_back(m_coupling_layout, grid::Stagger::cell);
+        m_species_c.emplace_back(m_coupling_layout, grid::Stagger::cell);
+        if (!m_shared) {
+            m_r_gas = grid::Field(m_layout, grid::Stagger::cell);
+            m_species_gas.emplace_back(m_layout, grid::Stagger::cell);
+            m_species_gas.emplace_back(m_layout, grid::Stagger::cell);
+        }
+    }
     apply_ramps();
+}
+
+std::optional<coupling::MassReleases> GasPhase::releases(const particles::ParticleStore& p) {
+    if (!m_chem_fields) return std::nullopt;
+    coupling::MassReleases r;
+    const auto& tar = p[m_chem_fields->tar_released];
+    const auto& gas = p[m_chem_fields->gas_released];
+    r.tar = std::span<const double>(tar.data(), p.n_owned());
+    r.gas = std::span<const double>(gas.data(), p.n_owned());
+    r.dt = m_solver.params().dt;
+    r.mass = &m_r_c;
+    r.tar_source = &m_species_c[0];
+    r.gas_source = &m_species_c[1];
+    r.tar_heat_capacity = m_tar_cp;
+    r.gas_heat_capacity = m_gas_cp;
+    return r;
+}
+
+fluid::CouplingInputs GasPhase::coupling_inputs() const {
+    fluid::CouplingInputs in;
+    in.drag_coefficient = m_shared ? &m_k : &m_k_gas;
+    in.drag_source = m_shared ? &m_s : &m_s_gas;
+    if (m_q_c.size() > 0) in.heat_source = m_shared ? &m_q_c : &m_q_gas;
+    if (m_chem_fields) {
+        in.mass_source = m_shared ? &m_r_c : &m_r_gas;
+        in.species_source = m_shared ? &m_species_c : &m_species_gas;
+    }
+    return in;
 }
 
 void GasPhase::exchange_heat(particles::ParticleStore& p) {
@@ -74,7 +115,9 @@ void GasPhase::exchange_heat(particles::ParticleStore& p) {
     }
     // the gas has not changed since the last sample(), which copied T_f to the particles' blocks
     const grid::Field* T = m_shared ? &m_state.temperature : &m_t_c;
-    m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, T, 0.0, &m_q_c, m_conductance);
+    const auto rel = releases(p);
+    m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, T, 0.0, &m_q_c, m_conductance,
+                             rel ? &*rel : nullptr);
 }
 
 void GasPhase::apply_ramps() {
@@ -138,6 +181,9 @@ void GasPhase::agree_failures() const {
 
 void GasPhase::to_gas_blocks() {
     if (m_shared) return;
+    if (m_chem_fields)
+        grid::redistribute({&m_r_c, &m_species_c[0], &m_species_c[1]},
+                           {&m_r_gas, &m_species_gas[0], &m_species_gas[1]});
     if (m_q_c.size() > 0)
         grid::redistribute(
             {&m_eps_f_c, &m_k[0], &m_k[1], &m_k[2], &m_s[0], &m_s[1], &m_s[2], &m_q_c},
@@ -213,7 +259,18 @@ void GasPhase::receive_particles(particles::ParticleStore& p) {
     // stencils at the new positions; ε_s and the averages of the sub-steps just done in one
     // pass over them; ε_f
     m_coupling.map(p);
-    m_coupling.deposit_exchange(p, m_k, m_s, &m_eps_s);
+    const auto rel = releases(p);
+    m_coupling.deposit_exchange(p, m_k, m_s, &m_eps_s, rel ? &*rel : nullptr);
+    if (rel) {
+        // what the gas receives: Σ over the owned cells of R V Δt_f (after the reverse sum)
+        const double v_dt = m_coupling_layout.geometry().cell_volume() * rel->dt;
+        m_release_received = {};
+        grid::Field::for_each(m_coupling_layout.owned_cells(), [&](int i, int j, int k) {
+            m_release_received[0] += m_r_c(i, j, k) * v_dt;
+            m_release_received[1] += m_species_c[0](i, j, k) * v_dt;
+            m_release_received[2] += m_species_c[1](i, j, k) * v_dt;
+        });
+    }
     if (m_heat_fields) exchange_heat(p);
     if (m_inject_gas_fraction >= 0) [[unlikely]]
         inject_overfilled_cell();
@@ -223,11 +280,7 @@ void GasPhase::receive_particles(particles::ParticleStore& p) {
 }
 
 void GasPhase::predict() {
-    fluid::CouplingInputs in;
-    in.drag_coefficient = m_shared ? &m_k : &m_k_gas;
-    in.drag_source = m_shared ? &m_s : &m_s_gas;
-    if (m_q_c.size() > 0) in.heat_source = m_shared ? &m_q_c : &m_q_gas;
-    m_solver.predict(m_state, in);
+    m_solver.predict(m_state, coupling_inputs());
 }
 
 fluid::PressureSolveResult GasPhase::project() {
@@ -242,7 +295,7 @@ fluid::PressureSolveResult GasPhase::project() {
 }
 
 fluid::GasStepReport GasPhase::correct() {
-    return m_solver.correct(m_state, {});
+    return m_solver.correct(m_state, coupling_inputs());
 }
 
 void GasPhase::sample(particles::ParticleStore& p) {

@@ -20,9 +20,12 @@ class GasPhase {
 public:
     /// The cut planes of dec must lie on cell faces (grid::make_decomposition). convection:
     /// the particles exchange heat with the gas (heat.convection; fields.thermal present).
+    /// chemistry (a reactive scene, fields.chemistry present): the particles' releases of the
+    /// fluid step (chemistry::ParticleFields tar_released, gas_released) become the gas's mass,
+    /// species, momentum and heat sources at each deposit (receive_particles()).
     GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
              const decomposition::Decomposition& dec, const SceneFields& fields,
-             bool convection = false);
+             bool convection = false, const ChemistryCase* chemistry = nullptr);
 
     /// Initial ε_f from the particles and the gas at rest (hydrostatic pressure is found by the
     /// first steps); samples the gas at the particles.
@@ -74,6 +77,13 @@ public:
     /// Pressure difference between the bottom and the top cell layers along axis d, each
     /// averaged over its cells (Pa; the bed pressure drop for d = z). Collective.
     double pressure_drop(int d = 2) const;
+    /// Reactive scenes: this rank's Σ over its owned cells of R_f V Δt_f of the last deposit
+    /// (kg; the mass the gas receives from the particles over the fluid step), and of R_tar V
+    /// Δt_f, R_gas V Δt_f. Zeros otherwise.
+    std::array<double, 3> released_mass_received() const { return m_release_received; }
+    /// The sources of the last deposit (reactive scenes), on the coupling's layout.
+    const grid::Field& mass_source() const { return m_r_c; }
+
     /// This rank's Σ drag on owned particles averaged over the last fluid step's sub-steps (N).
     Vec3 mean_drag() const { return m_coupling.mean_drag(); }
 
@@ -101,6 +111,10 @@ private:
     void exchange_heat(particles::ParticleStore& p);
     /// Inlet velocities of the ramps at the gas time of the next step.
     void apply_ramps();
+    /// The interphase terms of this fluid step on the gas solver's blocks.
+    fluid::CouplingInputs coupling_inputs() const;
+    /// The releases of the owned particles for deposit_exchange() and exchange_heat().
+    std::optional<coupling::MassReleases> releases(const particles::ParticleStore& p);
 
     grid::Layout m_layout;          // the gas solver's blocks
     grid::Layout m_coupling_layout; // the particles' blocks
@@ -121,6 +135,13 @@ private:
     // heat exchange with a thermal gas: the particles' heat (W/m³) on the particles' blocks and
     // (not shared) on the gas blocks; T_f copied to the particles' blocks for sampling
     grid::Field m_q_c, m_q_gas, m_t_c;
+    // reactive scenes: R_f, R_tar, R_gas on the particles' blocks and (not shared) on the gas
+    // blocks; the species sources as the solver takes them ([0] tar, [1] gas)
+    std::optional<chemistry::ParticleFields> m_chem_fields;
+    double m_tar_cp = 0.0, m_gas_cp = 0.0;
+    grid::Field m_r_c, m_r_gas;
+    std::vector<grid::Field> m_species_c, m_species_gas;
+    std::array<double, 3> m_release_received{};
     int m_substeps = 1;
     GasCase m_case;
     std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1

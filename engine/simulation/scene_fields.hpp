@@ -1,8 +1,11 @@
 #pragma once
 // The per-particle fields of a scene: the particle core's (ParticleStore) plus those each module
-// of the scene declares in the store's registry (coupling with a gas phase, thermal with heat).
+// of the scene declares in the store's registry (coupling with a gas phase, thermal with heat,
+// chemistry with pyrolysis: its particles change mass and size, so a reactive scene sends the
+// core fields radius and mass to the ghosts every step).
 // Every rank, simulation or analysis, can call declare_scene_fields() on a store of its own to
 // learn the scene's fields (the analysis records and VTK columns follow from it).
+#include "chemistry/particle_fields.hpp"
 #include "coupling/particle_fields.hpp"
 #include "particles/particle_store.hpp"
 #include "simulation/case.hpp"
@@ -13,8 +16,9 @@
 namespace pyrobed::simulation {
 
 struct SceneFields {
-    std::optional<coupling::ParticleFields> coupling; // scenes with a gas phase
-    std::optional<thermal::ParticleFields> thermal;   // scenes with heat transfer
+    std::optional<coupling::ParticleFields> coupling;   // scenes with a gas phase
+    std::optional<thermal::ParticleFields> thermal;     // scenes with heat transfer
+    std::optional<chemistry::ParticleFields> chemistry; // reactive scenes ([chemistry])
 };
 
 SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c);

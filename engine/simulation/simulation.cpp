@@ -55,6 +55,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
         for (const auto& tm : c.heat.materials)
             m_inv_heat_capacity.push_back(1.0 / tm.heat_capacity);
     }
+    if (c.chemistry.enabled) set_up_reactions();
     build_tasks();
 }
 
@@ -96,6 +97,12 @@ void Simulation::build_tasks() {
     });
     // after the DEM step, at their own cadences (the step count is the new one)
     const auto& heat = m_case.heat;
+    // pyrolysis: before the deposit that hands its releases to the gas (reaction_every())
+    if (m_case.chemistry.enabled)
+        add("reactions", Cadence::every_n_steps, reaction_every(),
+            m_case.gas.enabled ? "every fluid step (" + std::to_string(reaction_every()) + " steps)"
+                               : "every " + std::to_string(reaction_every()) + " steps",
+            "chemistry", timer("reactions"), [this] { reaction_step(); });
     const bool conduction =
         heat.enabled && (heat.contact != thermal::ContactConduction::none || heat.pfp);
     if (conduction) {
@@ -129,6 +136,46 @@ void Simulation::build_tasks() {
 
 std::string Simulation::task_table() const {
     return describe_tasks(m_tasks, m_timers.names());
+}
+
+// ---------------------------------------------------------------- reactions
+
+void Simulation::set_up_reactions() {
+    const auto& ch = m_case.chemistry;
+    m_reaction.material = ch.material;
+    m_reaction.kinetics = ch.kinetics;
+    m_reaction.heat_capacity =
+        m_case.heat.materials.at(static_cast<std::size_t>(ch.material)).heat_capacity;
+    m_reaction.shrinkage = ch.shrinkage;
+}
+
+std::int64_t Simulation::reaction_every() const {
+    // with a gas: every fluid step, the cadence at which the releases go to the gas and the
+    // convective heat reaches T_p; without: every conduction step (heat.every_steps), the
+    // cadence at which T_p changes. The exact step is exact at constant T_p at any Δt, so the
+    // only error is T_p held over the step (docs/chemistry.md, "In the engine").
+    return m_case.gas.enabled ? m_case.gas.substeps : m_case.heat.every_steps;
+}
+
+double Simulation::reaction_dt() const {
+    return static_cast<double>(reaction_every()) * m_dt;
+}
+
+void Simulation::reaction_step() {
+    const auto t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
+                                    m_reaction, reaction_dt());
+    m_reaction_sums.tar += t.tar;
+    m_reaction_sums.gas += t.gas;
+    m_reaction_sums.char_gain += t.char_gain;
+    m_reaction_sums.solid_loss += t.solid_loss;
+    m_reaction_sums.heat_j += t.heat_j;
+    m_reaction_sums.particles = t.particles;
+}
+
+void Simulation::init_new_particle(std::size_t i) {
+    if (m_fields.chemistry)
+        chemistry::init_new_particle(m_p, *m_fields.chemistry, i,
+                                     m_p.material[i] == m_case.chemistry.material);
 }
 
 // ---------------------------------------------------------------- set-up
@@ -204,6 +251,7 @@ void Simulation::insert_particles() {
             if (m_fields.thermal)
                 m_p[m_fields.thermal->temperature].back() =
                     m_case.heat.insert_temperature_k[static_cast<std::size_t>(q.region)];
+            init_new_particle(m_p.n_owned() - 1);
         }
 }
 
@@ -220,9 +268,9 @@ void Simulation::setup() {
     task(m_timers.id("neighbor"), [&] { rebuild(); });
     if (m_case.gas.enabled) {
         const auto& dom = m_case.domain;
-        m_gas = std::make_unique<GasPhase>(m_case.gas,
-                                           grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells},
-                                           m_dec, m_fields, m_case.heat.convection);
+        m_gas = std::make_unique<GasPhase>(
+            m_case.gas, grid::GridGeometry{dom.lo_m, dom.hi_m, m_case.gas.cells}, m_dec, m_fields,
+            m_case.heat.convection, &m_case.chemistry);
         m_gas->start(m_p);
     }
     compute_forces();
@@ -362,9 +410,9 @@ void Simulation::rebuild() {
                 std::string gas;
                 if (m_gas) {
                     const double t0 = MPI_Wtime();
-                    auto moved =
-                        std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(), m_dec,
-                                                   m_fields, m_case.heat.convection);
+                    auto moved = std::make_unique<GasPhase>(m_case.gas, m_gas->layout().geometry(),
+                                                            m_dec, m_fields, m_case.heat.convection,
+                                                            &m_case.chemistry);
                     moved->take_state(*m_gas);
                     m_gas = std::move(moved);
                     gas = " (gas grid moved, " + fmt_g(MPI_Wtime() - t0, 3) + " s)";
@@ -518,8 +566,8 @@ void Simulation::resume(const ResumeState& r) {
     }
     // the gas state itself comes from the checkpoint's gas section (GasPhase::restart)
     if (m_case.gas.enabled)
-        m_gas =
-            std::make_unique<GasPhase>(m_case.gas, geom, m_dec, m_fields, m_case.heat.convection);
+        m_gas = std::make_unique<GasPhase>(m_case.gas, geom, m_dec, m_fields,
+                                           m_case.heat.convection, &m_case.chemistry);
     check_health();
 }
 

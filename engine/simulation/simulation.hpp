@@ -3,6 +3,7 @@
 // The step (step()) is the pipeline of ARCHITECTURE.md §3, one timed task per line; a DEM-only
 // scene has only DEM tasks. Later issues add gas, heat and chemistry tasks to the same list.
 #include "base/timer.hpp"
+#include "chemistry/reactions.hpp"
 #include "contact/contact_forces.hpp"
 #include "decomposition/decomposition.hpp"
 #include "decomposition/particle_comm.hpp"
@@ -127,6 +128,18 @@ public:
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
     void check_health();
 
+    /// Initialise the module fields of owned particle i just added to particles() (its core
+    /// fields and temperature set): the chemistry fields (pure cellulose for the reactive
+    /// material, d0, M_w0). Insertion calls it; so must every other source of new particles.
+    void init_new_particle(std::size_t i);
+    /// Reactive scenes: this rank's sums over the reaction steps since set-up or resume (not
+    /// checkpointed) of the tar and gas released, char formed, solid mass lost and reaction
+    /// heat (kg, J); `particles`: the reactive particles of the last step.
+    const chemistry::ReactionTotals& reaction_sums() const { return m_reaction_sums; }
+    /// DEM steps per reaction step (the fluid step with a gas, heat.every_steps without).
+    std::int64_t reaction_every() const;
+    double reaction_dt() const;
+
 private:
     template <class F> void task(int id, F&& f) {
         ScopedTimer t(m_timers, id);
@@ -156,6 +169,9 @@ private:
     /// next kick_drift, which fuses it into its pass over the particles).
     void complete_kick() const;
     void check_time_step() const;
+    /// The reaction step of the reactive material's owned particles (chemistry::react()).
+    void reaction_step();
+    void set_up_reactions();
 
     const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;
@@ -179,7 +195,9 @@ private:
     std::vector<double> m_inv_heat_capacity; // 1/c_p per material
     std::vector<double> m_conductance_sum;   // scratch: Σ conductances per owned particle
     thermal::TemperatureStep m_conduction_step, m_convection_step;
-    double m_extra_range = 0; // beyond r_i + r_j: the PFP lens (list and ghost range)
+    double m_extra_range = 0;             // beyond r_i + r_j: the PFP lens (list and ghost range)
+    chemistry::ReactionParams m_reaction; // reactive scenes
+    chemistry::ReactionTotals m_reaction_sums;
     fluid::GasStepReport m_gas_report;
     Thermo m_last_thermo;
 
