@@ -5,3 +5,4 @@ target_link_libraries(test_reacting PRIVATE pyrobed::simulation Catch2::Catch2 p
 add_test(NAME reacting_verification COMMAND test_reacting "[verification],[unit]")
 set_tests_properties(reacting_verification PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
 pyrobed_mpi_tests(reacting test_reacting "[mpi]")
+target_compile_definitions(test_reacting PRIVATE PYROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -262,7 +262,7 @@ testing::Scene release_scene(long steps, int pattern, bool thermal_gas) {
                 "\nspacing_m = 0.001\ntemperature_k = 773.0\n";
     s.extra = std::string("[stability]\nallow_low_tc_ratio = true\n") + "[gas]\nmodel = \"" +
               (thermal_gas ? "thermal" : "isothermal") +
-              "\"\ncells = [4, 4, 8]\ndt_s = 1e-4\n"
+              "\"\ncells = [6, 6, 12]\ndt_s = 1e-4\n"
               "viscosity_pa_s = 3.58e-5\nmolar_mass_kg_kmol = 28.013\ntemperature_k = 773.0\n"
               "pressure_pa = 101325.0\ndrag = \"gidaspow\"\n"
               "heat_capacity_j_kg_k = 1121.0\nconductivity_w_m_k = 0.0565\n"
@@ -323,6 +323,60 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
                  << "released per fluid step " << worst << ", continuity residual "
                  << sim.last_gas_step().continuity_residual);
     }
+}
+
+TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE solution",
+          "[verification]") {
+    // The engine's reaction and convection kernels in the order of the step (reactions, then
+    // the convective exchange at the new T_p, then T_p += Δt q / (m c_p)), for one particle of
+    // the paper's cellulose (0.4 mm, 600 kg/m³, 300 K) alone in N2 at 773 K (ε_f = 1, at rest:
+    // Nu = 2), shrinking with pattern 4, over 3 s in fluid steps of 1e-4 s. The convection
+    // kernel alone, not a gas scene: a resting particle's own release blows gas past it, and
+    // Gunn's Re^0.2 makes even Re = 1e-3 a 16 % change of Nu, so a gas scene's reference
+    // would need the engine's slip. The reference (single_particle_ode.py, scipy Radau at
+    // rtol 1e-10) integrates the same equations as one ODE system; the engine's explicit heat
+    // step and T_p held over each kinetic step are first order in Δt: with |dT/dt| up to
+    // ~1e3 K/s and rates changing by E/(R T²) ≈ 5 %/K, the expected deviation is ~1e-4 of
+    // T_f - T0; the bound 1e-3 (the issue's) on T and on the conversion catches a wrong heat
+    // capacity, heat sign or area (each > 1e-2).
+    particles::ParticleStore p;
+    const auto tf = thermal::ParticleFields::declare(p);
+    const auto cf = chemistry::ParticleFields::declare(p);
+    const double m0 = rho_c * pi / 6 * d0 * d0 * d0;
+    p.add(1, 0, d0 / 2, m0, {0, 0, 0}, {});
+    p[tf.temperature][0] = 300.0;
+    chemistry::init_new_particle(p, cf, 0, true);
+    chemistry::ReactionParams rp;
+    rp.material = 0;
+    rp.kinetics = {{A1, E1, H1}, {A2, E2, H2}, {A3, E3, H3}, Y};
+    rp.heat_capacity = cp_c;
+    rp.shrinkage = chemistry::shrinkage_pattern(4);
+    const coupling::GasHeatProperties gas{3.58e-5, 1121.0, 0.0565};
+    const double dt = 1e-4, t_end = 3.0, T_f = 773.0;
+    const std::vector<double> inv_c{1.0 / cp_c};
+    std::vector<double> g(1);
+    const std::string csv = "single_particle_" + std::to_string(world_rank()) + ".csv";
+    {
+        std::ofstream out(csv);
+        out << "t,T,cellulose,active,char\n";
+        out.precision(17);
+        const long n = std::lround(t_end / dt);
+        for (long k = 1; k <= n; ++k) {
+            chemistry::react(p, cf, p[tf.temperature], rp, dt);
+            const double hA = coupling::gas_particle_conductance(1.0, 0.44, {}, 2 * p.radius[0],
+                                                                 gas, gas.prandtl_cbrt());
+            p[tf.heat_convection][0] = hA * (T_f - p[tf.temperature][0]);
+            g[0] = hA;
+            thermal::advance_temperature(p, p[tf.temperature], {&p[tf.heat_convection]}, inv_c, g,
+                                         dt);
+            if (k % 20 == 0)
+                out << k * dt << "," << p[tf.temperature][0] << "," << p[cf.cellulose][0] / m0
+                    << "," << p[cf.active][0] / m0 << "," << p[cf.char_mass][0] / m0 << "\n";
+        }
+    }
+    REQUIRE(p.radius[0] < 0.3 * d0); // pattern 4 shrank it (final d/d0 ≈ 0.26)
+    const std::string cmd = "/usr/bin/python3 " PYROBED_TEST_DIR "/single_particle_ode.py " + csv;
+    CHECK(std::system(cmd.c_str()) == 0);
 }
 
 TEST_CASE("bad [chemistry] input gives clear errors", "[unit]") {
