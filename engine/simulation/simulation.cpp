@@ -468,7 +468,8 @@ void Simulation::build_lists(const contact::HistoryTable& table) {
               m_p.x_at_build.begin());
     m_need_rebuild = false;
     // the same kernel variant on every rank, so both ranks of a cross-rank pair agree bitwise
-    int uniform = particles::uniform_particles(m_p) ? 1 : 0;
+    // (never in a reactive scene: masses and radii change between list builds)
+    int uniform = !m_fields.chemistry && particles::uniform_particles(m_p) ? 1 : 0;
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &uniform, 1, MPI_INT, MPI_LAND, m_comm);
     m_uniform = uniform != 0;
 }

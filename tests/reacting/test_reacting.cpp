@@ -5,8 +5,12 @@
 // the case file's errors.
 #include "support/scene.hpp"
 
+#include "checkpoint/rotation.hpp"
 #include "chemistry/reactions.hpp"
 #include "coupling/convection.hpp"
+#include "service/checkpoints.hpp"
+#include "service/gas_state_section.hpp"
+#include "service/simulation_state.hpp"
 #include "simulation/simulation.hpp"
 #include "thermal/temperature.hpp"
 
@@ -15,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
@@ -377,6 +382,61 @@ TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE so
     REQUIRE(p.radius[0] < 0.3 * d0); // pattern 4 shrank it (final d/d0 ≈ 0.26)
     const std::string cmd = "/usr/bin/python3 " PYROBED_TEST_DIR "/single_particle_ode.py " + csv;
     CHECK(std::system(cmd.c_str()) == 0);
+}
+
+TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
+    // The chemistry fields (masses, d0, M_w0, rates) are checkpointed; the releases are
+    // recomputed by the next reaction step before any deposit reads them. A checkpoint after 5
+    // fluid steps, resumed on the same rank count, must reproduce the uninterrupted run bit for
+    // bit (positions, velocities, masses, radii, temperatures) 7 fluid steps later.
+    namespace fs = std::filesystem;
+    const auto c = testing::make_case(release_scene(120, 4, true));
+    const fs::path dir = fs::absolute("ckpt_reacting_np" + std::to_string(testing::world_size()));
+    if (world_rank() == 0) {
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    const char* fields[] = {"cellulose_mass", "active_mass", "char_mass",
+                            "radius",         "mass",        "temperature"};
+    simulation::Simulation whole(c, MPI_COMM_WORLD);
+    whole.setup();
+    for (int k = 0; k < 120; ++k) whole.step();
+    const auto ref = whole.gather();
+    std::vector<std::vector<double>> ref_fields;
+    for (const char* f : fields) ref_fields.push_back(whole.gather_field(f));
+    {
+        simulation::Simulation first(c, MPI_COMM_WORLD);
+        first.setup();
+        for (int k = 0; k < 50; ++k) first.step();
+        service::StateRegistry reg;
+        reg.add(service::simulation_section(first, MPI_COMM_WORLD));
+        reg.add(service::gas_section(first));
+        service::write_checkpoint(dir, first.step_count(), first.time(), reg, c.resolved_toml, 3,
+                                  MPI_COMM_WORLD);
+    }
+    const auto found = checkpoint::find_newest_valid(dir, MPI_COMM_WORLD);
+    REQUIRE(found.found);
+    simulation::Simulation second(c, MPI_COMM_WORLD);
+    service::StateRegistry reg;
+    reg.add(service::simulation_section(second, MPI_COMM_WORLD));
+    reg.add(service::gas_section(second));
+    service::read_checkpoint(found.found->path, reg, MPI_COMM_WORLD);
+    REQUIRE(second.step_count() == 50);
+    for (int k = 0; k < 70; ++k) second.step();
+    const auto got = second.gather();
+    std::vector<std::vector<double>> got_fields;
+    for (const char* f : fields) got_fields.push_back(second.gather_field(f));
+    if (world_rank() == 0) {
+        REQUIRE(got.id == ref.id);
+        CHECK(testing::max_rel(ref.x, got.x) == 0.0);
+        CHECK(testing::max_rel(ref.v, got.v) == 0.0);
+        for (std::size_t q = 0; q < ref_fields.size(); ++q) {
+            INFO(fields[q]);
+            CHECK(got_fields[q] == ref_fields[q]);
+        }
+        CHECK(ref_fields[0][0] < ref_fields[4][0]); // it reacted
+    }
 }
 
 TEST_CASE("bad [chemistry] input gives clear errors", "[unit]") {
