@@ -1,5 +1,6 @@
 #include "simulation/case_check.hpp"
 
+#include "chemistry/kinetics.hpp"
 #include "contact/walls.hpp"
 #include "coupling/dpvm.hpp"
 #include "decomposition/load_balance.hpp"
@@ -94,6 +95,33 @@ void check_heat(const Case& c, std::ostream& out) {
     out << line;
 }
 
+void check_chemistry(const Case& c, std::ostream& out) {
+    const auto& ch = c.chemistry;
+    char line[256];
+    const double every =
+        c.gas.enabled ? c.gas.params.dt : static_cast<double>(c.heat.every_steps) * c.time.dt_s;
+    out << "\npyrolysis of " << ch.reactive_material << " (docs/chemistry.md)\n";
+    std::snprintf(line, sizeof line, "  reaction step %.4g s (%s), char yield %.3g\n", every,
+                  c.gas.enabled ? "every fluid step" : "every conduction step",
+                  ch.kinetics.char_yield);
+    out << line;
+    for (const double T : {673.0, 773.0}) {
+        const auto k = chemistry::rates(T, ch.kinetics);
+        std::snprintf(line, sizeof line,
+                      "  at %.0f K: k1 = %.4g, k2 = %.4g, k3 = %.4g 1/s (k1 x step = %.3g)\n", T,
+                      k.k1, k.k2, k.k3, k.k1 * every);
+        out << line;
+    }
+    const auto& sp = ch.shrinkage;
+    std::snprintf(
+        line, sizeof line,
+        "  shrinkage %s: alpha %.3g, beta %.3g, gamma %.3g, V_w0/V_0 %.3g, V_gi/V_0 %.3g\n",
+        ch.shrinkage_preset > 0 ? ("pattern " + std::to_string(ch.shrinkage_preset)).c_str()
+                                : "explicit",
+        sp.alpha, sp.beta, sp.gamma, sp.solid_fraction, sp.pore_fraction);
+    out << line;
+}
+
 } // namespace
 
 int check_case(const Case& c, int ranks, std::ostream& out) {
@@ -150,6 +178,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
 
     if (c.gas.enabled && !ps.empty() && check_gas(c, 2 * rmax, out) != 0) status = 2;
     if (c.heat.enabled) check_heat(c, out);
+    if (c.chemistry.enabled) check_chemistry(c, out);
 
     // decomposition
     const double range = 2 * rmax + c.neighbor.skin_m;

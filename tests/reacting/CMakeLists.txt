@@ -7,3 +7,21 @@ add_test(NAME reacting_verification COMMAND test_reacting "[verification],[unit]
 set_tests_properties(reacting_verification PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
 pyrobed_mpi_tests(reacting test_reacting "[mpi]")
 target_compile_definitions(test_reacting PRIVATE PYROBED_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# The small reactive case through the command line: check (the pyrolysis summary), and a short
+# run with an analysis rank (records and VTK carry the chemistry fields) that resumes.
+set(PYROBED_REACTING_CASE ${PROJECT_SOURCE_DIR}/cases/reacting/hot_cellulose.toml)
+add_test(NAME cli_check_reacting COMMAND pyrobed check ${PYROBED_REACTING_CASE})
+set_tests_properties(cli_check_reacting PROPERTIES
+  PASS_REGULAR_EXPRESSION "pyrolysis of cellulose.*at 773 K: k1 = 1166, k2 = 17.26, k3 = 0.8784 1/s.*shrinkage pattern 4")
+add_test(NAME cli_run_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+  run ${PYROBED_REACTING_CASE} --overwrite --set time.steps=300 --set checkpoint.every_steps=300
+  --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting)
+set_tests_properties(cli_run_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_SETUP reacting_run
+  PASS_REGULAR_EXPRESSION "reactions .*output: .*runs/reacting")
+add_test(NAME cli_resume_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 2 $<TARGET_FILE:pyrobed>
+  resume ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting --set time.steps=400)
+set_tests_properties(cli_resume_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_REQUIRED reacting_run
+  PASS_REGULAR_EXPRESSION "resume: from .*checkpoint_000000000300.h5.*       400 ")
