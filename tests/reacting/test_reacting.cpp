@@ -8,6 +8,9 @@
 #include "checkpoint/rotation.hpp"
 #include "chemistry/reactions.hpp"
 #include "coupling/convection.hpp"
+#include "coupling/deposition.hpp"
+#include "coupling/particle_gas.hpp"
+#include "grid/layout.hpp"
 #include "service/checkpoints.hpp"
 #include "service/gas_state_section.hpp"
 #include "service/simulation_state.hpp"
@@ -382,6 +385,111 @@ TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE so
     REQUIRE(p.radius[0] < 0.3 * d0); // pattern 4 shrank it (final d/d0 ≈ 0.26)
     const std::string cmd = "/usr/bin/python3 " PYROBED_TEST_DIR "/single_particle_ode.py " + csv;
     CHECK(std::system(cmd.c_str()) == 0);
+}
+
+TEST_CASE("the releases carry their momentum and enthalpy to the gas, on any rank count", "[mpi]") {
+    // The coupling alone (coupling/particle_gas.hpp): 3000 particles with random velocities,
+    // temperatures and releases on a 10 x 4 x 12 grid (periodic in x), a gas temperature that
+    // varies by cell. Momentum: Σ over the owned faces of S V_cell (no drag sums: S is the
+    // releases' momentum alone) = Σ_i (m_tar + m_gas) v_i / Δt. Enthalpy: Σ over the owned
+    // cells of Q V = −Σ_i q_conv,i (the convection, checked by the heat tests) + Σ_i Σ_c W_c
+    // (m_tar c_tar + m_gas c_gas)(T_i − T_c)/Δt, the latter from the DPVM stencils written
+    // out (DpvmMapper::stencil). Round-off: 1e-12 of the sum of the absolute terms.
+    const grid::GridGeometry g{{0, 0, 0}, {0.010, 0.004, 0.012}, {10, 4, 12}};
+    const std::array<bool, 3> periodic{true, false, false};
+    auto dec = grid::make_decomposition(g, periodic, 0.0006, MPI_COMM_WORLD);
+    const auto u01 = [](std::uint64_t id, std::uint64_t k) {
+        std::uint64_t z = id * 0x9E3779B97F4A7C15ull + k * 0xBF58476D1CE4E5B9ull + 1;
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        z ^= z >> 31;
+        return static_cast<double>(z >> 11) * 0x1.0p-53;
+    };
+    const int N = 3000;
+    std::vector<Vec3> xs(N);
+    for (std::uint64_t i = 0; i < N; ++i)
+        xs[i] = {g.hi.x * u01(i, 0), 0.00025 + 0.0035 * u01(i, 1), 0.00025 + 0.0115 * u01(i, 2)};
+    if (testing::world_size() > 1)
+        dec.set_cuts(dec.plan(dec.histogram(xs, xs.size(), false), {0, 0, 0}));
+    const grid::Layout layout(g, dec, 2);
+    particles::ParticleStore p;
+    const auto cf = coupling::ParticleFields::declare(p);
+    const auto tf = thermal::ParticleFields::declare(p);
+    std::vector<double> tar, gasm;
+    for (std::uint64_t i = 0; i < N; ++i) {
+        if (dec.owner(xs[i]) != dec.rank()) continue;
+        p.add(i + 1, 0, 0.00025, 1e-7, xs[i], {u01(i, 3) - 0.5, u01(i, 4) - 0.5, u01(i, 5) - 0.5});
+        p[tf.temperature].back() = 600 + 300 * u01(i, 6);
+        tar.push_back(1e-10 * u01(i, 7));
+        gasm.push_back(1e-11 * u01(i, 8));
+    }
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        p[cf.gas_volume_fraction][i] = 0.9;
+        p[cf.gas_density][i] = 0.44;
+    }
+    coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name("gidaspow"), 1, 3.58e-5,
+                                      cf);
+    cpl.map(p);
+    const double dt = 1e-5, ct = 2500, cg = 1100;
+    grid::Field rm(layout, grid::Stagger::cell), rt(layout, grid::Stagger::cell),
+        rg(layout, grid::Stagger::cell), T(layout, grid::Stagger::cell),
+        Q(layout, grid::Stagger::cell);
+    coupling::MassReleases rel{tar, gasm, dt, &rm, &rt, &rg, ct, cg};
+    std::array<grid::Field, 3> kf{grid::Field(layout, grid::Stagger::face_x),
+                                  grid::Field(layout, grid::Stagger::face_y),
+                                  grid::Field(layout, grid::Stagger::face_z)},
+        sf{grid::Field(layout, grid::Stagger::face_x), grid::Field(layout, grid::Stagger::face_y),
+           grid::Field(layout, grid::Stagger::face_z)};
+    cpl.deposit_exchange(p, kf, sf, nullptr, &rel);
+    // momentum: Σ faces S V = Σ_i R_i v_i
+    for (int d = 0; d < 3; ++d) {
+        double gas = 0, part = 0, scale = 0;
+        const auto ud = static_cast<std::size_t>(d);
+        grid::Field::for_each(
+            sf[ud].owned(), [&](int i, int j, int k) { gas += sf[ud](i, j, k) * g.cell_volume(); });
+        for (std::size_t i = 0; i < p.n_owned(); ++i) {
+            part += (tar[i] + gasm[i]) / dt * p.v[i][d];
+            scale += (tar[i] + gasm[i]) / dt * std::abs(p.v[i][d]);
+        }
+        double v[3] = {gas, part, scale};
+        MPI_Allreduce(MPI_IN_PLACE, v, 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+        INFO("axis " << d);
+        CHECK(std::abs(v[0] - v[1]) <= 1e-12 * v[2]);
+        CHECK(v[2] > 0);
+    }
+    // enthalpy: a gas temperature per cell (ghosts included: the stencils read them)
+    grid::Field::for_each(T.allocated(), [&](int i, int j, int k) {
+        T(i, j, k) = 500 + 10 * (((i % 10) + 10) % 10) + 20 * j + 5 * k; // periodic in x
+    });
+    const coupling::GasHeatProperties gp{3.58e-5, 1121.0, 0.0565};
+    std::vector<double> cond(p.n_owned());
+    cpl.exchange_heat(p, tf, gp, &T, 0.0, &Q, cond, &rel);
+    const coupling::DpvmMapper mapper(g, periodic);
+    double want = 0, scale = 0, got = 0, conv = 0;
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        const auto st = mapper.stencil(p.x[i], p.radius[i]);
+        const double mcp = (tar[i] * ct + gasm[i] * cg) / dt;
+        for (int k = 0; k < st.count; ++k) {
+            const auto c = st.cell[static_cast<std::size_t>(k)];
+            const double w = st.weight[static_cast<std::size_t>(k)];
+            // the cell's temperature from the formula (periodic x wraps)
+            const int cx = ((c[0] % g.n[0]) + g.n[0]) % g.n[0];
+            const double tc = 500 + 10 * cx + 20 * c[1] + 5 * c[2];
+            const double term = w * mcp * (p[tf.temperature][i] - tc);
+            want += term;
+            scale += std::abs(term);
+        }
+        conv += p[tf.heat_convection][i]; // the particles' convective heat (gas gets −Σ)
+    }
+    grid::Field::for_each(Q.owned(),
+                          [&](int i, int j, int k) { got += Q(i, j, k) * g.cell_volume(); });
+    double v[4] = {got, want, scale, conv};
+    MPI_Allreduce(MPI_IN_PLACE, v, 4, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    CHECK(v[2] > 0);
+    CHECK(std::abs(v[0] - (v[1] - v[3])) <= 1e-12 * (v[2] + std::abs(v[3])));
+    if (world_rank() == 0)
+        WARN("release enthalpy to the gas " << v[1] << " W, convection to the gas " << -v[3]
+                                            << " W, Σ Q V = " << v[0] << " W");
 }
 
 TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
