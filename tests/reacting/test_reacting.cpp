@@ -492,6 +492,44 @@ TEST_CASE("the releases carry their momentum and enthalpy to the gas, on any ran
                                             << " W, Σ Q V = " << v[0] << " W");
 }
 
+TEST_CASE("a reactive gas scene gives the same particles on 1 and on P ranks", "[mpi]") {
+    // The release scene (thermal gas, pattern 4) for 20 fluid steps on all ranks and on rank 0
+    // alone: the particle sums and the reactions are rank-local and per particle; the ranks
+    // differ only through the gas (the pressure solver's tolerance and the order of the
+    // reverse sums), which reaches T_p by convection and the masses through T_p. Measured:
+    // bitwise equal at 2 and 4 ranks, 1.6e-14 (char) at 3; bound 1e-10 (the checkpoint tests'
+    // bound for another rank count).
+    const auto c = testing::make_case(release_scene(200, 4, true));
+    const char* fields[] = {"cellulose_mass", "active_mass", "char_mass", "radius", "temperature"};
+    std::vector<std::vector<double>> all;
+    {
+        simulation::Simulation sim(c, MPI_COMM_WORLD);
+        sim.setup();
+        for (int k = 0; k < 200; ++k) sim.step();
+        for (const char* f : fields) all.push_back(sim.gather_field(f));
+    }
+    MPI_Comm solo = MPI_COMM_NULL;
+    MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &solo);
+    if (solo == MPI_COMM_NULL) return;
+    simulation::Simulation one(c, solo);
+    one.setup();
+    for (int k = 0; k < 200; ++k) one.step();
+    double worst[5] = {0, 0, 0, 0, 0};
+    for (std::size_t q = 0; q < 5; ++q) {
+        const auto v = one.gather_field(fields[q]);
+        REQUIRE(v.size() == all[q].size());
+        double scale = 0;
+        for (double x : v) scale = std::max(scale, std::abs(x));
+        for (std::size_t i = 0; i < v.size(); ++i)
+            worst[q] = std::max(worst[q], std::abs(v[i] - all[q][i]) / scale);
+    }
+    MPI_Comm_free(&solo);
+    WARN(testing::world_size() << " ranks against 1: largest difference / largest value: cellulose "
+                               << worst[0] << ", active " << worst[1] << ", char " << worst[2]
+                               << ", radius " << worst[3] << ", temperature " << worst[4]);
+    for (double w : worst) CHECK(w < 1e-10);
+}
+
 TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
     // The chemistry fields (masses, d0, M_w0, rates) are checkpointed; the releases are
     // recomputed by the next reaction step before any deposit reads them. A checkpoint after 5
