@@ -309,7 +309,6 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
             MPI_Allreduce(MPI_IN_PLACE, v, 6, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
             const double released = v[0] - released_prev;
             released_prev = v[0];
-            (void)v;
             REQUIRE(released > 0);
             worst = std::max(worst, std::abs(v[3] - released) / released);
             total += v[3];
@@ -329,7 +328,8 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
                  << " gas, " << testing::world_size() << " ranks: released " << total / m0
                  << " of the solid mass in " << sim.time() << " s, worst |received - released| / "
                  << "released per fluid step " << worst << ", continuity residual "
-                 << sim.last_gas_step().continuity_residual);
+                 << sim.last_gas_step().continuity_residual
+                 << (sim.gas()->shares_blocks() ? ", shared blocks" : ", gas blocks differ"));
     }
 }
 
