@@ -585,6 +585,46 @@ TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
     }
 }
 
+TEST_CASE("only the reactive material reacts; a new particle starts as pure cellulose", "[unit]") {
+    particles::ParticleStore p;
+    const auto tf = thermal::ParticleFields::declare(p);
+    const auto cf = chemistry::ParticleFields::declare(p);
+    const double m0 = rho_c * pi / 6 * d0 * d0 * d0, m_sand = 2e-7;
+    p.add(1, 0, d0 / 2, m0, {0, 0, 0}, {});
+    p.add(2, 1, 2.6e-4, m_sand, {1e-3, 0, 0}, {});
+    for (std::size_t i = 0; i < 2; ++i) {
+        p[tf.temperature][i] = 773.0;
+        chemistry::init_new_particle(p, cf, i, p.material[i] == 0);
+    }
+    CHECK(p[cf.cellulose][0] == m0);
+    CHECK(p[cf.initial_wood_mass][0] == m0);
+    CHECK(p[cf.initial_diameter][0] == d0);
+    CHECK(p[cf.cellulose][1] == 0.0);
+    CHECK(p[cf.initial_wood_mass][1] == 0.0);
+    chemistry::ReactionParams rp;
+    rp.material = 0;
+    rp.kinetics = {{A1, E1, H1}, {A2, E2, H2}, {A3, E3, H3}, Y};
+    rp.heat_capacity = cp_c;
+    rp.shrinkage = chemistry::shrinkage_pattern(2);
+    const auto t = chemistry::react(p, cf, p[tf.temperature], rp, 0.01);
+    CHECK(t.particles == 1);
+    CHECK(p.mass[0] < m0);
+    CHECK(p.radius[0] < d0 / 2);
+    CHECK(p.inv_mass[0] == 1.0 / p.mass[0]);
+    CHECK(p.inv_inertia[0] == 1.0 / (0.4 * p.mass[0] * p.radius[0] * p.radius[0]));
+    CHECK(p[tf.temperature][0] < 773.0); // endothermic
+    CHECK(t.tar + t.gas == Approx(m0 - p.mass[0]).epsilon(1e-14));
+    // the sand: untouched
+    CHECK(p.mass[1] == m_sand);
+    CHECK(p.radius[1] == 2.6e-4);
+    CHECK(p[tf.temperature][1] == 773.0);
+    CHECK(p[cf.tar_released][1] == 0.0);
+    // a bad state names the particle
+    p[tf.temperature][0] = -1.0;
+    CHECK_THROWS_WITH(chemistry::react(p, cf, p[tf.temperature], rp, 0.01),
+                      Catch::Contains("particle 1:") && Catch::Contains("temperature"));
+}
+
 TEST_CASE("bad [chemistry] input gives clear errors", "[unit]") {
     const auto scene = [](const std::string& chem, bool heat = true) {
         testing::Scene s = kinetics_scene({773.0}, 1, true, 10);
