@@ -530,6 +530,61 @@ TEST_CASE("a reactive gas scene gives the same particles on 1 and on P ranks", "
     for (double w : worst) CHECK(w < 1e-10);
 }
 
+TEST_CASE("a shrinking dense bed gives the same particles on 1 and on P ranks", "[mpi]") {
+    // testing::mixing_scene (a sheared frictional bed, periodic in x, contacts across the rank
+    // boundaries) of reactive grains at 900 K shrinking with pattern 4, a reaction step every
+    // DEM step: over 300 steps (0.15 ms) a grain loses ~14 % of its mass and ~5 % of its
+    // radius. The pair forces read the ghosts' radius and mass, so ghosts that kept their
+    // values of the last list build would make the two ranks of a cross-rank pair disagree
+    // (and the P-rank run differ from the 1-rank run by far more than round-off; measured
+    // with the ghost mode left at_build: 8e-4 in x, 0.18 in v). Bound: 1e-10 relative, the mixing
+    // bed's rank-invariance bound (tests/mpi).
+    testing::Scene s = testing::mixing_scene(300);
+    s.material = cellulose_thermal();
+    const auto at = s.inserts.find("velocity = ");
+    s.inserts.insert(at, "temperature_k = 900.0\n");
+    s.extra += "[heat]\nmodel = \"particles\"\nconvection = false\ncontact_conduction = \"none\"\n"
+               "pfp_conduction = \"none\"\nevery_steps = 1\nwalls = \"adiabatic\"\n" +
+               chemistry_toml(4, true);
+    const auto c = testing::make_case(s);
+    std::vector<double> r_all;
+    simulation::GatheredState g_all;
+    {
+        simulation::Simulation sim(c, MPI_COMM_WORLD);
+        sim.setup();
+        for (int k = 0; k < 300; ++k) sim.step();
+        g_all = sim.gather();
+        r_all = sim.gather_field("radius");
+        const auto m = sim.gather_field("mass");
+        if (world_rank() == 0) {
+            const double m0 = 2500 * pi / 6 * 1e-9;
+            CHECK(m[0] < 0.9 * m0); // it reacted
+            CHECK(r_all[0] < 0.97 * 0.5e-3);
+            WARN("shrinking bed: particle 1 at " << m[0] / m0 << " of its mass, "
+                                                 << r_all[0] / 0.5e-3 << " of its radius");
+        }
+    }
+    MPI_Comm solo = MPI_COMM_NULL;
+    MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &solo);
+    if (solo == MPI_COMM_NULL) return;
+    simulation::Simulation one(c, solo);
+    one.setup();
+    for (int k = 0; k < 300; ++k) one.step();
+    const auto g1 = one.gather();
+    const auto r1 = one.gather_field("radius");
+    MPI_Comm_free(&solo);
+    REQUIRE(g1.id == g_all.id);
+    const double ex = testing::max_rel(g_all.x, g1.x), ev = testing::max_rel(g_all.v, g1.v);
+    double er = 0;
+    for (std::size_t i = 0; i < r1.size(); ++i)
+        er = std::max(er, std::abs(r1[i] - r_all[i]) / r1[i]);
+    WARN("shrinking bed, " << testing::world_size() << " ranks against 1: x " << ex << ", v " << ev
+                           << ", radius " << er);
+    CHECK(ex < 1e-10);
+    CHECK(ev < 1e-10);
+    CHECK(er < 1e-10);
+}
+
 TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
     // The chemistry fields (masses, d0, M_w0, rates) are checkpointed; the releases are
     // recomputed by the next reaction step before any deposit reads them. A checkpoint after 5
