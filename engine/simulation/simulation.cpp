@@ -162,8 +162,22 @@ double Simulation::reaction_dt() const {
 }
 
 void Simulation::reaction_step() {
-    const auto t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
-                                    m_reaction, reaction_dt());
+    // a bad particle state (a non-finite T_p after an unstable heat step) is rank-local: it is
+    // recorded, this rank's reactions stop, and the next guard agrees it (check_health)
+    if (m_reaction_failure.failed()) [[unlikely]]
+        return;
+    chemistry::ReactionTotals t;
+    try {
+        t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
+                             m_reaction, reaction_dt());
+    } catch (const NumericalError& e) {
+        m_reaction_failure.record(std::string("reaction step at step ") + std::to_string(m_step) +
+                                  " (t = " + fmt_g(m_time, 6) + " s): " + e.what());
+        // nothing of this rank goes to the gas until the guard stops the run
+        for (auto* f : {&m_fields.chemistry->tar_released, &m_fields.chemistry->gas_released})
+            std::fill(m_p[*f].begin(), m_p[*f].end(), 0.0);
+        return;
+    }
     m_reaction_sums.tar += t.tar;
     m_reaction_sums.gas += t.gas;
     m_reaction_sums.char_gain += t.char_gain;
@@ -580,6 +594,7 @@ void Simulation::check_health() {
     // a rank-local problem of the coupling since the last fluid step comes first (the guards'
     // findings are usually its consequences); one agreement for both
     std::string problem = m_gas ? m_gas->pending_failure().message() : std::string();
+    if (problem.empty()) problem = m_reaction_failure.message();
     const auto& dom = m_case.domain;
     const std::string at =
         " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";

@@ -2,6 +2,7 @@
 // Simulation: owns the state of one run on the simulation communicator and advances it.
 // The step (step()) is the pipeline of ARCHITECTURE.md §3, one timed task per line; a DEM-only
 // scene has only DEM tasks. Later issues add gas, heat and chemistry tasks to the same list.
+#include "base/agreed_failure.hpp"
 #include "base/timer.hpp"
 #include "chemistry/reactions.hpp"
 #include "contact/contact_forces.hpp"
@@ -198,6 +199,7 @@ private:
     double m_extra_range = 0;             // beyond r_i + r_j: the PFP lens (list and ghost range)
     chemistry::ReactionParams m_reaction; // reactive scenes
     chemistry::ReactionTotals m_reaction_sums;
+    LocalFailure m_reaction_failure; // agreed by the next guard
     fluid::GasStepReport m_gas_report;
     Thermo m_last_thermo;
 

@@ -585,6 +585,33 @@ TEST_CASE("a shrinking dense bed gives the same particles on 1 and on P ranks", 
     CHECK(er < 1e-10);
 }
 
+TEST_CASE("a bad particle state in the reaction step stops every rank at the next guard", "[mpi]") {
+    // After the first fluid step, T_p = -1 K on one particle of the last rank: integrate()
+    // refuses it at the next reaction step (step 20) on that rank only; the problem is recorded,
+    // that rank releases nothing more, and the guard (stability.check_every = 100 steps) agrees
+    // it: every rank throws the same NumericalError (no rank waits alone in a collective).
+    // (Injected after the first fluid step: a gas at rest with no source at all is the pressure
+    // solver's degenerate case, a relative tolerance on ||b|| ~ 1e-12.)
+    const auto c = testing::make_case(release_scene(300, 1, false));
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    for (int k = 0; k < 15; ++k) sim.step();
+    auto& p = sim.particles();
+    const auto tf = thermal::ParticleFields::of(p);
+    if (world_rank() == testing::world_size() - 1 && p.n_owned() > 0)
+        p[tf.temperature][p.n_owned() - 1] = -1.0;
+    std::string message;
+    long steps = 15;
+    try {
+        for (; steps < 300; ++steps) sim.step();
+    } catch (const NumericalError& e) {
+        message = e.what();
+    }
+    CHECK(steps < 100);
+    CHECK_THAT(message, Catch::Contains("reaction step at step 20") &&
+                            Catch::Contains("the temperature must be finite and > 0 K"));
+}
+
 TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
     // The chemistry fields (masses, d0, M_w0, rates) are checkpointed; the releases are
     // recomputed by the next reaction step before any deposit reads them. A checkpoint after 5
