@@ -51,6 +51,15 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
             for (std::size_t b = 0; b < n; ++b) kn[a * n + b] = m_model.pair[a * n + b].kn;
         }
         m_conduction = thermal::make_conduction_model(c.heat, kn, kn_wall, gas_conductivity(c));
+        if (c.stability.min_tc_steps > 0) // the softened springs of light pairs
+            for (std::size_t a = 0; a < n; ++a) {
+                m_conduction.wall_mass_limit.push_back(m_model.wall[a].m_limit);
+                m_conduction.wall_stiffness_per_mass.push_back(m_model.wall[a].k_per_mass);
+                for (std::size_t b = 0; b < n; ++b) {
+                    m_conduction.mass_limit.push_back(m_model.pair[a * n + b].m_limit);
+                    m_conduction.stiffness_per_mass.push_back(m_model.pair[a * n + b].k_per_mass);
+                }
+            }
         for (const auto& w : m_walls)
             m_heat_walls.push_back({w.axis, w.position, w.side == 0 ? +1 : -1});
         for (const auto& tm : c.heat.materials)

@@ -38,12 +38,14 @@ namespace {
 
 /// Contact radius of a sphere of radius r pressed δ into a plane; corrected: the Hertzian
 /// overlap δ_0 = (k_n δ / K_H)^(2/3), K_H = 4/3 E* sqrt(r), of the same force.
-double wall_contact_radius(double r, double delta, const ConductionModel& m, int mat) {
+double wall_contact_radius(double r, double mass, double delta, const ConductionModel& m, int mat) {
     if (m.contact == ContactConduction::batchelor_obrien_corrected) {
         const double kh =
             4.0 / 3.0 * m.wall_youngs_star[static_cast<std::size_t>(mat)] * std::sqrt(r);
-        delta =
-            std::cbrt(std::pow(m.wall_stiffness[static_cast<std::size_t>(mat)] * delta / kh, 2.0));
+        const double kn =
+            ConductionModel::spring(m.wall_stiffness, m.wall_mass_limit, m.wall_stiffness_per_mass,
+                                    static_cast<std::size_t>(mat), mass);
+        delta = std::cbrt(std::pow(kn * delta / kh, 2.0));
     }
     delta = std::min(delta, r);
     return std::sqrt(delta * (2.0 * r - delta));
@@ -88,10 +90,13 @@ ConductionStats conduct(particles::ParticleStore& p, const particles::NeighborLi
             double h_contact = 0.0, g_pfp = 0.0;
             // touching: the centre distance of the real (Hertzian) spheres under the same
             // force when corrected, used by both mechanisms (as MFiX-DEM does)
-            const double lc = corrected && l < touch
-                                  ? soft_spring_distance(ri, rj, l, m.stiffness[mi * nm + mj],
-                                                         m.youngs_star[mi * nm + mj])
-                                  : l;
+            double lc = l;
+            if (corrected && l < touch) {
+                const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+                const double kn = ConductionModel::spring(
+                    m.stiffness, m.mass_limit, m.stiffness_per_mass, mi * nm + mj, m_eff);
+                lc = soft_spring_distance(ri, rj, l, kn, m.youngs_star[mi * nm + mj]);
+            }
             if (contact && l < touch) {
                 h_contact = contact_conductance(m.conductivity[mi], m.conductivity[mj],
                                                 contact_radius(ri, rj, lc));
@@ -118,7 +123,7 @@ ConductionStats conduct(particles::ParticleStore& p, const particles::NeighborLi
                 const double r = p.radius[i];
                 const double delta = r - w.inward * (p.x[i][w.axis] - w.position);
                 if (!(delta > 0.0)) continue;
-                const double rc = wall_contact_radius(r, delta, m, p.material[i]);
+                const double rc = wall_contact_radius(r, p.mass[i], delta, m, p.material[i]);
                 const auto mi = static_cast<std::size_t>(p.material[i]);
                 const double h = contact_conductance(m.conductivity[mi], m.wall_conductivity, rc);
                 f.heat_contact[i] += h * (m.wall_temperature_k - T[i]);

@@ -35,6 +35,16 @@ struct ConductionModel {
     std::vector<double> youngs_star;      // E* per pair, Pa
     std::vector<double> wall_stiffness;   // k_n of each material's wall law, N/m
     std::vector<double> wall_youngs_star; // E/(1 − ν²) per material (rigid wall), Pa
+    // the contact model's collision-time limit for light particles (docs/light-particles.md):
+    // a pair with m_eff below its limit has the spring k_n = K m_eff, and the corrected contact
+    // radius must come from that spring's force. Empty: no limit.
+    std::vector<double> mass_limit, stiffness_per_mass;           // per pair: kg, 1/s²
+    std::vector<double> wall_mass_limit, wall_stiffness_per_mass; // per material
+    /// The spring stiffness of a contact of pair (or wall) entry `ab` at effective mass m_eff.
+    static double spring(const std::vector<double>& kn, const std::vector<double>& limit,
+                         const std::vector<double>& per_mass, std::size_t ab, double m_eff) {
+        return !limit.empty() && m_eff < limit[ab] ? per_mass[ab] * m_eff : kn[ab];
+    }
     ContactConduction contact = ContactConduction::none;
     bool pfp = false;
     double lens_factor = 0.0, min_gap_m = 0.0;

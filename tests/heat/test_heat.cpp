@@ -98,6 +98,46 @@ TEST_CASE("two touching spheres in vacuum: the temperature difference decays at 
     }
 }
 
+TEST_CASE("softened light contacts conduct through the radius of their own spring's force",
+          "[verification]") {
+    // stability.min_tc_steps softens a light pair's spring to k = K m_eff
+    // (docs/light-particles.md); the corrected contact radius (PHYSICS.md §3.4, eq. 34-35) must
+    // use the force of that spring, K m_eff δ, not the law's k_n δ. Two char grains of pattern 4
+    // (d = 114 µm, 600 kg/m³) pressed 0.5 µm: the conductance against the radius written out
+    // here with the softened spring (round-off), and against the law's spring it must differ.
+    const double r = 57e-6, rho = 600, k = 0.07, kn = 1600, delta = 0.5e-6;
+    const double m = rho * 4.0 / 3.0 * pi * r * r * r, m_eff = m / 2;
+    const double K = 2.0e9; // 1/s²: a limit with K m_eff well below k_n
+    REQUIRE(K * m_eff < 0.1 * kn);
+    thermal::HeatParams heat;
+    heat.enabled = true;
+    heat.contact = thermal::ContactConduction::batchelor_obrien_corrected;
+    heat.materials = {{1100, k, 20e6, 0.3}};
+    auto cm = thermal::make_conduction_model(heat, {kn}, {kn}, 0.0);
+    const auto conductance = [&](const thermal::ConductionModel& model) {
+        TwoSpheres s(r, 2 * r - delta, m, 800.0, 700.0);
+        std::vector<double> g(2, 0.0);
+        REQUIRE(thermal::conduct(s.p, s.list, s.f, model, {}, g).contact_pairs == 1);
+        return s.p[s.f.heat_contact][0] / (700.0 - 800.0);
+    };
+    const auto written_out = [&](double spring) {
+        const double e_star = 20e6 / (2 * (1 - 0.09));
+        const double kh = 4.0 / 3.0 * e_star * std::sqrt(r / 2);
+        const double overlap = std::pow(spring * delta / kh, 2.0 / 3.0);
+        const double lc = 2 * r - overlap;
+        return 4 * k * k / (2 * k) * std::sqrt(r * r - lc * lc / 4);
+    };
+    const double h_law = conductance(cm);
+    CHECK(h_law == Approx(written_out(kn)).epsilon(1e-12));
+    cm.mass_limit = {2 * m_eff};
+    cm.stiffness_per_mass = {K};
+    cm.wall_mass_limit = {2 * m};
+    cm.wall_stiffness_per_mass = {K};
+    const double h_soft = conductance(cm);
+    CHECK(h_soft == Approx(written_out(K * m_eff)).epsilon(1e-12));
+    CHECK(h_soft < 0.5 * h_law); // the softer spring's force is smaller: a smaller contact
+}
+
 namespace {
 
 /// One particle at rest in the middle of a closed box of gas at rest (no gravity): an
