@@ -9,7 +9,8 @@ add_library(pyrobed_fluid
   gas_state.cpp
   gas_mixture.cpp
   gas_energy.cpp
+  species.cpp
   gas_solver.cpp)
 add_library(pyrobed::fluid ALIAS pyrobed_fluid)
 target_include_directories(pyrobed_fluid PRIVATE ${HYPRE_INCLUDE_DIR})
-target_link_libraries(pyrobed_fluid PUBLIC pyrobed::grid PRIVATE ${HYPRE_LIBRARY} pyrobed_warnings)
+target_link_libraries(pyrobed_fluid PUBLIC pyrobed::grid pyrobed::chemistry PRIVATE ${HYPRE_LIBRARY} pyrobed_warnings)

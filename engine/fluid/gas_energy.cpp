@@ -96,7 +96,7 @@ void GasEnergy::complete_ghosts(Field& T) const {
 }
 
 GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Field* mass_source,
-                                 double dt) {
+                                 double dt, const MixtureFields& mixture) {
     PYROBED_VERIFY(s.thermal(), "gas energy: the state has no temperature field");
     const auto& geom = m_layout.geometry();
     const auto& n = geom.n;
@@ -109,10 +109,16 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
     const Field& rho = s.rho_f_prev;
     const Field& eps = s.eps_f_prev;
     auto theta = [&](const Index3& c) { return T(c) - t_ref; };
+    // per-cell mixture (species): c_p and k of a face the mean of its two cells (on a domain
+    // face with a Dirichlet composition the entering gas's, the ghost being 2 Y_b − Y_c and the
+    // rules linear in Y); without species the constants (the mean of equal values is exact)
+    const Field* CP = mixture.heat_capacity;
+    const Field* KF = mixture.conductivity;
+    const Field* QR = mixture.reaction_heat;
 
     // sums of this rank: Q, boundary convection, boundary conduction, R-enthalpy, H before,
-    // H after, ΔH
-    std::array<double, 7> sum{};
+    // H after, ΔH, reaction heat
+    std::array<double, 8> sum{};
     Field::for_each(T.owned(), [&](int i, int j, int k3) {
         const Index3 c{i, j, k3};
         double mass_out = 0.0, conv_out = 0.0, cond_in = 0.0; // kg/s, W, W
@@ -136,9 +142,11 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
                     face_theta = face_value(m_scheme, flux, theta(sh(lc, d, -1)), theta(lc),
                                             theta(f), theta(sh(f, d, 1)));
                 }
-                const double conv = cp * flux * face_theta; // W along +d
+                const double cpf = CP ? 0.5 * ((*CP)(lc) + (*CP)(f)) : cp;
+                const double kf = KF ? 0.5 * ((*KF)(lc) + (*KF)(f)) : k;
+                const double conv = cpf * flux * face_theta; // W along +d
                 const double cond =
-                    k * ef * (theta(lc) - theta(f)) / h[ud(d)] * area[ud(d)]; // W, +d
+                    kf * ef * (theta(lc) - theta(f)) / h[ud(d)] * area[ud(d)]; // W, +d
                 if (side < 0) {
                     mass_out -= flux;
                     conv_out -= conv;
@@ -154,17 +162,21 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
                     sum[2] += into * cond;
                 }
             }
-        const double q = heat_source ? (*heat_source)(c) : 0.0;
+        const double qr = QR ? (*QR)(c) : 0.0; // reaction heat in the gas, W/m³
+        const double qp = heat_source ? (*heat_source)(c) : 0.0;
+        const double q = qp + qr;
         const double r = mass_source ? (*mass_source)(c) : 0.0;
+        const double cpc = CP ? (*CP)(c) : cp;
         const double m_n = eps(c) * rho(c) * vol; // kg
         const double m_hat = m_n - dt * mass_out; // kg
-        const double h_n = m_n * cp * theta(c);   // J
-        const double th_new = (h_n - dt * conv_out + dt * (cond_in + q * vol)) / (cp * m_hat);
+        const double h_n = m_n * cpc * theta(c);  // J
+        const double th_new = (h_n - dt * conv_out + dt * (cond_in + q * vol)) / (cpc * m_hat);
         const double m_tilde = m_hat + dt * r * vol;
-        const double h_new = m_tilde * cp * th_new;
+        const double h_new = m_tilde * cpc * th_new;
         m_next(c) = t_ref + th_new;
-        sum[0] += q * vol;
-        sum[3] += r * vol * cp * th_new;
+        sum[0] += qp * vol;
+        sum[7] += qr * vol;
+        sum[3] += r * vol * cpc * th_new;
         sum[4] += h_n;
         sum[5] += h_new;
         sum[6] += h_new - h_n;
@@ -182,12 +194,21 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
     b.enthalpy_before = sum[4];
     b.enthalpy_after = sum[5];
     b.enthalpy_change = sum[6];
+    b.reaction_heat = sum[7];
     return b;
 }
 
-double GasEnergy::enthalpy(const GasState& s) const {
+double GasEnergy::enthalpy(const GasState& s, const Field* heat_capacity) const {
     PYROBED_VERIFY(s.thermal(), "gas enthalpy: the state has no temperature field");
     double e = 0.0;
+    if (heat_capacity) {
+        Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+            e += s.eps_f(i, j, k) * s.rho_f(i, j, k) * (*heat_capacity)(i, j, k) *
+                 (s.temperature(i, j, k) - m_t_ref);
+        });
+        MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_DOUBLE, MPI_SUM, m_layout.comm());
+        return e * m_layout.geometry().cell_volume();
+    }
     Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
         e += s.eps_f(i, j, k) * s.rho_f(i, j, k) * (s.temperature(i, j, k) - m_t_ref);
     });

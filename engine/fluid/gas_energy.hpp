@@ -47,13 +47,23 @@ struct GasHeatBudget {
     double enthalpy_before = 0.0;      // Σ m^n V c_p (T^n − T_ref), J
     double enthalpy_after = 0.0;       // Σ m̃ c_p (T^{n+1} − T_ref), J
     double enthalpy_change = 0.0;      // Σ (m̃ c_p θ^{n+1} − m^n V c_p θ^n), cell by cell, J
+    double reaction_heat = 0.0;        // Σ −ΔH4 R_crack V, W (tar cracking in the gas)
 
     /// Total heat flow into the gas, W.
     double heat_in() const {
-        return heat_source + boundary_convection + boundary_conduction + mass_source_enthalpy;
+        return heat_source + boundary_convection + boundary_conduction + mass_source_enthalpy +
+               reaction_heat;
     }
     /// enthalpy_change − Δt heat_in(), J (round-off).
     double residual() const { return enthalpy_change - dt * heat_in(); }
+};
+
+/// Per-cell mixture and the gas-phase reaction heat (species, species.hpp); null members: the
+/// constant c_p, k of the carrier and no reaction heat.
+struct MixtureFields {
+    const grid::Field* heat_capacity = nullptr; // c_p, J/kg/K, cells (stored entries)
+    const grid::Field* conductivity = nullptr;  // k, W/m/K, cells (stored entries)
+    const grid::Field* reaction_heat = nullptr; // W/m³, cells (owned), added to Q_p
 };
 
 class GasEnergy {
@@ -69,11 +79,13 @@ public:
     /// from T^n to T^{n+1} with the fluxes of s.u and (ε_f ρ_f) of s.eps_f_prev, s.rho_f_prev,
     /// ghosts complete on return. heat_source Q_p (W/m³) and mass_source R_f (kg/m³/s): cell
     /// fields, owned entries read, null = 0. Collective (the budget's sums).
+    /// mixture: species (per-cell c_p, face k = mean of the two cells, the reaction heat).
     GasHeatBudget advance(GasState& s, const grid::Field* heat_source,
-                          const grid::Field* mass_source, double dt);
+                          const grid::Field* mass_source, double dt,
+                          const MixtureFields& mixture = {});
 
-    /// Σ ε_f ρ_f c_p (T − T_ref) V of the state, J. Collective.
-    double enthalpy(const GasState& s) const;
+    /// Σ ε_f ρ_f c_p (T − T_ref) V of the state, J (c_p per cell when given). Collective.
+    double enthalpy(const GasState& s, const grid::Field* heat_capacity = nullptr) const;
 
     /// The ideal-gas density at temperature T, p_thermo M_mix / (R T), kg/m³.
     double density(double temperature) const {

@@ -21,6 +21,76 @@ void require_positive(double v, const char* what, const char* unit) {
     }
 }
 
+/// Mass fractions (tar, gas) of an entering gas: each in [0, 1], their sum <= 1.
+void require_mass_fractions(const std::array<double, transported_species>& y,
+                            const std::string& where, bool species) {
+    if (!species && (y[0] != 0.0 || y[1] != 0.0))
+        throw InputError(where + ": mass fractions of tar and gas need the gas species (the gas "
+                                 "is N2 alone); allowed: 0");
+    for (std::size_t k = 0; k < y.size(); ++k)
+        if (!(y[k] >= 0.0 && y[k] <= 1.0)) {
+            std::ostringstream os;
+            os << where << ": mass fraction " << species_field_names[k] << " = " << y[k]
+               << " (-) is outside the allowed range [0, 1]";
+            throw InputError(os.str());
+        }
+    if (y[0] + y[1] > 1.0) {
+        std::ostringstream os;
+        os << where << ": mass fractions Y_tar + Y_gas = " << y[0] + y[1]
+           << " (-) exceed 1 (allowed: sum in [0, 1]; N2 is 1 - Y_tar - Y_gas)";
+        throw InputError(os.str());
+    }
+}
+
+void validate_species(const GasParams& params) {
+    if (params.tar_cracking && !params.species)
+        throw InputError("gas phase: tar cracking needs the gas species (N2, tar, gas)");
+    if (!params.species) return;
+    if (!params.thermal())
+        throw InputError("gas phase: the species N2/tar/gas need the thermal gas model (the "
+                         "isothermal gas has one composition); allowed: model = thermal");
+    const SpeciesParams& sp = *params.species;
+    for (const GasSpecies& g : sp.table) {
+        const std::string who = "gas species " + g.name + ": ";
+        require_positive(g.molar_mass, (who + "molar mass").c_str(), "kg/kmol");
+        require_positive(g.heat_capacity, (who + "heat capacity").c_str(), "J/kg/K");
+        require_positive(g.viscosity, (who + "viscosity").c_str(), "Pa s");
+        if (!(g.conductivity >= 0.0) || !std::isfinite(g.conductivity)) {
+            std::ostringstream os;
+            os << "gas phase: " << who << "conductivity = " << g.conductivity
+               << " W/m/K must be finite and >= 0 (allowed [0, inf) W/m/K)";
+            throw InputError(os.str());
+        }
+    }
+    const GasSpecies& c = sp.table[0];
+    if (c.molar_mass != params.molar_mass || c.heat_capacity != params.heat_capacity ||
+        c.viscosity != params.viscosity || c.conductivity != params.conductivity)
+        throw InputError("gas phase: the carrier species " + c.name +
+                         " must have the gas's molar mass, heat capacity, viscosity and "
+                         "conductivity (the carrier's properties are the gas's)");
+    if (!(sp.diffusivity >= 0.0) || !std::isfinite(sp.diffusivity)) {
+        std::ostringstream os;
+        os << "gas phase: species diffusivity D_ref = " << sp.diffusivity
+           << " m²/s must be finite and >= 0 (allowed [0, inf) m²/s)";
+        throw InputError(os.str());
+    }
+    require_positive(sp.diffusivity_reference_temperature, "diffusivity reference temperature",
+                     "K");
+    if (!std::isfinite(sp.diffusivity_temperature_exponent))
+        throw InputError("gas phase: the diffusivity temperature exponent must be finite");
+    if (params.tar_cracking) {
+        const chemistry::Arrhenius& a = *params.tar_cracking;
+        require_positive(a.pre_exponential_per_s, "tar cracking pre-exponential factor A", "1/s");
+        if (!(a.activation_energy_j_per_mol >= 0.0) ||
+            !std::isfinite(a.activation_energy_j_per_mol))
+            throw InputError("gas phase: tar cracking activation energy E = " +
+                             std::to_string(a.activation_energy_j_per_mol) +
+                             " J/mol must be finite and >= 0 (allowed [0, inf) J/mol)");
+        if (!std::isfinite(a.enthalpy_j_per_kg))
+            throw InputError("gas phase: tar cracking enthalpy must be finite (J/kg)");
+    }
+}
+
 } // namespace
 
 std::string_view gas_bc_name(GasBcType t) {
@@ -60,6 +130,7 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
     for (int d = 0; d < 3; ++d)
         if (!std::isfinite(params.gravity[d]))
             throw InputError("gas phase: gravity must be finite");
+    validate_species(params);
     const bool thermal = params.thermal();
     if (thermal) {
         require_positive(params.heat_capacity, "heat capacity c_p", "J/kg/K");
@@ -102,6 +173,9 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
                 require_temperature(f.temperature, "gas wall " + name + " (fixed)");
             if (thermal && f.type == GasBcType::velocity_inlet)
                 require_temperature(f.temperature, "gas velocity inlet " + name);
+            if (f.type == GasBcType::velocity_inlet)
+                require_mass_fractions(f.mass_fractions, "gas velocity inlet " + name,
+                                       params.species.has_value());
         }
         const bool plo = lo.type == GasBcType::periodic, phi = hi.type == GasBcType::periodic;
         const std::string ax(1, "xyz"[d]);
@@ -144,6 +218,8 @@ void validate(const GasParams& params, const GasBoundaryConditions& bc,
             throw InputError(os.str());
         }
         if (thermal) require_temperature(m.temperature, where.str() + " on face " + name);
+        require_mass_fractions(m.mass_fractions, where.str() + " on face " + name,
+                               params.species.has_value());
         const PatchFaces pf = patch_faces(m, geom);
         for (int t = 0; t < 2; ++t) {
             const auto ut = static_cast<std::size_t>(t);

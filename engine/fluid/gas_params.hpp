@@ -21,10 +21,14 @@
 // walls are adiabatic or at a fixed temperature; pressure outlets have zero gradient (gas that
 // flows in at an outlet has the boundary cell's temperature).
 #include "base/vec3.hpp"
+#include "chemistry/kinetics.hpp"
+#include "fluid/gas_mixture.hpp"
 #include "fluid/pressure_solver.hpp"
 #include "grid/grid_geometry.hpp"
 
 #include <array>
+#include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +48,27 @@ enum class GasModel {
     thermal     // energy equation for T_f, ρ_f = p_thermo M / (R T_f) per cell
 };
 
+/// The transported species of the thermal gas (docs/fluid.md "Species and tar cracking"):
+/// N2 (the carrier, table[0]), tar (table[1]) and permanent gas (table[2]). The state carries
+/// Y_tar and Y_gas; Y_N2 = 1 − Y_tar − Y_gas. Diffusion with D(T) = D_ref (T/T_ref)^n, the same
+/// for all species (PHYSICS.md §2: 1.65e-5 m²/s (T/298.2)^1.75).
+struct SpeciesParams {
+    std::array<GasSpecies, 3> table{};              // N2, tar, gas: M, c_p, μ, k
+    double diffusivity = 0.0;                       // D_ref, m²/s (>= 0)
+    double diffusivity_reference_temperature = 0.0; // T_ref of D, K (> 0)
+    double diffusivity_temperature_exponent = 0.0;  // n (finite)
+
+    /// D(T) = D_ref (T/T_ref)^n, m²/s.
+    double diffusivity_at(double temperature) const {
+        return diffusivity * std::pow(temperature / diffusivity_reference_temperature,
+                                      diffusivity_temperature_exponent);
+    }
+};
+
+/// The number of transported species (tar, gas) and their names in the state.
+inline constexpr std::size_t transported_species = 2;
+inline constexpr std::array<const char*, transported_species> species_field_names{"Y_tar", "Y_gas"};
+
 struct GasParams {
     GasModel model = GasModel::isothermal;
     double viscosity = 3.58e-5;    // μ_f, Pa s
@@ -58,6 +83,13 @@ struct GasParams {
     ConvectionScheme convection = ConvectionScheme::upwind;
     double cfl_max = 0.5; // convective limit for check_time_step(): Σ_d |u_d| Δt/Δx_d
     PressureSolverParams pressure{1e-10, 200, 1};
+    // thermal model only: the species N2/tar/gas (absent: N2 alone, the scalars above); with
+    // species, table[0] must equal the carrier's molar_mass, heat_capacity, viscosity and
+    // conductivity above
+    std::optional<SpeciesParams> species;
+    // tar --k4--> gas in the gas phase, R = k4(T_f) ε_f ρ_f Y_tar, heat −ΔH4 R to the gas
+    // (chemistry::Arrhenius sign convention: ΔH > 0 endothermic); needs species; absent: none
+    std::optional<chemistry::Arrhenius> tar_cracking;
 
     /// Ideal-gas density ρ = p_thermo M / (R T), kg/m³.
     double density() const {
@@ -89,6 +121,8 @@ struct GasFaceBc {
     // thermal = fixed the wall temperature (K)
     double temperature = 0.0;
     WallThermal thermal = WallThermal::adiabatic; // walls (thermal model)
+    // species: mass fractions (tar, gas) of the gas entering a velocity inlet (0: pure N2)
+    std::array<double, transported_species> mass_fractions{};
 };
 
 struct MassInletPatch {
@@ -98,6 +132,8 @@ struct MassInletPatch {
     std::array<double, 2> hi{};
     double mass_flow = 0.0;   // ṁ, kg/s into the domain through the whole patch
     double temperature = 0.0; // thermal model: temperature of the entering gas, K
+    // species: mass fractions (tar, gas) of the entering gas (0: pure N2)
+    std::array<double, transported_species> mass_fractions{};
 };
 
 /// The boundary faces of a patch: along the two tangential axes (ascending) the face-index
@@ -132,7 +168,10 @@ bool is_wall(GasBcType t);
 /// mismatched periodic axes (periodic = the layout's periodic axes), non-finite values, patches
 /// off a wall face, outside it, covering no face centre, overlapping, or with ṁ <= 0,
 /// non-positive μ, M, T, p_thermo, Δt; thermal model: non-positive c_p, negative k, inlet,
-/// patch or fixed-wall temperatures not positive and finite; isothermal: a fixed thermal wall.
+/// patch or fixed-wall temperatures not positive and finite; isothermal: a fixed thermal wall;
+/// species: an isothermal gas, table entries not positive and finite (M, c_p, μ; k >= 0), a
+/// carrier entry differing from the scalars, D_ref < 0, T_ref <= 0, inlet or patch mass
+/// fractions outside [0, 1] or summing above 1; tar cracking without species, A <= 0, E < 0.
 void validate(const GasParams& params, const GasBoundaryConditions& bc,
               const grid::GridGeometry& geom, std::array<bool, 3> periodic);
 

@@ -181,6 +181,7 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
     for (const MassInletPatch& p : m_bc.mass_inlets)
         m_patch_faces.push_back(patch_faces(p, layout.geometry()));
     if (m_params.thermal()) m_energy.emplace(layout, m_params, m_bc);
+    if (m_params.species) m_species.emplace(layout, m_params, m_bc);
 }
 
 void GasSolver::set_mass_inlet_flow(std::size_t patch, double mass_flow) {
@@ -209,6 +210,7 @@ GasState GasSolver::make_state(double eps_f, double pressure) const {
         GasState s =
             make_gas_state(m_layout, m_energy->density(m_params.temperature), eps_f, pressure);
         s.temperature = Field(m_layout, grid::Stagger::cell, m_params.temperature);
+        if (m_species) m_species->add_fields(s); // pure N2: the density above is the mixture's
         complete_ghosts(s);
         return s;
     }
@@ -325,7 +327,10 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
             if (inlet && m_energy) {
                 // thermal: the superficial velocity U at the inlet temperature, mass flux
                 // ρ(T_in) U = (ρ_f ε_f)_face u with the boundary cell's ρ_f ε_f
-                const double rho_in = m_energy->density(bc.temperature);
+                const double rho_in =
+                    m_species ? m_species->density(bc.temperature,
+                                                   m_species->molar_mass_of(bc.mass_fractions))
+                              : m_energy->density(bc.temperature);
                 Field::for_each(box, [&](int i, int j, int k) {
                     Index3 c{i, j, k};
                     c[ud(d)] = cell;
@@ -377,6 +382,7 @@ void GasSolver::complete_ghosts(GasState& s) const {
         PYROBED_VERIFY(s.thermal(), "gas solver (thermal model): the state has no temperature");
         m_energy->complete_ghosts(s.temperature);
     }
+    if (m_species) m_species->complete_ghosts(s);
 }
 
 void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
@@ -416,11 +422,26 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     if (m_energy) {
         // energy first, with the fluxes of u^n: T^{n+1}, then ρ^{n+1} = p_th M/(R T^{n+1}) and
         // the prescribed normal velocities (inlets, patches) for the new ρ
-        m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
-        const Field& T = s.temperature;
-        Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
-            s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
-        });
+        if (m_species) {
+            // species: the tar cracking over the step (its heat joins Q_p), then the mixture of
+            // the cracked composition for the energy equation and the density
+            m_species->crack(s, m_params.dt);
+            m_species->update_mixture(s);
+            const MixtureFields mix{&m_species->heat_capacity(), &m_species->conductivity(),
+                                    m_species->cracking_heat()};
+            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt, mix);
+            const Field& T = s.temperature;
+            const Field& M = m_species->molar_mass();
+            Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+                s.rho_f(i, j, k) = m_species->density(T(i, j, k), M(i, j, k));
+            });
+        } else {
+            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
+            const Field& T = s.temperature;
+            Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+                s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
+            });
+        }
         grid::exchange(s.rho_f);
         mirror_cell(s.rho_f, false);
         apply_velocity_bcs(s);
@@ -634,6 +655,9 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
             });
     }
     apply_velocity_bcs(s);
+    // species: Y_tar, Y_gas with the new fluxes and (ε_f ρ_f)^{n+1} (species.hpp)
+    SpeciesBudget species;
+    if (m_species) species = m_species->transport(s, in.species_source, dt);
 
     // Diagnostics: the discrete continuity residual and the net outflow.
     double worst = 0.0;
@@ -662,6 +686,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     report.continuity_residual = allreduce(worst, MPI_MAX, comm);
     report.net_outflow = allreduce(outflow, MPI_SUM, comm);
     if (m_energy) report.heat = m_heat;
+    report.species = species;
 
     s.eps_f_prev = s.eps_f;
     s.rho_f_prev = s.rho_f;
@@ -699,7 +724,16 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
     t.dt_viscous = 1.0 / (2.0 * nu * inv2);
     if (m_energy) {
         const MixtureProperties& mix = m_energy->mixture();
-        const double alpha = mix.conductivity / (rho_min * mix.heat_capacity);
+        double alpha = mix.conductivity / (rho_min * mix.heat_capacity);
+        if (m_species) {
+            // species diffusion has the same explicit limit: the larger of α and D(T_max)
+            double t_max = 0.0;
+            Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+                t_max = std::max(t_max, s.temperature(i, j, k));
+            });
+            t_max = allreduce(t_max, MPI_MAX, comm);
+            alpha = std::max(alpha, m_species->params().diffusivity_at(t_max));
+        }
         t.thermal = true;
         t.thermal_number = 2.0 * alpha * t.dt * inv2;
         t.dt_thermal =
@@ -710,7 +744,12 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
 
 double GasSolver::gas_enthalpy(const GasState& s) const {
     PYROBED_VERIFY(m_energy, "gas_enthalpy: the gas model is not thermal");
-    return m_energy->enthalpy(s);
+    return m_energy->enthalpy(s, m_species ? &m_species->heat_capacity() : nullptr);
+}
+
+double GasSolver::species_mass(const GasState& s, std::size_t k) const {
+    PYROBED_VERIFY(m_species && k < transported_species, "species_mass: no such gas species");
+    return m_species->species_mass(s, k);
 }
 
 double GasSolver::gas_mass(const GasState& s) const {

@@ -21,10 +21,14 @@
 // 0), so that the relative PCG tolerance measures the flow, not the atmospheric offset. Every face
 // and cell loop runs over owned entries, followed by grid::exchange and the boundary conditions in
 // the wall ghosts, so results do not depend on the rank count beyond the pressure-solver tolerance.
+// Species (GasParams::species, species.hpp): the tar cracking before the energy step (its heat
+// joins Q_p), the mixture M_mix, c_p, k per cell for the density and the energy equation, and
+// the transport of Y_tar, Y_gas after the correction with the new fluxes.
 #include "fluid/gas_energy.hpp"
 #include "fluid/gas_params.hpp"
 #include "fluid/gas_state.hpp"
 #include "fluid/pressure_solver.hpp"
+#include "fluid/species.hpp"
 #include "grid/field.hpp"
 
 #include <array>
@@ -39,8 +43,8 @@ namespace pyrobed::fluid {
 struct CouplingInputs {
     const std::array<grid::Field, 3>* drag_coefficient = nullptr; // K, kg/m³/s, faces
     const std::array<grid::Field, 3>* drag_source = nullptr;      // S = Σ K v_p, N/m³, faces
-    const grid::Field* mass_source = nullptr; // R_f, kg/m³/s, cells (slot for pyrolysis gas;
-                                              // continuity only, not verified yet)
+    const grid::Field* mass_source = nullptr; // R_f, kg/m³/s, cells: gas released by the
+                                              // particles (continuity; energy at T^{n+1})
     const grid::Field* heat_source = nullptr; // Q_p, W/m³, cells: heat from the particles
                                               // (thermal model; owned cells read)
     /// Production of the transported species by the particles (pyrolysis tar and gas),
@@ -55,6 +59,7 @@ struct GasStepReport {
     double continuity_residual = 0.0; // max over cells |∂(ερ)/∂t + ∇·(ερu) − R| Δt/(ερ)
     double net_outflow = 0.0;         // kg/s leaving through the domain faces (inlets < 0)
     GasHeatBudget heat;               // thermal model: the energy step's budget (else zeros)
+    SpeciesBudget species;            // species: the tar and gas budget (else zeros)
 };
 
 /// Time-step limits from the state. Ratios > 1 exceed the limit.
@@ -86,7 +91,7 @@ public:
     GasSolver(const grid::Layout& layout, const GasParams& params, const GasBoundaryConditions& bc);
 
     /// A state on this layout: ρ_f from the ideal-gas law, ε_f, p, u = 0, ghosts complete;
-    /// thermal model: T_f = GasParams::temperature uniform.
+    /// thermal model: T_f = GasParams::temperature uniform; species: pure N2 (Y_tar = Y_gas = 0).
     GasState make_state(double eps_f = 1.0, double pressure = 0.0) const;
 
     /// Boundary values and ghosts of every state field: wall-normal velocities (walls, inlets,
@@ -115,6 +120,10 @@ public:
     double gas_enthalpy(const GasState& s) const;
     /// The energy equation (thermal model), else null.
     const GasEnergy* energy() const { return m_energy ? &*m_energy : nullptr; }
+    /// The species equations (GasParams::species), else null.
+    const SpeciesTransport* species() const { return m_species ? &*m_species : nullptr; }
+    /// Species: Σ ε_f ρ_f Y_k V, kg (k = 0 tar, 1 gas). InternalError otherwise. Collective.
+    double species_mass(const GasState& s, std::size_t k) const;
 
     /// Face averages of a cell field (e.g. K and S deposited in cells): exchanges `cell` and
     /// mirrors it into the wall ghosts, then faces[d] = ½ (left + right) on the owned faces
@@ -147,8 +156,9 @@ private:
     double m_p_ref = 0.0; // the pressure solve works on p - p_ref (first outlet's pressure)
     std::vector<PatchFaces> m_patch_faces; // per mass-inlet patch (global face ranges)
     PressureSolver m_psolve;
-    std::optional<GasEnergy> m_energy; // thermal model
-    GasHeatBudget m_heat;              // of the last energy step (thermal model)
+    std::optional<GasEnergy> m_energy;         // thermal model
+    GasHeatBudget m_heat;                      // of the last energy step (thermal model)
+    std::optional<SpeciesTransport> m_species; // species (thermal model)
     // work fields
     std::array<grid::Field, 3> m_mass_flux, m_ustar, m_coef;
     grid::Field m_rhs, m_p_gauge;

@@ -16,6 +16,7 @@ template <class State, class F> std::vector<std::pair<std::string, F*>> fields_o
                                                  {"preconditioner_a_y", &s.preconditioner_a[1]},
                                                  {"preconditioner_a_z", &s.preconditioner_a[2]}};
     if (s.thermal()) list.emplace_back("temperature", &s.temperature);
+    for (auto& sc : s.scalars) list.emplace_back(sc.name, &sc.value);
     return list;
 }
 } // namespace

@@ -6,8 +6,8 @@
 //
 // The thermal model (GasModel::thermal) adds the cell field `temperature` (T_f, K); the
 // isothermal state leaves it empty (size 0) and its named fields are those of before.
-// Slot for the later equations: `scalars` holds transported cell fields (species mass
-// fractions) by name; a cold-flow state has none and no step computes any.
+// `scalars` holds transported cell fields by name: the species mass fractions Y_tar, Y_gas
+// (GasParams::species; fluid/species.hpp); a state without species has none.
 #include "grid/field.hpp"
 
 #include <array>
@@ -17,11 +17,11 @@
 
 namespace pyrobed::fluid {
 
-/// A transported cell scalar (slot for energy and species; not advanced by the cold-flow step).
+/// A transported cell scalar (the species mass fractions).
 struct GasScalar {
-    std::string name;  // "temperature", "Y_tar", ...
-    grid::Field value; // cell field
-    grid::Field previous;
+    std::string name;     // "Y_tar", "Y_gas"
+    grid::Field value;    // cell field
+    grid::Field previous; // spare (species: empty; not checkpointed nor moved)
 };
 
 struct GasState {
@@ -32,7 +32,7 @@ struct GasState {
     grid::Field p;          // pressure, Pa, cell (the model-A pressure; outlet value = given)
     std::array<grid::Field, 3> u;   // gas velocity, m/s, u[d] on the faces normal to d
     grid::Field temperature;        // T_f, K, cell; thermal model only (else empty)
-    std::vector<GasScalar> scalars; // later: species (empty in cold flow)
+    std::vector<GasScalar> scalars; // species mass fractions (empty without species)
     // the face coefficients of the pressure equation the pressure preconditioner was last set
     // up from (PressureSolverParams::preconditioner_every > 1): a restart or a move to new
     // blocks rebuilds the same preconditioner from them, so runs continue bit for bit
@@ -43,9 +43,10 @@ struct GasState {
     bool thermal() const { return temperature.size() > 0; }
 };
 
-/// Every field of the state (the scalars aside) with its checkpoint name, in one fixed order:
-/// checkpoints and the moves between layouts iterate this list. "temperature" comes last and
-/// only when the state has one (thermal model).
+/// Every field of the state with its checkpoint name, in one fixed order: checkpoints and the
+/// moves between layouts iterate this list. "temperature" follows the isothermal fields only
+/// when the state has one (thermal model), then the scalars' values by name (species: Y_tar,
+/// Y_gas; their `previous` is not part of the state).
 std::vector<std::pair<std::string, grid::Field*>> named_fields(GasState& s);
 std::vector<std::pair<std::string, const grid::Field*>> named_fields(const GasState& s);
 

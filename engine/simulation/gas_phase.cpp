@@ -175,20 +175,13 @@ void GasPhase::copy_temperature() {
 void GasPhase::take_state(const GasPhase& old) {
     const fluid::GasState& a = old.m_state;
     fluid::GasState& b = m_state;
-    b.scalars.clear();
+    b.scalars.clear(); // the species mass fractions: named_fields() lists their values
     for (const auto& sc : a.scalars)
-        b.scalars.push_back({sc.name, grid::Field(m_layout, grid::Stagger::cell),
-                             grid::Field(m_layout, grid::Stagger::cell)});
+        b.scalars.push_back({sc.name, grid::Field(m_layout, grid::Stagger::cell), {}});
     std::vector<const grid::Field*> from;
     std::vector<grid::Field*> to;
     for (const auto& [name, f] : fluid::named_fields(a)) from.push_back(f);
     for (const auto& [name, f] : fluid::named_fields(b)) to.push_back(f);
-    for (std::size_t q = 0; q < a.scalars.size(); ++q) {
-        from.push_back(&a.scalars[q].value);
-        from.push_back(&a.scalars[q].previous);
-        to.push_back(&b.scalars[q].value);
-        to.push_back(&b.scalars[q].previous);
-    }
     grid::redistribute(from, to);
     m_coupling.failure() = old.m_coupling.failure(); // a pending problem stays pending
     b.time = a.time;

@@ -9,9 +9,10 @@ add_executable(test_fluid
   test_rank_invariance.cpp
   test_mass_inlet.cpp
   test_bad_input.cpp
-  test_energy.cpp)
+  test_energy.cpp
+  test_species.cpp)
 target_include_directories(test_fluid PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_fluid PRIVATE pyrobed::fluid pyrobed::coupling Catch2::Catch2
+target_link_libraries(test_fluid PRIVATE pyrobed::fluid pyrobed::coupling pyrobed::chemistry Catch2::Catch2
   pyrobed_warnings)
 
 foreach(np 1 2 3 4)

@@ -1,0 +1,275 @@
+#include "fluid/species.hpp"
+
+#include "fluid/convection.hpp"
+
+#include "base/error.hpp"
+#include "grid/halo.hpp"
+
+#include <mpi.h>
+
+#include <cmath>
+#include <utility>
+
+namespace pyrobed::fluid {
+
+namespace {
+
+using grid::CellBox;
+using grid::Field;
+using grid::Index3;
+
+inline std::size_t ud(int d) {
+    return static_cast<std::size_t>(d);
+}
+inline Index3 sh(Index3 c, int d, int by) {
+    c[ud(d)] += by;
+    return c;
+}
+
+} // namespace
+
+SpeciesTransport::SpeciesTransport(const grid::Layout& layout, const GasParams& params,
+                                   const GasBoundaryConditions& bc)
+    : m_layout(layout)
+    , m_bc(bc)
+    , m_params(params.species.value())
+    , m_cracking(params.tar_cracking)
+    , m_scheme(params.convection)
+    , m_p_thermo(params.p_thermo)
+    , m_molar_mass(layout, grid::Stagger::cell, params.molar_mass)
+    , m_heat_capacity(layout, grid::Stagger::cell, params.heat_capacity)
+    , m_conductivity(layout, grid::Stagger::cell, params.conductivity)
+    , m_diffusivity(layout, grid::Stagger::cell)
+    , m_cracking_rate(layout, grid::Stagger::cell, 0.0)
+    , m_cracking_heat(layout, grid::Stagger::cell, 0.0) {
+    for (Field& f : m_next) f = Field(layout, grid::Stagger::cell);
+    for (const MassInletPatch& p : m_bc.mass_inlets)
+        m_patch_faces.push_back(patch_faces(p, layout.geometry()));
+}
+
+Field& SpeciesTransport::mass_fraction(GasState& s, std::size_t k) {
+    for (GasScalar& sc : s.scalars)
+        if (sc.name == species_field_names[k]) return sc.value;
+    PYROBED_VERIFY(false, "gas species: the state has no mass fraction field");
+    return s.scalars.front().value; // not reached
+}
+
+const Field& SpeciesTransport::mass_fraction(const GasState& s, std::size_t k) {
+    for (const GasScalar& sc : s.scalars)
+        if (sc.name == species_field_names[k]) return sc.value;
+    PYROBED_VERIFY(false, "gas species: the state has no mass fraction field");
+    return s.scalars.front().value; // not reached
+}
+
+void SpeciesTransport::add_fields(GasState& s) const {
+    for (const char* name : species_field_names) {
+        bool present = false;
+        for (const GasScalar& sc : s.scalars) present = present || sc.name == name;
+        if (!present) s.scalars.push_back({name, Field(m_layout, grid::Stagger::cell, 0.0), {}});
+    }
+}
+
+SpeciesTransport::FaceCondition SpeciesTransport::face_condition(int d, int side,
+                                                                 const Index3& c) const {
+    const GasFaceBc& bc = m_bc.at(d, side);
+    if (bc.type == GasBcType::velocity_inlet) return {true, bc.mass_fractions};
+    if (!is_wall(bc.type)) return {};
+    const auto& geom = m_layout.geometry();
+    for (std::size_t q = 0; q < m_patch_faces.size(); ++q) {
+        const MassInletPatch& p = m_bc.mass_inlets[q];
+        if (p.axis != d || p.side != side) continue;
+        const PatchFaces& pf = m_patch_faces[q];
+        bool inside = true;
+        for (std::size_t t = 0; t < 2; ++t) {
+            const int e = pf.axis[t], ne = geom.n[ud(e)];
+            int i = c[ud(e)];
+            if (m_layout.periodic()[ud(e)]) i = ((i % ne) + ne) % ne;
+            inside = inside && i >= pf.first[t] && i < pf.last[t];
+        }
+        if (inside) return {true, p.mass_fractions};
+    }
+    return {};
+}
+
+void SpeciesTransport::complete_ghosts(GasState& s) const {
+    const auto& n = m_layout.geometry().n;
+    for (std::size_t q = 0; q < transported_species; ++q) {
+        Field& Y = mass_fraction(s, q);
+        grid::exchange(Y);
+        for (int e = 0; e < 3; ++e)
+            for (int side : {-1, +1}) {
+                if (!Y.layout().at_wall(e, side)) continue;
+                const int ne = n[ud(e)];
+                CellBox box = Y.allocated();
+                if (side < 0)
+                    box.hi[ud(e)] = 0;
+                else
+                    box.lo[ud(e)] = ne;
+                Field::for_each(box, [&](int i, int j, int k) {
+                    const Index3 g{i, j, k};
+                    Index3 m = g; // the mirrored interior cell
+                    m[ud(e)] = side < 0 ? -1 - g[ud(e)] : 2 * ne - 1 - g[ud(e)];
+                    const FaceCondition fc = face_condition(e, side, g);
+                    Y(g) = fc.dirichlet ? 2.0 * fc.y[q] - Y(m) : Y(m);
+                });
+            }
+    }
+}
+
+void SpeciesTransport::crack(GasState& s, double dt) {
+    PYROBED_VERIFY(s.thermal(), "gas species: the state has no temperature field");
+    const double vol = m_layout.geometry().cell_volume();
+    Field& yt = mass_fraction(s, 0);
+    Field& yg = mass_fraction(s, 1);
+    // sums: tar before, gas before, tar change, gas change, converted (kg)
+    std::array<double, 5> sum{};
+    const double dh = m_cracking ? m_cracking->enthalpy_j_per_kg : 0.0;
+    Field::for_each(yt.owned(), [&](int i, int j, int k) {
+        const double m = s.eps_f_prev(i, j, k) * s.rho_f_prev(i, j, k) * vol; // kg
+        const double t0 = yt(i, j, k), g0 = yg(i, j, k);
+        sum[0] += m * t0;
+        sum[1] += m * g0;
+        if (!m_cracking) return;
+        // exact: Y_tar(Δt) = Y_tar e^{−k4 Δt}; d = Y_tar (1 − e^{−k4 Δt}) = −Y_tar expm1(−k4 Δt)
+        const double k4 = chemistry::arrhenius_rate(*m_cracking, s.temperature(i, j, k));
+        const double d = -t0 * std::expm1(-k4 * dt);
+        const double t1 = t0 - d, g1 = g0 + d;
+        yt(i, j, k) = t1;
+        yg(i, j, k) = g1;
+        const double rate = m * d / (vol * dt); // kg/m³/s
+        m_cracking_rate(i, j, k) = rate;
+        m_cracking_heat(i, j, k) = -dh * rate; // W/m³ (ΔH4 < 0: exothermic, heats the gas)
+        sum[2] += m * t1 - m * t0;
+        sum[3] += m * g1 - m * g0;
+        sum[4] += m * d;
+    });
+    MPI_Allreduce(MPI_IN_PLACE, sum.data(), static_cast<int>(sum.size()), MPI_DOUBLE, MPI_SUM,
+                  m_layout.comm());
+    m_budget = {};
+    m_budget.dt = dt;
+    m_budget.mass_before = {sum[0], sum[1]};
+    m_budget.change = {sum[2], sum[3]};
+    m_budget.cracking = sum[4] / dt;
+    m_budget.cracking_heat = -dh * m_budget.cracking;
+    complete_ghosts(s);
+}
+
+void SpeciesTransport::update_mixture(const GasState& s) {
+    const Field& yt = mass_fraction(s, 0);
+    const Field& yg = mass_fraction(s, 1);
+    const auto& t = m_params.table;
+    Field::for_each(yt.allocated(), [&](int i, int j, int k) {
+        const double a = yt(i, j, k), b = yg(i, j, k), c = 1.0 - a - b;
+        m_molar_mass(i, j, k) = mixture_molar_mass(t, a, b);
+        m_heat_capacity(i, j, k) =
+            c * t[0].heat_capacity + a * t[1].heat_capacity + b * t[2].heat_capacity;
+        m_conductivity(i, j, k) =
+            c * t[0].conductivity + a * t[1].conductivity + b * t[2].conductivity;
+    });
+}
+
+SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>* source,
+                                          double dt) {
+    PYROBED_VERIFY(!source || source->size() == transported_species,
+                   "gas species: one source field per transported species (tar, gas)");
+    const auto& geom = m_layout.geometry();
+    const auto& n = geom.n;
+    const auto& periodic = m_layout.periodic();
+    const std::array<double, 3> h{geom.spacing(0), geom.spacing(1), geom.spacing(2)};
+    const double vol = geom.cell_volume();
+    const std::array<double, 3> area{vol / h[0], vol / h[1], vol / h[2]};
+    const Field& rho = s.rho_f;
+    const Field& eps = s.eps_f;
+    const Field& T = s.temperature;
+    Field::for_each(m_diffusivity.allocated(), [&](int i, int j, int k) {
+        m_diffusivity(i, j, k) = m_params.diffusivity_at(T(i, j, k));
+    });
+    const std::array<const Field*, 2> Y{&mass_fraction(std::as_const(s), 0),
+                                        &mass_fraction(std::as_const(s), 1)};
+    // sums: mass after (2), change (2), particle source (2), boundary convection (2),
+    // boundary diffusion (2)
+    std::array<double, 10> sum{};
+    Field::for_each(eps.owned(), [&](int i, int j, int k3) {
+        const Index3 c{i, j, k3};
+        std::array<double, 2> conv_out{}, diff_in{};
+        for (int d = 0; d < 3; ++d)
+            for (int side : {-1, +1}) {
+                const Index3 f = side < 0 ? c : sh(c, d, 1); // the face (index of its hi cell)
+                const Index3 lc = sh(f, d, -1);              // cells left and right of the face
+                // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
+                const double rf = 0.5 * (rho(lc) + rho(f)), ef = 0.5 * (eps(lc) + eps(f));
+                const double flux = rf * ef * s.u[ud(d)](f) * area[ud(d)];
+                const double dfa = rf * ef * 0.5 * (m_diffusivity(lc) + m_diffusivity(f)) *
+                                   area[ud(d)] / h[ud(d)]; // kg/s per unit ΔY
+                const int fd = f[ud(d)];
+                const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
+                FaceCondition fc;
+                bool entering = false;
+                if (boundary) {
+                    const int bside = fd == 0 ? -1 : +1;
+                    entering = bside < 0 ? flux > 0.0 : flux < 0.0;
+                    fc = face_condition(d, bside, c);
+                }
+                for (std::size_t q = 0; q < 2; ++q) {
+                    const Field& y = *Y[q];
+                    double face_y;
+                    if (boundary)
+                        face_y = entering && fc.dirichlet ? fc.y[q] : y(c);
+                    else
+                        face_y = face_value(m_scheme, flux, y(sh(lc, d, -1)), y(lc), y(f),
+                                            y(sh(f, d, 1)));
+                    const double conv = flux * face_y;        // kg/s along +d
+                    const double diff = dfa * (y(lc) - y(f)); // kg/s along +d
+                    if (side < 0) {
+                        conv_out[q] -= conv;
+                        diff_in[q] += diff;
+                    } else {
+                        conv_out[q] += conv;
+                        diff_in[q] -= diff;
+                    }
+                    if (boundary) { // into the gas
+                        const double into = fd == 0 ? 1.0 : -1.0;
+                        sum[6 + q] += into * conv;
+                        sum[8 + q] += into * diff;
+                    }
+                }
+            }
+        const double m_n = s.eps_f_prev(c) * s.rho_f_prev(c) * vol; // kg
+        const double m_new = eps(c) * rho(c) * vol;                 // kg
+        for (std::size_t q = 0; q < 2; ++q) {
+            const double src = source ? (*source)[q](c) : 0.0;
+            const double before = m_n * (*Y[q])(c);
+            const double after = before - dt * conv_out[q] + dt * (diff_in[q] + src * vol);
+            m_next[q](c) = after / m_new;
+            sum[q] += after;
+            sum[2 + q] += after - before;
+            sum[4 + q] += src * vol;
+        }
+    });
+    for (std::size_t q = 0; q < 2; ++q) std::swap(mass_fraction(s, q), m_next[q]);
+    complete_ghosts(s);
+    MPI_Allreduce(MPI_IN_PLACE, sum.data(), static_cast<int>(sum.size()), MPI_DOUBLE, MPI_SUM,
+                  m_layout.comm());
+    SpeciesBudget b = m_budget;
+    b.dt = dt;
+    for (std::size_t q = 0; q < 2; ++q) {
+        b.mass_after[q] = sum[q];
+        b.change[q] += sum[2 + q];
+        b.particle_source[q] = sum[4 + q];
+        b.boundary_convection[q] = sum[6 + q];
+        b.boundary_diffusion[q] = sum[8 + q];
+    }
+    return b;
+}
+
+double SpeciesTransport::species_mass(const GasState& s, std::size_t k) const {
+    const Field& y = mass_fraction(s, k);
+    double m = 0.0;
+    Field::for_each(s.eps_f.owned(), [&](int i, int j, int kk) {
+        m += s.eps_f(i, j, kk) * s.rho_f(i, j, kk) * y(i, j, kk);
+    });
+    MPI_Allreduce(MPI_IN_PLACE, &m, 1, MPI_DOUBLE, MPI_SUM, m_layout.comm());
+    return m * m_layout.geometry().cell_volume();
+}
+
+} // namespace pyrobed::fluid
