@@ -215,6 +215,25 @@ config::Schema build_schema() {
                          "PCG keeps it and only the matrix is updated (1: every step)")
                 .when("model", on)
                 .with_default("10"));
+    // ---- species N2/tar/gas (docs/fluid.md "Species and tar cracking") ----
+    const std::vector<std::string> species_on = {"n2_tar_gas"};
+    gas.add(Key::enumeration("species", {"none", "n2_tar_gas"},
+                             "transported gas species: none (N2 alone) or n2_tar_gas (N2 the "
+                             "carrier with the gas.* properties above, tar and permanent gas "
+                             "from [gas.species_properties.tar] and [...gas], the pyrolysis "
+                             "products; needs model = \"thermal\")")
+                .when("model", thermal)
+                .with_default("\"none\""));
+    gas.add(Key::floating("diffusivity_m2_s", "m²/s", "[0, inf)",
+                          "species diffusivity D_ref of D(T) = D_ref (T/T_ref)^n, all species "
+                          "(PHYSICS.md §2: 1.65e-5)")
+                .when("species", species_on));
+    gas.add(Key::floating("diffusivity_reference_temperature_k", "K", "(0, inf)",
+                          "T_ref of the species diffusivity (PHYSICS.md §2: 298.2)")
+                .when("species", species_on));
+    gas.add(Key::floating("diffusivity_temperature_exponent", "-", "(-inf, inf)",
+                          "n of the species diffusivity (PHYSICS.md §2: 1.75)")
+                .when("species", species_on));
     for (const char* face : {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"}) {
         const std::string f = face;
         gas.add(Key::enumeration(
@@ -239,6 +258,14 @@ config::Schema build_schema() {
                                   thermal_only)
                     .when(f, {"velocity_inlet"})
                     .required_when("gas.model = \"thermal\""));
+        for (const char* sp : {"tar", "gas"})
+            gas.add(Key::floating(f + "_" + sp + "_mass_fraction", "-", "[0, 1]",
+                                  std::string("mass fraction of ") +
+                                      (sp[0] == 't' ? "tar" : "permanent gas") +
+                                      " in the gas entering through the " + f +
+                                      " inlet (gas.species = \"n2_tar_gas\"; the rest is N2)")
+                        .when(f, {"velocity_inlet"})
+                        .with_default("0.0"));
         gas.add(Key::enumeration(f + "_thermal", {"adiabatic", "fixed"},
                                  "thermal condition of the " + f +
                                      " wall: adiabatic (no heat flux) or fixed (at " + f +
@@ -276,6 +303,40 @@ config::Schema build_schema() {
                              "the mass flow grows linearly from 0 over this time (a gentle "
                              "start-up); 0 = full flow at once")
                    .with_default("0.0"));
+    for (const char* sp : {"tar", "gas"})
+        inlets.add(Key::floating(std::string(sp) + "_mass_fraction", "-", "[0, 1]",
+                                 std::string("mass fraction of ") +
+                                     (sp[0] == 't' ? "tar" : "permanent gas") +
+                                     " in the entering gas (gas.species = \"n2_tar_gas\"; the "
+                                     "rest is N2)")
+                       .with_default("0.0"));
+    s.add_section("gas.species_properties",
+                  "Properties of the transported species besides the carrier N2 (whose "
+                  "properties are gas.molar_mass_kg_kmol, heat_capacity_j_kg_k, viscosity_pa_s, "
+                  "conductivity_w_m_k), constant (PHYSICS.md §2). Only with gas.species = "
+                  "\"n2_tar_gas\".",
+                  SectionKind::table, Presence::optional);
+    for (const char* sp : {"tar", "gas"}) {
+        const std::string req = "gas.species = \"n2_tar_gas\"";
+        auto& t = s.add_section(std::string("gas.species_properties.") + sp,
+                                std::string(sp[0] == 't' ? "Tar" : "Permanent (pyrolysis) gas") +
+                                    " (PHYSICS.md §2: " +
+                                    (sp[0] == 't' ? "100 kg/kmol, 2500 J/kg/K, 3.0e-5 Pa s, "
+                                                    "0.0258 W/m/K"
+                                                  : "30 kg/kmol, 1100 J/kg/K, 3.0e-5 Pa s, "
+                                                    "0.0258 W/m/K") +
+                                    ").",
+                                SectionKind::table, Presence::optional);
+        t.add(Key::floating("molar_mass_kg_kmol", "kg/kmol", "(0, inf)", "molar mass")
+                  .required_when(req));
+        t.add(Key::floating("heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
+                            "specific heat capacity c_p")
+                  .required_when(req));
+        t.add(Key::floating("viscosity_pa_s", "Pa s", "(0, inf)", "dynamic viscosity")
+                  .required_when(req));
+        t.add(Key::floating("conductivity_w_m_k", "W/m/K", "[0, inf)", "thermal conductivity")
+                  .required_when(req));
+    }
 
     auto& heat = s.add_section("heat",
                                "Particle heat transfer (PHYSICS.md §3.4; docs/heat-transfer.md). "
@@ -873,6 +934,9 @@ private:
                     g.inlet_ramp_s[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)] =
                         config::get_float(t, f + "_velocity_ramp_s");
                 }
+                if (bc.type == GasBcType::velocity_inlet)
+                    bc.mass_fractions = {config::get_float(t, f + "_tar_mass_fraction"),
+                                         config::get_float(t, f + "_gas_mass_fraction")};
                 if (bc.type == GasBcType::pressure_outlet)
                     bc.pressure = config::get_float(t, f + "_pressure_pa");
                 if (bc.type == GasBcType::velocity_inlet)
@@ -900,6 +964,77 @@ private:
                                         : "\"periodic\" needs domain.periodic on this axis"));
             }
         mass_inlets(c, t);
+        gas_species(c, t);
+    }
+
+    /// gas.species: the species table (the carrier from the gas.* keys), D(T), and the inlet
+    /// and patch compositions (not allowed without species; tar + gas at most 1).
+    void gas_species(Case& c, const toml::table& t) {
+        auto& q = c.gas.params;
+        const toml::node* sp = t.get("species");
+        const bool on = sp && config::get_string(t, "species") == "n2_tar_gas";
+        const toml::table& props = sub_table(t, "species_properties");
+        const char* names[2] = {"tar", "gas"};
+        const char* keys[4] = {"molar_mass_kg_kmol", "heat_capacity_j_kg_k", "viscosity_pa_s",
+                               "conductivity_w_m_k"};
+        const char* units[4] = {"kg/kmol", "J/kg/K", "Pa s", "W/m/K"};
+        const char* ranges[4] = {"(0, inf)", "(0, inf)", "(0, inf)", "[0, inf)"};
+        const std::string why = "gas.species = \"n2_tar_gas\"";
+        // the compositions of the entering gas: only with species, tar + gas <= 1
+        auto composition = [&](const toml::table& tab, const std::string& path,
+                               const std::string& prefix) {
+            const toml::node* yt = tab.get(prefix + "tar_mass_fraction");
+            const toml::node* yg = tab.get(prefix + "gas_mass_fraction");
+            if (!yt || !yg) return;
+            const double a = *yt->value<double>(), b = *yg->value<double>();
+            if (!on && (a != 0.0 || b != 0.0))
+                error(a != 0.0 ? *yt : *yg,
+                      path + prefix + (a != 0.0 ? "tar" : "gas") +
+                          "_mass_fraction = " + config::format_value(a != 0.0 ? *yt : *yg) +
+                          " needs gas.species = \"n2_tar_gas\" (the gas is N2 alone); allowed: 0");
+            if (on && a + b > 1.0)
+                error(*yt, path + prefix + "tar_mass_fraction + " + prefix +
+                               "gas_mass_fraction = " + num(a + b) +
+                               " exceeds 1 (allowed: sum in [0, 1]; N2 is the rest)");
+        };
+        for (const char* face : {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"})
+            composition(t, "gas.", std::string(face) + "_");
+        const auto inlets = config::get_tables(t, "mass_inlets");
+        for (std::size_t i = 0; i < inlets.size(); ++i)
+            composition(*inlets[i], "gas.mass_inlets[" + std::to_string(i) + "].", "");
+        for (int k = 0; k < 2; ++k) {
+            const toml::table* pt = props.get_as<toml::table>(names[k]);
+            for (int j = 0; j < 4; ++j) {
+                const toml::node* v = pt ? pt->get(keys[j]) : nullptr;
+                if (!on && v)
+                    error(*v, std::string("gas.species_properties.") + names[k] + "." + keys[j] +
+                                  " = " + config::format_value(*v) +
+                                  " applies only with gas.species = \"n2_tar_gas\"; remove it "
+                                  "or set gas.species");
+            }
+        }
+        if (!on) return;
+        fluid::SpeciesParams s;
+        s.table[0] = {"N2", q.molar_mass, q.heat_capacity, q.viscosity, q.conductivity};
+        for (int k = 0; k < 2; ++k) {
+            const toml::table* pt = props.get_as<toml::table>(names[k]);
+            const std::string path = std::string("gas.species_properties.") + names[k];
+            double v[4] = {0.0, 0.0, 0.0, 0.0};
+            for (int j = 0; j < 4; ++j)
+                v[j] = pt ? required_by_heat(*pt, path, keys[j], units[j], ranges[j], why)
+                          : required_by_heat(props, path, keys[j], units[j], ranges[j], why);
+            s.table[static_cast<std::size_t>(k) + 1] = {names[k], v[0], v[1], v[2], v[3]};
+        }
+        s.diffusivity = config::get_float(t, "diffusivity_m2_s");
+        s.diffusivity_reference_temperature =
+            config::get_float(t, "diffusivity_reference_temperature_k");
+        s.diffusivity_temperature_exponent =
+            config::get_float(t, "diffusivity_temperature_exponent");
+        q.species = s;
+        for (std::size_t i = 0; i < inlets.size() && i < c.gas.bc.mass_inlets.size(); ++i)
+            c.gas.bc.mass_inlets[i].mass_fractions = {
+                config::get_float(*inlets[i], "tar_mass_fraction"),
+                config::get_float(*inlets[i], "gas_mass_fraction")};
     }
 
     /// An inlet temperature key: required when thermal, not allowed otherwise. Returns the

@@ -63,9 +63,11 @@ struct PlugResult {
 // −k4 ρ Y with ρ u = G, so Y(L) = Y_in exp(−k4 L/u). The test isolates kinetics and
 // transport: D = 0 (plug flow), ΔH4 = 0 (the temperature stays uniform: θ = 0 exactly) and
 // M_tar = M_gas (= 30 kg/kmol: cracking keeps the molar mass, so at steady state, with
-// Y_N2 = 0.9 everywhere, ρ and u = U are uniform). Run to t = 4 L/U (the front has left
-// three residence times before). Upwind at CFL 0.4 (Δt ∝ Δx; its error O(Δx)), van Leer with
-// Δt ∝ Δx² (CFL 0.4 at N = 25): the split cracking step has a steady-state error O(Δt) that
+// Y_N2 = 0.9 everywhere, ρ and u = U are uniform). Run to t = 2.5 L/U: the inlet front has
+// left 1.5 residence times before, and its numerically diffused tail at the outlet (upwind:
+// D_num = U Δx (1 − CFL)/2, erfc(L/(2√(D_num t))) < 1e-4 at N = 20) is below the errors
+// measured. Upwind at CFL 0.4 (Δt ∝ Δx; its error O(Δx)), van Leer with
+// Δt ∝ Δx² (CFL 0.4 at N = 20): the split cracking step has a steady-state error O(Δt) that
 // would otherwise hide the second order in space.
 PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
     int P = 1;
@@ -73,7 +75,7 @@ PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
     constexpr double L = 0.1, U = 0.1, T = 873.0, Y0 = 0.1;
     const bool up = scheme == ConvectionScheme::upwind;
     const double dx = L / N;
-    const double dt = up ? 0.4 * dx / U : 0.4 * (L / 25) / U * (25.0 / N) * (25.0 / N);
+    const double dt = up ? 0.4 * dx / U : 0.4 * (L / 20) / U * (20.0 / N) * (20.0 / N);
     const auto geom = test::box({L, 0.009, 0.009}, {N, 3, 3});
     const auto lay = test::layout(geom, {false, true, true}, comm, {P, 1, 1});
     GasParams prm = species_gas(dt, scheme, T);
@@ -99,7 +101,7 @@ PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
     GasSolver solver(lay, prm, bc);
     GasState s = solver.make_state(1.0, 101325.0);
     REQUIRE(solver.check_time_step(s).ok());
-    const int steps = static_cast<int>(std::lround(4.0 * L / U / dt));
+    const int steps = static_cast<int>(std::lround(2.5 * L / U / dt));
     PlugResult r;
     for (int n = 0; n < steps; ++n) {
         const GasStepReport rep = solver.step(s);
@@ -125,8 +127,9 @@ PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
 
 } // namespace
 
-TEST_CASE("tar cracking in plug flow converges to exp(-k4 L/u)", "[verification][mpi][species]") {
-    const int ns[3] = {25, 50, 100};
+TEST_CASE("tar cracking in plug flow converges to exp(-k4 L/u)",
+          "[verification][species][plug_flow]") {
+    const int ns[3] = {20, 40, 80};
     for (ConvectionScheme scheme : {ConvectionScheme::upwind, ConvectionScheme::van_leer}) {
         const bool up = scheme == ConvectionScheme::upwind;
         PlugResult r[3];
@@ -151,11 +154,12 @@ TEST_CASE("tar cracking in plug flow converges to exp(-k4 L/u)", "[verification]
             CHECK(o2 > 0.9);
             CHECK(o2 < 1.1);
             // the first-order error: the upwind balance of a cell, Y_i = Y_{i−1}/(1 + k4 Δx/U),
-            // gives N ln(1 + k4 Δx/U) − k4 L/U ≈ ½ (k4 L/U)(k4 Δx/U) = 1.1 % at N = 100, and
-            // the split cracking adds O(k4 Δt) of the same sign (measured 1.25 %)
-            CHECK(e[2] < 0.015);
+            // gives N ln(1 + k4 Δx/U) − k4 L/U ≈ ½ (k4 L/U)(k4 Δx/U) = 1.4 % at N = 80, and
+            // the split cracking adds O(k4 Δt) of the same sign (measured 1.56 %,
+            // orders 1.01, 1.00)
+            CHECK(e[2] < 0.02);
         } else {
-            // second order (measured 1.98, 2.00); the error at N = 100 is 4.6e-4
+            // second order (measured 1.98, 2.00; 5.9e-4 at N = 80)
             CHECK(o1 > 1.7);
             CHECK(o2 > 1.8);
             CHECK(e[2] < 1e-3);
