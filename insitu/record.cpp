@@ -95,7 +95,10 @@ std::vector<RecordKind> make_kinds() {
             {{"cell", i64, 1, "-"},
              {"eps_f", f64, 1, "-"},
              {"p", f64, 1, "Pa"},
-             {"T_f", f64, 1, "K"}}, // the cell's temperature (isothermal: the gas's)
+             {"T_f", f64, 1, "K"},                 // the cell's temperature (isothermal: the gas's)
+             {"Y_tar", f64, 1, "-"},               // tar mass fraction (no species: 0)
+             {"Y_gas", f64, 1, "-"},               // permanent-gas mass fraction (no species: 0)
+             {"tar_cracking", f64, 1, "kg/m3/s"}}, // tar → gas rate of the last fluid step
             true};
     return k;
 }

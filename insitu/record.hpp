@@ -87,7 +87,7 @@ namespace snapshot_field {
 inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5, first_extra = 6;
 }
 namespace gas_sample_field {
-inline constexpr int cell = 0, eps_f = 1, p = 2, T_f = 3;
+inline constexpr int cell = 0, eps_f = 1, p = 2, T_f = 3, Y_tar = 4, Y_gas = 5, tar_cracking = 6;
 }
 namespace status_field {
 inline constexpr int step = 0, time = 1, wall_s = 2, particle_steps_per_s = 3, particles = 4,

@@ -17,9 +17,17 @@ void write_gas_vtk(const std::string& vtk_dir, std::int64_t step, double time,
     const auto& st = gas.state();
     const std::size_t n = static_cast<std::size_t>(box.cells());
     std::vector<double> eps(n), p(n), rho(n), u(3 * n), temperature(st.thermal() ? n : 0);
+    const fluid::SpeciesTransport* species = gas.solver().species();
+    const std::size_t ns = species ? n : 0;
+    std::vector<double> y_tar(ns), y_gas(ns), cracking(ns);
     std::size_t q = 0;
     grid::Field::for_each(box, [&](int i, int j, int k) {
         if (st.thermal()) temperature[q] = st.temperature(i, j, k);
+        if (species) {
+            y_tar[q] = species->mass_fraction(st, 0)(i, j, k);
+            y_gas[q] = species->mass_fraction(st, 1)(i, j, k);
+            cracking[q] = species->cracking_rate()(i, j, k);
+        }
         eps[q] = st.eps_f(i, j, k);
         p[q] = st.p(i, j, k);
         rho[q] = st.rho_f(i, j, k);
@@ -43,6 +51,11 @@ void write_gas_vtk(const std::string& vtk_dir, std::int64_t step, double time,
                          {"velocity", 3, std::span<const double>(u)}};
     if (st.thermal())
         piece.cell_fields.push_back({"temperature", 1, std::span<const double>(temperature)});
+    if (species) { // gas species: mass fractions and the tar cracking rate (kg/m³/s)
+        piece.cell_fields.push_back({"Y_tar", 1, std::span<const double>(y_tar)});
+        piece.cell_fields.push_back({"Y_gas", 1, std::span<const double>(y_gas)});
+        piece.cell_fields.push_back({"tar_cracking", 1, std::span<const double>(cracking)});
+    }
     const int rank = comm_rank(comm), size = comm_size(comm);
     // a failed write (disk full) is a warning, agreed by every rank before the next collective
     std::string problem;

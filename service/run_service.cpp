@@ -399,8 +399,12 @@ private:
         auto eps = b.column<double>(insitu::gas_sample_field::eps_f);
         auto p = b.column<double>(insitu::gas_sample_field::p);
         auto t = b.column<double>(insitu::gas_sample_field::T_f);
+        auto y_tar = b.column<double>(insitu::gas_sample_field::Y_tar);
+        auto y_gas = b.column<double>(insitu::gas_sample_field::Y_gas);
+        auto crack = b.column<double>(insitu::gas_sample_field::tar_cracking);
         const bool thermal = gas.state().thermal();
         const double uniform = gas.solver().params().temperature;
+        const fluid::SpeciesTransport* species = gas.solver().species();
         std::size_t r = 0;
         grid::Field::for_each(own, [&](int i, int j, int k) {
             cell[r] =
@@ -408,6 +412,9 @@ private:
             eps[r] = gas.state().eps_f(i, j, k);
             p[r] = gas.state().p(i, j, k);
             t[r] = thermal ? gas.state().temperature(i, j, k) : uniform;
+            y_tar[r] = species ? species->mass_fraction(gas.state(), 0)(i, j, k) : 0.0;
+            y_gas[r] = species ? species->mass_fraction(gas.state(), 1)(i, j, k) : 0.0;
+            crack[r] = species ? species->cracking_rate()(i, j, k) : 0.0;
             ++r;
         });
         return b;

@@ -181,8 +181,11 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
     const Field& rho = s.rho_f;
     const Field& eps = s.eps_f;
     const Field& T = s.temperature;
+    // D per cell (a ghost beyond a Dirichlet face may hold 2 T_b − T_c <= 0: no D there; the
+    // domain faces take D of the face temperature ½ (T_ghost + T_c) = T_b instead)
     Field::for_each(m_diffusivity.allocated(), [&](int i, int j, int k) {
-        m_diffusivity(i, j, k) = m_params.diffusivity_at(T(i, j, k));
+        const double t = T(i, j, k);
+        m_diffusivity(i, j, k) = t > 0.0 ? m_params.diffusivity_at(t) : 0.0;
     });
     const std::array<const Field*, 2> Y{&mass_fraction(std::as_const(s), 0),
                                         &mass_fraction(std::as_const(s), 1)};
@@ -199,10 +202,12 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                 // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
                 const double rf = 0.5 * (rho(lc) + rho(f)), ef = 0.5 * (eps(lc) + eps(f));
                 const double flux = rf * ef * s.u[ud(d)](f) * area[ud(d)];
-                const double dfa = rf * ef * 0.5 * (m_diffusivity(lc) + m_diffusivity(f)) *
-                                   area[ud(d)] / h[ud(d)]; // kg/s per unit ΔY
                 const int fd = f[ud(d)];
                 const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
+                const double d_face = boundary
+                                          ? m_params.diffusivity_at(0.5 * (T(lc) + T(f)))
+                                          : 0.5 * (m_diffusivity(lc) + m_diffusivity(f)); // m²/s
+                const double dfa = rf * ef * d_face * area[ud(d)] / h[ud(d)]; // kg/s per ΔY
                 FaceCondition fc;
                 bool entering = false;
                 if (boundary) {

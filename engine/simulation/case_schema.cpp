@@ -994,8 +994,9 @@ private:
                           " needs gas.species = \"n2_tar_gas\" (the gas is N2 alone); allowed: 0");
             if (on && a + b > 1.0)
                 error(*yt, path + prefix + "tar_mass_fraction + " + prefix +
-                               "gas_mass_fraction = " + num(a + b) +
-                               " exceeds 1 (allowed: sum in [0, 1]; N2 is the rest)");
+                               "gas_mass_fraction = " + config::format_value(*yt) + " + " +
+                               config::format_value(*yg) +
+                               " (-) exceeds 1 (allowed: sum in [0, 1]; N2 is the rest)");
         };
         for (const char* face : {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"})
             composition(t, "gas.", std::string(face) + "_");

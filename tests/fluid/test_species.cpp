@@ -342,7 +342,9 @@ TEST_CASE("species: a state copied through its named fields continues bit for bi
     prm.tar_cracking = chemistry::hu2019_tar_cracking();
     GasBoundaryConditions bc = test::all(test::wall());
     bc.at(2, -1) = test::inlet(0.3);
-    bc.at(2, -1).temperature = 873.0;
+    // a cold inlet, as the paper's 300 K N2 into the 773 K bed: the Dirichlet ghost
+    // 2 T_in − T_c is negative, and D must come from the face temperature
+    bc.at(2, -1).temperature = 300.0;
     bc.at(2, -1).mass_fractions = {0.2, 0.1};
     bc.at(2, +1) = test::outlet(101325.0);
     GasSolver solver(lay, prm, bc);
@@ -368,15 +370,17 @@ TEST_CASE("species: a state copied through its named fields continues bit for bi
         solver.step(a);
         solver.step(b);
     }
-    double diff = 0.0, ymax = 0.0;
+    double diff = 0.0, ymax = 0.0, bad = 0.0;
     for (std::size_t q = 0; q < 2; ++q) {
         const grid::Field& ya = SpeciesTransport::mass_fraction(a, q);
         const grid::Field& yb = SpeciesTransport::mass_fraction(b, q);
         grid::Field::for_each(ya.owned(), [&](int i, int j, int k) {
             diff = std::max(diff, std::abs(ya(i, j, k) - yb(i, j, k)));
             ymax = std::max(ymax, ya(i, j, k));
+            if (!std::isfinite(ya(i, j, k)) || !std::isfinite(yb(i, j, k))) bad += 1.0;
         });
     }
+    CHECK(sum_all(bad, MPI_COMM_WORLD) == 0.0);
     CHECK(test::max_all(ymax, MPI_COMM_WORLD) > 0.05); // the inlet's tar entered
     CHECK(test::max_all(diff, MPI_COMM_WORLD) == 0.0);
 }
