@@ -114,3 +114,24 @@ foreach(cfg "1;0" "3;1")
   set_tests_properties(continuation_thermal_gas_np${np}_k${k} PROPERTIES
     ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
 endforeach()
+
+# The thermal CFD-DEM bed with the gas species (tar- and gas-laden N2 at the inlet): Y_tar and
+# Y_gas continue bitwise across a checkpoint, through a rebalance that moves the gas blocks
+# (GasPhase::take_state), and resume on another rank count
+add_test(NAME continuation_species_np3_k1
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_species_np3_k1
+    ${PROJECT_SOURCE_DIR}/cases/verify/small_bed_thermal.toml gas.species=n2_tar_gas
+    gas.diffusivity_m2_s=1.65e-5 gas.diffusivity_reference_temperature_k=298.2
+    gas.diffusivity_temperature_exponent=1.75 gas.z_lo_tar_mass_fraction=0.05
+    gas.z_lo_gas_mass_fraction=0.02 gas.species_properties.tar.molar_mass_kg_kmol=100.0
+    gas.species_properties.tar.heat_capacity_j_kg_k=2500.0
+    gas.species_properties.tar.viscosity_pa_s=3.0e-5
+    gas.species_properties.tar.conductivity_w_m_k=0.0258
+    gas.species_properties.gas.molar_mass_kg_kmol=30.0
+    gas.species_properties.gas.heat_capacity_j_kg_k=1100.0
+    gas.species_properties.gas.viscosity_pa_s=3.0e-5
+    gas.species_properties.gas.conductivity_w_m_k=0.0258 parallel.rebalance_threshold=1.01
+    parallel.rebalance_check_every=1 split=250,350)
+set_tests_properties(continuation_species_np3_k1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  LABELS mpi TIMEOUT 300)
