@@ -69,7 +69,8 @@ struct PlugResult {
 // measured. Upwind at CFL 0.4 (Δt ∝ Δx; its error O(Δx)), van Leer with
 // Δt ∝ Δx² (CFL 0.4 at N = 20): the split cracking step has a steady-state error O(Δt) that
 // would otherwise hide the second order in space.
-PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
+PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm,
+                     bool paper_molar_masses = false) {
     int P = 1;
     MPI_Comm_size(comm, &P);
     constexpr double L = 0.1, U = 0.1, T = 873.0, Y0 = 0.1;
@@ -80,7 +81,7 @@ PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
     const auto lay = test::layout(geom, {false, true, true}, comm, {P, 1, 1});
     GasParams prm = species_gas(dt, scheme, T);
     prm.species->diffusivity = 0.0;
-    prm.species->table[1].molar_mass = 30.0;
+    if (!paper_molar_masses) prm.species->table[1].molar_mass = 30.0;
     // the uniform plug flow has no shear and no temperature gradient: μ and k do not enter,
     // small values keep the explicit viscous and conduction limits above the convective one
     prm.viscosity = 1e-7;
@@ -121,7 +122,28 @@ PlugResult plug_flow(int N, ConvectionScheme scheme, MPI_Comm comm) {
         if (i == N - 1) y_out = std::max(y_out, yt(i, j, k));
     });
     r.outlet_ratio = test::max_all(y_out, comm) / Y0;
-    r.exact = std::exp(-chemistry::arrhenius_rate(k4, T) * L / U);
+    const double k = chemistry::arrhenius_rate(k4, T);
+    r.exact = std::exp(-k * L / U);
+    if (paper_molar_masses) {
+        // tar (100 kg/kmol) → gas (30): the gas expands along the channel. With G = ρ_in U,
+        // Y_tar + Y_gas = Y0, 1/M(y) = (1 − Y0)/M_N2 + y/M_tar + (Y0 − y)/M_gas and
+        // G dy/dx = −k ρ(y) y, ρ = p M/(R T):  x(y) = G R T/(k p) ∫_y^{Y0} dy'/(M(y') y')
+        //   = G R T/(k p) [((1 − Y0)/M_N2 + Y0/M_gas) ln(Y0/y) + (1/M_tar − 1/M_gas)(Y0 − y)];
+        // Y(L) by Newton on x(y) = L (x decreasing in y)
+        const auto& t = prm.species->table;
+        const double a = (1.0 - Y0) / t[0].molar_mass + Y0 / t[2].molar_mass;
+        const double b = 1.0 / t[1].molar_mass - 1.0 / t[2].molar_mass;
+        const double m_in = 1.0 / (a + b * Y0);
+        const double G = prm.p_thermo * m_in / (universal_gas_constant * T) * U;
+        const double c = G * universal_gas_constant * T / (k * prm.p_thermo);
+        double y = Y0 * r.exact;
+        for (int it = 0; it < 50; ++it) {
+            const double f = c * (a * std::log(Y0 / y) + b * (Y0 - y)) - L;
+            const double df = c * (-a / y - b);
+            y -= f / df;
+        }
+        r.exact = y / Y0;
+    }
     return r;
 }
 
@@ -166,6 +188,21 @@ TEST_CASE("tar cracking in plug flow converges to exp(-k4 L/u)",
         }
         for (const PlugResult& x : r) CHECK(x.worst_budget < 1e-12);
     }
+    // the paper's molar masses: the cracking expands the gas (u grows along the channel);
+    // van Leer at N = 80 against the quadrature of the variable-density plug flow, within
+    // 2.5 times the error of the constant-density case at the same grid (5.9e-4)
+    const PlugResult v = plug_flow(80, ConvectionScheme::van_leer, MPI_COMM_WORLD, true);
+    const double ev = std::abs(v.outlet_ratio - v.exact) / v.exact;
+    if (grid::test::world_rank() == 0)
+        std::printf("plug-flow tar cracking, paper molar masses, van Leer N = 80: Y_out/Y_in "
+                    "%.6f (exact %.6f, constant-u estimate %.6f), relative error %.3e\n",
+                    v.outlet_ratio, v.exact,
+                    std::exp(-chemistry::arrhenius_rate(chemistry::hu2019_tar_cracking(), 873.0) *
+                             0.1 / 0.1),
+                    ev);
+    CHECK(v.exact > std::exp(-chemistry::arrhenius_rate(chemistry::hu2019_tar_cracking(), 873.0)));
+    CHECK(ev < 1.5e-3);
+    CHECK(v.worst_budget < 1e-12);
 }
 
 namespace {
