@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace pyrobed::fluid {
 
@@ -454,6 +455,9 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     // which as divisions were a third of the predictor's time
     const std::array<double, 3> inv_h{1.0 / h[0], 1.0 / h[1], 1.0 / h[2]};
     const double dt = m_params.dt, mu = m_params.viscosity;
+    const Field* mix_mu = m_species ? &m_species->viscosity() : nullptr;
+    PYROBED_VERIFY(!mix_mu || same_storage(*mix_mu, s.eps_f),
+                   "gas predictor: mixture viscosity on other storage");
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
     const Field& rho = s.rho_f;
@@ -508,81 +512,105 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
         const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
         const auto& su = fs[ud(d)]; // strides of the d-faces
-        Field::for_each(us.owned(), [&](int i, int j, int k) {
-            const Index3 c{i, j, k};
-            if (fixed_face(d, c)) {
-                us(c) = ux(c);
-                a(c) = 1.0; // not used (Neumann face)
-                return;
-            }
-            // the face c of every stagger, and the cell c
-            const double* U = ux.data() + ux.index(i, j, k);
-            const double* E = eps.data() + eps.index(i, j, k);
-            const double* R = rho.data() + (E - eps.data());
-            std::array<const double*, 3> Ue{}, Ge{};
-            for (int e = 0; e < 3; ++e) {
-                const std::size_t at = s.u[ud(e)].index(i, j, k);
-                Ue[ud(e)] = s.u[ud(e)].data() + at;
-                Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
-            }
-            const std::ptrdiff_t cd = cs[ud(d)];
-            // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
-            auto tau_normal = [&](std::ptrdiff_t shift) {
-                double div = 0.0;
+        // with_mixture: the species' per-cell μ (a compile-time branch, so that the constant-μ
+        // loop stays the arithmetic it was: -march=native contracts products into FMAs per
+        // expression, and a run-time choice of μ changed those contractions)
+        auto predict_faces = [&](auto with_mixture) {
+            Field::for_each(us.owned(), [&](int i, int j, int k) {
+                const Index3 c{i, j, k};
+                if (fixed_face(d, c)) {
+                    us(c) = ux(c);
+                    a(c) = 1.0; // not used (Neumann face)
+                    return;
+                }
+                // the face c of every stagger, and the cell c
+                const double* U = ux.data() + ux.index(i, j, k);
+                const double* E = eps.data() + eps.index(i, j, k);
+                const double* R = rho.data() + (E - eps.data());
+                // species: the mixture viscosity per cell
+                [[maybe_unused]] const double* MU =
+                    with_mixture ? mix_mu->data() + (E - eps.data()) : nullptr;
+                std::array<const double*, 3> Ue{}, Ge{};
                 for (int e = 0; e < 3; ++e) {
-                    const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
-                    div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
+                    const std::size_t at = s.u[ud(e)].index(i, j, k);
+                    Ue[ud(e)] = s.u[ud(e)].data() + at;
+                    Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
                 }
-                const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
-                return E[qc] * mu *
-                       (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
-            };
-            const double u0 = U[0];
-            const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
-            double conv = 0.0, visc = 0.0;
-            for (int e = 0; e < 3; ++e) {
-                const double inv_he = inv_h[ud(e)];
-                const double* G = Ge[ud(e)];
-                const auto& sg = fs[ud(e)]; // strides of the e-faces
-                const std::ptrdiff_t ue_ = su[ud(e)];
-                double phi_up, phi_lo;
-                if (e == d) {
-                    phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
-                    phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
-                } else {
-                    phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
-                    phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
-                }
-                const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
-                const double vp1 = U[ue_], vp2 = U[2 * ue_];
-                const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
-                const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
-                conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) * inv_he;
+                const std::ptrdiff_t cd = cs[ud(d)];
+                // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
+                auto tau_normal = [&](std::ptrdiff_t shift) {
+                    double div = 0.0;
+                    for (int e = 0; e < 3; ++e) {
+                        const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
+                        div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
+                    }
+                    const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
+                    if constexpr (decltype(with_mixture)::value)
+                        return E[qc] * MU[qc] *
+                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                    else
+                        return E[qc] * mu *
+                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                };
+                const double u0 = U[0];
+                const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
+                double conv = 0.0, visc = 0.0;
+                for (int e = 0; e < 3; ++e) {
+                    const double inv_he = inv_h[ud(e)];
+                    const double* G = Ge[ud(e)];
+                    const auto& sg = fs[ud(e)]; // strides of the e-faces
+                    const std::ptrdiff_t ue_ = su[ud(e)];
+                    double phi_up, phi_lo;
+                    if (e == d) {
+                        phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
+                        phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
+                    } else {
+                        phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
+                        phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
+                    }
+                    const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
+                    const double vp1 = U[ue_], vp2 = U[2 * ue_];
+                    const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
+                    const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
+                    conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) * inv_he;
 
-                if (e == d) {
-                    visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
-                } else {
-                    const double* Uo = Ue[ud(e)];
-                    const std::ptrdiff_t ce = cs[ud(e)];
-                    // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
-                    // fields (qc), the d-faces (qu) and the e-faces (qo)
-                    auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu, std::ptrdiff_t qo) {
-                        const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
-                        const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
-                        return ee * mu *
-                               ((U[qu] - U[qu - ue_]) * inv_he +
-                                (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
-                    };
-                    visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
+                    if (e == d) {
+                        visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
+                    } else {
+                        const double* Uo = Ue[ud(e)];
+                        const std::ptrdiff_t ce = cs[ud(e)];
+                        // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
+                        // fields (qc), the d-faces (qu) and the e-faces (qo)
+                        auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu,
+                                             std::ptrdiff_t qo) {
+                            const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
+                            const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
+                            if constexpr (decltype(with_mixture)::value) {
+                                const double me =
+                                    0.25 * (MU[qc] + MU[qdc] + MU[qc - ce] + MU[qdc - ce]);
+                                return ee * me *
+                                       ((U[qu] - U[qu - ue_]) * inv_he +
+                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                            } else
+                                return ee * mu *
+                                       ((U[qu] - U[qu - ue_]) * inv_he +
+                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                        };
+                        visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
+                    }
                 }
-            }
-            const double kf = K ? (*K)(c) : 0.0;
-            const double sf = S ? (*S)(c) : 0.0;
-            const double denom = m + dt * kf;
-            const double inv_denom = 1.0 / denom;
-            us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) * inv_denom;
-            a(c) = rf * ef * ef * dt * inv_denom;
-        });
+                const double kf = K ? (*K)(c) : 0.0;
+                const double sf = S ? (*S)(c) : 0.0;
+                const double denom = m + dt * kf;
+                const double inv_denom = 1.0 / denom;
+                us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) * inv_denom;
+                a(c) = rf * ef * ef * dt * inv_denom;
+            });
+        };
+        if (mix_mu)
+            predict_faces(std::true_type{});
+        else
+            predict_faces(std::false_type{});
         grid::exchange(us);
     }
 

@@ -39,6 +39,7 @@ SpeciesTransport::SpeciesTransport(const grid::Layout& layout, const GasParams& 
     , m_molar_mass(layout, grid::Stagger::cell, params.molar_mass)
     , m_heat_capacity(layout, grid::Stagger::cell, params.heat_capacity)
     , m_conductivity(layout, grid::Stagger::cell, params.conductivity)
+    , m_viscosity(layout, grid::Stagger::cell, params.viscosity)
     , m_diffusivity(layout, grid::Stagger::cell)
     , m_cracking_rate(layout, grid::Stagger::cell, 0.0)
     , m_cracking_heat(layout, grid::Stagger::cell, 0.0) {
@@ -165,6 +166,7 @@ void SpeciesTransport::update_mixture(const GasState& s) {
             c * t[0].heat_capacity + a * t[1].heat_capacity + b * t[2].heat_capacity;
         m_conductivity(i, j, k) =
             c * t[0].conductivity + a * t[1].conductivity + b * t[2].conductivity;
+        m_viscosity(i, j, k) = c * t[0].viscosity + a * t[1].viscosity + b * t[2].viscosity;
     });
 }
 

@@ -25,8 +25,9 @@
 //     across steps); the N2 (derived) absorbs the continuity residual, i.e. the pressure
 //     solver's tolerance.
 // Mixture per cell (gas_mixture.hpp rules): M_mix for ρ = p_th M_mix/(R T), c_p and k in the
-// energy equation; Y of the step start after cracking (the transport step's Y enter the next
-// step's density: a first-order lag, as every explicit splitting).
+// energy equation, μ in the momentum equation's stress (edges: the mean of the four cells); Y of
+// the step start after cracking (the transport step's Y enter the next step's density: a
+// first-order lag, as every explicit splitting).
 #include "fluid/gas_params.hpp"
 #include "fluid/gas_state.hpp"
 #include "grid/field.hpp"
@@ -88,7 +89,8 @@ public:
     /// s.rho_f_prev; ghosts of Y complete on return; cracking_rate() and cracking_heat() of
     /// this step. Starts the step's budget. Collective.
     void crack(GasState& s, double dt);
-    /// Per cell (stored entries, ghosts too): M_mix, c_p, k of the state's Y (ghosts complete).
+    /// Per cell (stored entries, ghosts too): M_mix, c_p, k, μ of the state's Y (ghosts
+    /// complete). Every predict() calls it (before: the carrier's values, pure N2).
     void update_mixture(const GasState& s);
     /// Step 2: the transport (see the header comment) with s.u (new level, boundary values
     /// set), (ε ρ)^{n+1} of s.eps_f, s.rho_f and (ε ρ)^n of s.eps_f_prev, s.rho_f_prev,
@@ -110,6 +112,7 @@ public:
     const grid::Field& molar_mass() const { return m_molar_mass; }       // kg/kmol
     const grid::Field& heat_capacity() const { return m_heat_capacity; } // J/kg/K
     const grid::Field& conductivity() const { return m_conductivity; }   // W/m/K
+    const grid::Field& viscosity() const { return m_viscosity; }         // Pa s
     /// The cracking rate of the last crack(), R = (ε ρ)^n d/Δt, kg/m³/s, owned cells.
     const grid::Field& cracking_rate() const { return m_cracking_rate; }
     /// Its heat −ΔH4 R, W/m³, owned cells; null without tar cracking.
@@ -133,7 +136,7 @@ private:
     std::optional<chemistry::Arrhenius> m_cracking;
     ConvectionScheme m_scheme;
     double m_p_thermo;
-    grid::Field m_molar_mass, m_heat_capacity, m_conductivity, m_diffusivity;
+    grid::Field m_molar_mass, m_heat_capacity, m_conductivity, m_viscosity, m_diffusivity;
     grid::Field m_cracking_rate, m_cracking_heat;
     std::array<grid::Field, transported_species> m_next;
     SpeciesBudget m_budget; // of the current step (crack() starts it)

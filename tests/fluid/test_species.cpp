@@ -535,3 +535,66 @@ TEST_CASE("bad gas species input is rejected with clear messages", "[unit][bad_i
     n2.species.reset();
     CHECK_THAT(message(n2, no_species), Contains("need the gas species"));
 }
+
+TEST_CASE("species: the momentum equation uses the mixture viscosity",
+          "[verification][mpi][species]") {
+    // A shear wave u_x = A cos(π z/L_z) in a box periodic in x and y between a free-slip wall
+    // (z-lo) and an outlet (z-hi; both: zero gradient of u_x, so the cosine is an eigenvector
+    // of the discrete Laplacian), of uniform composition (Y_tar = 0.5, Y_gas = 0.2) and
+    // temperature: no convection (u_x does not vary along x), no pressure (∇·u = 0), so the
+    // explicit step is u ← u (1 − ν Δt λ) with λ = (2 − 2 cos(k Δz))/Δz², k = π/L_z, and
+    // ν = μ_mix/ρ_mix, μ_mix = 0.3 μ_N2
+    // + 0.5 μ_tar + 0.2 μ_gas = 3.174e-5 Pa s (N2: 3.58e-5). After 40 steps the amplitude
+    // factor is (1 − ν Δt λ)^40 to round-off; the carrier's μ would give 0.03 less.
+    const auto geom = test::box({0.004, 0.003, 0.012}, {4, 3, 12});
+    const auto lay = test::layout(geom, {true, true, false}, MPI_COMM_WORLD);
+    // Δt: viscous number 2 ν Δt Σ 1/Δx² = 0.5, ν Δt λ = 0.0086 per step
+    GasParams prm = species_gas(2.5e-3, ConvectionScheme::van_leer, 773.0);
+    GasBoundaryConditions bc = test::all(test::periodic());
+    bc.at(2, -1) = {GasBcType::free_slip_wall, 0.0, 0.0};
+    bc.at(2, +1) = test::outlet(101325.0);
+    GasSolver solver(lay, prm, bc);
+    GasState s = solver.make_state(1.0, 101325.0);
+    constexpr double A = 0.05, yt = 0.5, yg = 0.2;
+    grid::Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+        SpeciesTransport::mass_fraction(s, 0)(i, j, k) = yt;
+        SpeciesTransport::mass_fraction(s, 1)(i, j, k) = yg;
+    });
+    const double kz = pi / geom.hi[2];
+    grid::Field::for_each(s.u[0].owned(), [&](int i, int j, int k) {
+        s.u[0](i, j, k) = A * std::cos(kz * geom.centre(2, k));
+    });
+    // ρ of the mixture at the uniform T (the state's ρ follows after the first energy step)
+    const auto& t = prm.species->table;
+    const double m_mix = mixture_molar_mass(t, yt, yg);
+    const double rho = prm.p_thermo * m_mix / (universal_gas_constant * prm.temperature);
+    grid::Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+        s.rho_f(i, j, k) = rho;
+        s.rho_f_prev(i, j, k) = rho;
+    });
+    solver.complete_ghosts(s);
+    const double mu_mix =
+        (1.0 - yt - yg) * t[0].viscosity + yt * t[1].viscosity + yg * t[2].viscosity;
+    const double dz = geom.spacing(2);
+    const double lambda = (2.0 - 2.0 * std::cos(kz * dz)) / (dz * dz);
+    constexpr int steps = 40;
+    for (int n = 0; n < steps; ++n) solver.step(s);
+    const double g = std::pow(1.0 - mu_mix / rho * prm.dt * lambda, steps);
+    const double g_n2 = std::pow(1.0 - t[0].viscosity / rho * prm.dt * lambda, steps);
+    double err = 0.0;
+    long long n_faces = 0;
+    grid::Field::for_each(s.u[0].owned(), [&](int i, int j, int k) {
+        err = std::max(err, std::abs(s.u[0](i, j, k) - A * g * std::cos(kz * geom.centre(2, k))));
+        ++n_faces;
+    });
+    err = test::max_all(err, MPI_COMM_WORLD) / A;
+    if (grid::test::world_rank() == 0)
+        std::printf("mixture viscosity: amplitude factor %.6f (carrier's μ: %.6f), max error / A "
+                    "%.2e\n",
+                    g, g_n2, err);
+    CHECK(sum_all(static_cast<double>(n_faces), MPI_COMM_WORLD) == 4.0 * 3.0 * 12.0);
+    CHECK(g - g_n2 > 0.01); // the test can tell the two viscosities apart
+    // round-off of 20 explicit steps of u ~ 0.05 m/s: ~1e-15 relative; the pressure
+    // correction of a right-hand side of round-off only
+    CHECK(err < 1e-10);
+}
