@@ -72,7 +72,8 @@ struct TimeStepCheck {
     double viscous_number = 0.0; // 2 ν_max Δt Σ_d 1/Δx_d²  (explicit diffusion limit 1)
     double dt_viscous = 0.0;     // Δt at which viscous_number = 1
     bool thermal = false;        // thermal model: the next two are set
-    double thermal_number = 0.0; // 2 α_max Δt Σ_d 1/Δx_d², α = k/(ρ_min c_p) (limit 1)
+    double thermal_number = 0.0; // 2 α_max Δt Σ_d 1/Δx_d², α = k/(ρ_min c_p) (limit 1);
+                                 // species: α = max(α, D(T_max)) (species diffusion)
     double dt_thermal = 0.0;     // Δt at which thermal_number = 1
     double ratio() const {
         const double r = cfl_ratio > viscous_number ? cfl_ratio : viscous_number;
