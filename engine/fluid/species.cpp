@@ -8,6 +8,7 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <utility>
 
 namespace pyrobed::fluid {
@@ -194,65 +195,105 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
     // sums: mass after (2), change (2), particle source (2), boundary convection (2),
     // boundary diffusion (2)
     std::array<double, 10> sum{};
-    Field::for_each(eps.owned(), [&](int i, int j, int k3) {
-        const Index3 c{i, j, k3};
-        std::array<double, 2> conv_out{}, diff_in{};
-        for (int d = 0; d < 3; ++d)
-            for (int side : {-1, +1}) {
-                const Index3 f = side < 0 ? c : sh(c, d, 1); // the face (index of its hi cell)
-                const Index3 lc = sh(f, d, -1);              // cells left and right of the face
-                // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
-                const double rf = 0.5 * (rho(lc) + rho(f)), ef = 0.5 * (eps(lc) + eps(f));
-                const double flux = rf * ef * s.u[ud(d)](f) * area[ud(d)];
-                const int fd = f[ud(d)];
-                const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
-                const double d_face = boundary
-                                          ? m_params.diffusivity_at(0.5 * (T(lc) + T(f)))
-                                          : 0.5 * (m_diffusivity(lc) + m_diffusivity(f)); // m²/s
-                const double dfa = rf * ef * d_face * area[ud(d)] / h[ud(d)]; // kg/s per ΔY
-                FaceCondition fc;
-                bool entering = false;
-                if (boundary) {
-                    const int bside = fd == 0 ? -1 : +1;
-                    entering = bside < 0 ? flux > 0.0 : flux < 0.0;
-                    fc = face_condition(d, bside, c);
+    // flat offsets along rows of x (the momentum predictor's way): every cell field shares the
+    // storage of eps (checked), the d-faces the storage of u[d]; per face the arithmetic of the
+    // textbook form, computed alike by the two cells of an interior face
+    const Field& Yt = *Y[0];
+    for (const Field* f :
+         std::initializer_list<const Field*>{&rho, &T, &s.eps_f_prev, &s.rho_f_prev, Y[0], Y[1],
+                                             &m_diffusivity, &m_next[0], &m_next[1]})
+        PYROBED_VERIFY(f->allocated().lo == eps.allocated().lo &&
+                           f->allocated().hi == eps.allocated().hi &&
+                           f->stride(1) == eps.stride(1) && f->stride(2) == eps.stride(2),
+                       "gas species: cell fields on different storage");
+    if (source)
+        for (const Field& f : *source)
+            PYROBED_VERIFY(f.allocated().lo == eps.allocated().lo &&
+                               f.allocated().hi == eps.allocated().hi &&
+                               f.stride(1) == eps.stride(1) && f.stride(2) == eps.stride(2),
+                           "gas species: source fields on different storage");
+    const double *E = eps.data(), *R = rho.data(), *TT = T.data(), *DD = m_diffusivity.data();
+    const double *Ep = s.eps_f_prev.data(), *Rp = s.rho_f_prev.data();
+    const std::array<const double*, 2> YY{Y[0]->data(), Y[1]->data()};
+    const std::array<double*, 2> NX{m_next[0].data(), m_next[1].data()};
+    const std::array<const double*, 2> SS{source ? (*source)[0].data() : nullptr,
+                                          source ? (*source)[1].data() : nullptr};
+    std::array<std::ptrdiff_t, 3> cs{}, fs{};
+    for (int d = 0; d < 3; ++d) {
+        cs[ud(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
+        fs[ud(d)] = static_cast<std::ptrdiff_t>(s.u[ud(d)].stride(d));
+    }
+    const CellBox& box = eps.owned();
+    for (int k3 = box.lo[2]; k3 < box.hi[2]; ++k3)
+        for (int j = box.lo[1]; j < box.hi[1]; ++j) {
+            const auto c0 = static_cast<std::ptrdiff_t>(Yt.index(box.lo[0], j, k3));
+            std::array<const double*, 3> U0{};
+            for (int d = 0; d < 3; ++d)
+                U0[ud(d)] = s.u[ud(d)].data() + s.u[ud(d)].index(box.lo[0], j, k3);
+            for (int i = box.lo[0]; i < box.hi[0]; ++i) {
+                const std::ptrdiff_t di = i - box.lo[0], cc = c0 + di;
+                const Index3 c{i, j, k3};
+                std::array<double, 2> conv_out{}, diff_in{};
+                for (int d = 0; d < 3; ++d) {
+                    const std::ptrdiff_t sd = cs[ud(d)];
+                    for (int side : {-1, +1}) {
+                        // the face: its hi cell f and lo cell lc (flat), its u entry
+                        const std::ptrdiff_t f = side < 0 ? cc : cc + sd, lc = f - sd;
+                        const double uf = U0[ud(d)][di + (side < 0 ? 0 : fs[ud(d)])];
+                        // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
+                        const double rf = 0.5 * (R[lc] + R[f]), ef = 0.5 * (E[lc] + E[f]);
+                        const double flux = rf * ef * uf * area[ud(d)];
+                        const int fd = c[ud(d)] + (side < 0 ? 0 : 1);
+                        const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
+                        const double d_face = boundary
+                                                  ? m_params.diffusivity_at(0.5 * (TT[lc] + TT[f]))
+                                                  : 0.5 * (DD[lc] + DD[f]);           // m²/s
+                        const double dfa = rf * ef * d_face * area[ud(d)] / h[ud(d)]; // kg/s/ΔY
+                        FaceCondition fc;
+                        bool entering = false;
+                        if (boundary) {
+                            const int bside = fd == 0 ? -1 : +1;
+                            entering = bside < 0 ? flux > 0.0 : flux < 0.0;
+                            fc = face_condition(d, bside, c);
+                        }
+                        for (std::size_t q = 0; q < 2; ++q) {
+                            const double* y = YY[q];
+                            double face_y;
+                            if (boundary)
+                                face_y = entering && fc.dirichlet ? fc.y[q] : y[cc];
+                            else
+                                face_y =
+                                    face_value(m_scheme, flux, y[lc - sd], y[lc], y[f], y[f + sd]);
+                            const double conv = flux * face_y;        // kg/s along +d
+                            const double diff = dfa * (y[lc] - y[f]); // kg/s along +d
+                            if (side < 0) {
+                                conv_out[q] -= conv;
+                                diff_in[q] += diff;
+                            } else {
+                                conv_out[q] += conv;
+                                diff_in[q] -= diff;
+                            }
+                            if (boundary) { // into the gas
+                                const double into = fd == 0 ? 1.0 : -1.0;
+                                sum[6 + q] += into * conv;
+                                sum[8 + q] += into * diff;
+                            }
+                        }
+                    }
                 }
+                const double m_n = Ep[cc] * Rp[cc] * vol; // kg
+                const double m_new = E[cc] * R[cc] * vol; // kg
                 for (std::size_t q = 0; q < 2; ++q) {
-                    const Field& y = *Y[q];
-                    double face_y;
-                    if (boundary)
-                        face_y = entering && fc.dirichlet ? fc.y[q] : y(c);
-                    else
-                        face_y = face_value(m_scheme, flux, y(sh(lc, d, -1)), y(lc), y(f),
-                                            y(sh(f, d, 1)));
-                    const double conv = flux * face_y;        // kg/s along +d
-                    const double diff = dfa * (y(lc) - y(f)); // kg/s along +d
-                    if (side < 0) {
-                        conv_out[q] -= conv;
-                        diff_in[q] += diff;
-                    } else {
-                        conv_out[q] += conv;
-                        diff_in[q] -= diff;
-                    }
-                    if (boundary) { // into the gas
-                        const double into = fd == 0 ? 1.0 : -1.0;
-                        sum[6 + q] += into * conv;
-                        sum[8 + q] += into * diff;
-                    }
+                    const double src = SS[q] ? SS[q][cc] : 0.0;
+                    const double before = m_n * YY[q][cc];
+                    const double after = before - dt * conv_out[q] + dt * (diff_in[q] + src * vol);
+                    NX[q][cc] = after / m_new;
+                    sum[q] += after;
+                    sum[2 + q] += after - before;
+                    sum[4 + q] += src * vol;
                 }
             }
-        const double m_n = s.eps_f_prev(c) * s.rho_f_prev(c) * vol; // kg
-        const double m_new = eps(c) * rho(c) * vol;                 // kg
-        for (std::size_t q = 0; q < 2; ++q) {
-            const double src = source ? (*source)[q](c) : 0.0;
-            const double before = m_n * (*Y[q])(c);
-            const double after = before - dt * conv_out[q] + dt * (diff_in[q] + src * vol);
-            m_next[q](c) = after / m_new;
-            sum[q] += after;
-            sum[2 + q] += after - before;
-            sum[4 + q] += src * vol;
         }
-    });
     for (std::size_t q = 0; q < 2; ++q) std::swap(mass_fraction(s, q), m_next[q]);
     complete_ghosts(s);
     MPI_Allreduce(MPI_IN_PLACE, sum.data(), static_cast<int>(sum.size()), MPI_DOUBLE, MPI_SUM,
