@@ -1,9 +1,10 @@
 // Gas species N2/tar/gas with tar cracking (fluid/species.hpp): tar cracking in plug flow
-// against exp(−k4 L/u) with grid convergence (upwind and van Leer), the species budget of an
-// open box with particle-like tar and gas sources (per step and across steps), the bounds of
-// the mass fractions, the cracking heat in the energy budget, rank invariance, a continuation
-// through the named fields (what checkpoints and rebalancing move), the live continuity mass
-// source R_f, and bad input.
+// against exp(−k4 L/u) with grid convergence (upwind and van Leer) and, with the paper's molar
+// masses, against the variable-density quadrature; the species budget of an open box with
+// particle-like tar and gas sources (per step and across steps), the bounds of the mass
+// fractions, the cracking heat in the energy budget, rank invariance, a continuation through
+// the named fields (what checkpoints and rebalancing move), the mixture viscosity in the
+// momentum equation, the live continuity mass source R_f, and bad input.
 #include "fluid_test_support.hpp"
 
 #include "base/error.hpp"
