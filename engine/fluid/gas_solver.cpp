@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace pyrobed::fluid {
 
@@ -181,6 +182,7 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
     for (const MassInletPatch& p : m_bc.mass_inlets)
         m_patch_faces.push_back(patch_faces(p, layout.geometry()));
     if (m_params.thermal()) m_energy.emplace(layout, m_params, m_bc);
+    if (m_params.species) m_species.emplace(layout, m_params, m_bc);
 }
 
 void GasSolver::set_mass_inlet_flow(std::size_t patch, double mass_flow) {
@@ -209,6 +211,7 @@ GasState GasSolver::make_state(double eps_f, double pressure) const {
         GasState s =
             make_gas_state(m_layout, m_energy->density(m_params.temperature), eps_f, pressure);
         s.temperature = Field(m_layout, grid::Stagger::cell, m_params.temperature);
+        if (m_species) m_species->add_fields(s); // pure N2: the density above is the mixture's
         complete_ghosts(s);
         return s;
     }
@@ -325,7 +328,10 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
             if (inlet && m_energy) {
                 // thermal: the superficial velocity U at the inlet temperature, mass flux
                 // ρ(T_in) U = (ρ_f ε_f)_face u with the boundary cell's ρ_f ε_f
-                const double rho_in = m_energy->density(bc.temperature);
+                const double rho_in =
+                    m_species ? m_species->density(bc.temperature,
+                                                   m_species->molar_mass_of(bc.mass_fractions))
+                              : m_energy->density(bc.temperature);
                 Field::for_each(box, [&](int i, int j, int k) {
                     Index3 c{i, j, k};
                     c[ud(d)] = cell;
@@ -377,6 +383,7 @@ void GasSolver::complete_ghosts(GasState& s) const {
         PYROBED_VERIFY(s.thermal(), "gas solver (thermal model): the state has no temperature");
         m_energy->complete_ghosts(s.temperature);
     }
+    if (m_species) m_species->complete_ghosts(s);
 }
 
 void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
@@ -416,11 +423,26 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     if (m_energy) {
         // energy first, with the fluxes of u^n: T^{n+1}, then ρ^{n+1} = p_th M/(R T^{n+1}) and
         // the prescribed normal velocities (inlets, patches) for the new ρ
-        m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
-        const Field& T = s.temperature;
-        Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
-            s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
-        });
+        if (m_species) {
+            // species: the tar cracking over the step (its heat joins Q_p), then the mixture of
+            // the cracked composition for the energy equation and the density
+            m_species->crack(s, m_params.dt);
+            m_species->update_mixture(s);
+            const MixtureFields mix{&m_species->heat_capacity(), &m_species->conductivity(),
+                                    m_species->cracking_heat()};
+            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt, mix);
+            const Field& T = s.temperature;
+            const Field& M = m_species->molar_mass();
+            Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+                s.rho_f(i, j, k) = m_species->density(T(i, j, k), M(i, j, k));
+            });
+        } else {
+            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
+            const Field& T = s.temperature;
+            Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
+                s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
+            });
+        }
         grid::exchange(s.rho_f);
         mirror_cell(s.rho_f, false);
         apply_velocity_bcs(s);
@@ -433,6 +455,9 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     // which as divisions were a third of the predictor's time
     const std::array<double, 3> inv_h{1.0 / h[0], 1.0 / h[1], 1.0 / h[2]};
     const double dt = m_params.dt, mu = m_params.viscosity;
+    const Field* mix_mu = m_species ? &m_species->viscosity() : nullptr;
+    PYROBED_VERIFY(!mix_mu || same_storage(*mix_mu, s.eps_f),
+                   "gas predictor: mixture viscosity on other storage");
     const ConvectionScheme scheme = m_params.convection;
     const Field& eps = s.eps_f;
     const Field& rho = s.rho_f;
@@ -487,81 +512,105 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
         const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
         const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
         const auto& su = fs[ud(d)]; // strides of the d-faces
-        Field::for_each(us.owned(), [&](int i, int j, int k) {
-            const Index3 c{i, j, k};
-            if (fixed_face(d, c)) {
-                us(c) = ux(c);
-                a(c) = 1.0; // not used (Neumann face)
-                return;
-            }
-            // the face c of every stagger, and the cell c
-            const double* U = ux.data() + ux.index(i, j, k);
-            const double* E = eps.data() + eps.index(i, j, k);
-            const double* R = rho.data() + (E - eps.data());
-            std::array<const double*, 3> Ue{}, Ge{};
-            for (int e = 0; e < 3; ++e) {
-                const std::size_t at = s.u[ud(e)].index(i, j, k);
-                Ue[ud(e)] = s.u[ud(e)].data() + at;
-                Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
-            }
-            const std::ptrdiff_t cd = cs[ud(d)];
-            // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
-            auto tau_normal = [&](std::ptrdiff_t shift) {
-                double div = 0.0;
+        // with_mixture: the species' per-cell μ (a compile-time branch, so that the constant-μ
+        // loop stays the arithmetic it was: -march=native contracts products into FMAs per
+        // expression, and a run-time choice of μ changed those contractions)
+        auto predict_faces = [&](auto with_mixture) {
+            Field::for_each(us.owned(), [&](int i, int j, int k) {
+                const Index3 c{i, j, k};
+                if (fixed_face(d, c)) {
+                    us(c) = ux(c);
+                    a(c) = 1.0; // not used (Neumann face)
+                    return;
+                }
+                // the face c of every stagger, and the cell c
+                const double* U = ux.data() + ux.index(i, j, k);
+                const double* E = eps.data() + eps.index(i, j, k);
+                const double* R = rho.data() + (E - eps.data());
+                // species: the mixture viscosity per cell
+                [[maybe_unused]] const double* MU =
+                    with_mixture ? mix_mu->data() + (E - eps.data()) : nullptr;
+                std::array<const double*, 3> Ue{}, Ge{};
                 for (int e = 0; e < 3; ++e) {
-                    const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
-                    div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
+                    const std::size_t at = s.u[ud(e)].index(i, j, k);
+                    Ue[ud(e)] = s.u[ud(e)].data() + at;
+                    Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
                 }
-                const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
-                return E[qc] * mu *
-                       (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
-            };
-            const double u0 = U[0];
-            const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
-            double conv = 0.0, visc = 0.0;
-            for (int e = 0; e < 3; ++e) {
-                const double inv_he = inv_h[ud(e)];
-                const double* G = Ge[ud(e)];
-                const auto& sg = fs[ud(e)]; // strides of the e-faces
-                const std::ptrdiff_t ue_ = su[ud(e)];
-                double phi_up, phi_lo;
-                if (e == d) {
-                    phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
-                    phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
-                } else {
-                    phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
-                    phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
-                }
-                const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
-                const double vp1 = U[ue_], vp2 = U[2 * ue_];
-                const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
-                const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
-                conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) * inv_he;
+                const std::ptrdiff_t cd = cs[ud(d)];
+                // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
+                auto tau_normal = [&](std::ptrdiff_t shift) {
+                    double div = 0.0;
+                    for (int e = 0; e < 3; ++e) {
+                        const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
+                        div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
+                    }
+                    const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
+                    if constexpr (decltype(with_mixture)::value)
+                        return E[qc] * MU[qc] *
+                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                    else
+                        return E[qc] * mu *
+                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                };
+                const double u0 = U[0];
+                const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
+                double conv = 0.0, visc = 0.0;
+                for (int e = 0; e < 3; ++e) {
+                    const double inv_he = inv_h[ud(e)];
+                    const double* G = Ge[ud(e)];
+                    const auto& sg = fs[ud(e)]; // strides of the e-faces
+                    const std::ptrdiff_t ue_ = su[ud(e)];
+                    double phi_up, phi_lo;
+                    if (e == d) {
+                        phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
+                        phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
+                    } else {
+                        phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
+                        phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
+                    }
+                    const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
+                    const double vp1 = U[ue_], vp2 = U[2 * ue_];
+                    const double fu = face_value(scheme, phi_up, vm1, u0, vp1, vp2);
+                    const double fl = face_value(scheme, phi_lo, vm2, vm1, u0, vp1);
+                    conv += (phi_up * (fu - u0) - phi_lo * (fl - u0)) * inv_he;
 
-                if (e == d) {
-                    visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
-                } else {
-                    const double* Uo = Ue[ud(e)];
-                    const std::ptrdiff_t ce = cs[ud(e)];
-                    // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
-                    // fields (qc), the d-faces (qu) and the e-faces (qo)
-                    auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu, std::ptrdiff_t qo) {
-                        const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
-                        const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
-                        return ee * mu *
-                               ((U[qu] - U[qu - ue_]) * inv_he +
-                                (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
-                    };
-                    visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
+                    if (e == d) {
+                        visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
+                    } else {
+                        const double* Uo = Ue[ud(e)];
+                        const std::ptrdiff_t ce = cs[ud(e)];
+                        // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
+                        // fields (qc), the d-faces (qu) and the e-faces (qo)
+                        auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu,
+                                             std::ptrdiff_t qo) {
+                            const std::ptrdiff_t qdc = qc - cd; // qd = q - e_d
+                            const double ee = 0.25 * (E[qc] + E[qdc] + E[qc - ce] + E[qdc - ce]);
+                            if constexpr (decltype(with_mixture)::value) {
+                                const double me =
+                                    0.25 * (MU[qc] + MU[qdc] + MU[qc - ce] + MU[qdc - ce]);
+                                return ee * me *
+                                       ((U[qu] - U[qu - ue_]) * inv_he +
+                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                            } else
+                                return ee * mu *
+                                       ((U[qu] - U[qu - ue_]) * inv_he +
+                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                        };
+                        visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
+                    }
                 }
-            }
-            const double kf = K ? (*K)(c) : 0.0;
-            const double sf = S ? (*S)(c) : 0.0;
-            const double denom = m + dt * kf;
-            const double inv_denom = 1.0 / denom;
-            us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) * inv_denom;
-            a(c) = rf * ef * ef * dt * inv_denom;
-        });
+                const double kf = K ? (*K)(c) : 0.0;
+                const double sf = S ? (*S)(c) : 0.0;
+                const double denom = m + dt * kf;
+                const double inv_denom = 1.0 / denom;
+                us(c) = (m * u0 + dt * (-conv + visc + m * gd + sf)) * inv_denom;
+                a(c) = rf * ef * ef * dt * inv_denom;
+            });
+        };
+        if (mix_mu)
+            predict_faces(std::true_type{});
+        else
+            predict_faces(std::false_type{});
         grid::exchange(us);
     }
 
@@ -634,6 +683,9 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
             });
     }
     apply_velocity_bcs(s);
+    // species: Y_tar, Y_gas with the new fluxes and (ε_f ρ_f)^{n+1} (species.hpp)
+    SpeciesBudget species;
+    if (m_species) species = m_species->transport(s, in.species_source, dt);
 
     // Diagnostics: the discrete continuity residual and the net outflow.
     double worst = 0.0;
@@ -662,6 +714,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     report.continuity_residual = allreduce(worst, MPI_MAX, comm);
     report.net_outflow = allreduce(outflow, MPI_SUM, comm);
     if (m_energy) report.heat = m_heat;
+    report.species = species;
 
     s.eps_f_prev = s.eps_f;
     s.rho_f_prev = s.rho_f;
@@ -699,7 +752,16 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
     t.dt_viscous = 1.0 / (2.0 * nu * inv2);
     if (m_energy) {
         const MixtureProperties& mix = m_energy->mixture();
-        const double alpha = mix.conductivity / (rho_min * mix.heat_capacity);
+        double alpha = mix.conductivity / (rho_min * mix.heat_capacity);
+        if (m_species) {
+            // species diffusion has the same explicit limit: the larger of α and D(T_max)
+            double t_max = 0.0;
+            Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+                t_max = std::max(t_max, s.temperature(i, j, k));
+            });
+            t_max = allreduce(t_max, MPI_MAX, comm);
+            alpha = std::max(alpha, m_species->params().diffusivity_at(t_max));
+        }
         t.thermal = true;
         t.thermal_number = 2.0 * alpha * t.dt * inv2;
         t.dt_thermal =
@@ -710,7 +772,12 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
 
 double GasSolver::gas_enthalpy(const GasState& s) const {
     PYROBED_VERIFY(m_energy, "gas_enthalpy: the gas model is not thermal");
-    return m_energy->enthalpy(s);
+    return m_energy->enthalpy(s, m_species ? &m_species->heat_capacity() : nullptr);
+}
+
+double GasSolver::species_mass(const GasState& s, std::size_t k) const {
+    PYROBED_VERIFY(m_species && k < transported_species, "species_mass: no such gas species");
+    return m_species->species_mass(s, k);
 }
 
 double GasSolver::gas_mass(const GasState& s) const {
