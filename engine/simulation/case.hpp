@@ -92,7 +92,7 @@ struct ChemistryCase {
     int shrinkage_preset = 0;
     chemistry::ShrinkagePattern shrinkage{};
     /// c_p of the released tar and gas (J/kg/K): their enthalpy at T_p relative to the cell's
-    /// temperature, R c_p,k (T_p - T_f), goes to the gas energy (thermal gas only; else 0)
+    /// temperature, R c_p,k (T_p - T_f), goes to the gas energy (from gas.species_properties)
     double tar_heat_capacity = 0.0, gas_heat_capacity = 0.0;
 };
 

@@ -409,15 +409,6 @@ config::Schema build_schema() {
     chem.add(Key::floating("char_yield", "-", "[0, 1]",
                            "Y: char per mass of active cellulose converted by k3 (paper: 0.35)")
                  .when("model", pyro));
-    chem.add(Key::floating("tar_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
-                           "c_p of the released tar: its enthalpy at T_p relative to the cell "
-                           "goes to the gas energy (PHYSICS.md §2: 2500)")
-                 .when("model", pyro)
-                 .required_when("chemistry.model = \"pyrolysis\" with gas.model = \"thermal\""));
-    chem.add(Key::floating("gas_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
-                           "c_p of the released permanent gas (PHYSICS.md §2: 1100)")
-                 .when("model", pyro)
-                 .required_when("chemistry.model = \"pyrolysis\" with gas.model = \"thermal\""));
     const auto reaction = [&](const char* name, const std::string& doc) {
         auto& r = s.add_section(std::string("chemistry.") + name, doc, SectionKind::table,
                                 Presence::optional);
@@ -1025,18 +1016,17 @@ private:
                           num(p.solid_fraction + p.pore_fraction) +
                           ": the two are fractions of the initial volume and must sum to 1");
         }
-        if (c.gas.enabled && c.gas.params.thermal()) {
-            ch.tar_heat_capacity =
-                required_by_heat(t, "chemistry", "tar_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
-                                 why + " with gas.model = \"thermal\"");
-            ch.gas_heat_capacity =
-                required_by_heat(t, "chemistry", "gas_heat_capacity_j_kg_k", "J/kg/K", "(0, inf)",
-                                 why + " with gas.model = \"thermal\"");
-        } else {
-            if (const toml::node* v = t.get("tar_heat_capacity_j_kg_k"))
-                ch.tar_heat_capacity = *v->value<double>();
-            if (const toml::node* v = t.get("gas_heat_capacity_j_kg_k"))
-                ch.gas_heat_capacity = *v->value<double>();
+        if (c.gas.enabled) {
+            // the released tar and gas are species of the gas: their properties (c_p of the
+            // enthalpy they carry in) are the gas's species table, and k4 cracks the tar there
+            if (!c.gas.params.species)
+                error(*t.get("model"),
+                      "chemistry.model = \"pyrolysis\" in a scene with a gas needs "
+                      "gas.model = \"thermal\" with gas.species = \"n2_tar_gas\": the particles "
+                      "release tar and permanent gas into it");
+            ch.tar_heat_capacity = c.gas.params.species->table[1].heat_capacity;
+            ch.gas_heat_capacity = c.gas.params.species->table[2].heat_capacity;
+            c.gas.params.tar_cracking = ch.tar_cracking;
         }
     }
 

@@ -50,10 +50,9 @@ std::string chemistry_toml(int pattern, bool heats) {
                "\nactivation_energy_j_mol = " + g17(e) +
                "\nenthalpy_j_kg = " + g17(heats ? h : 0.0) + "\n";
     };
-    return "[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\nchar_yield = 0.35\n"
-           "tar_heat_capacity_j_kg_k = 2500.0\ngas_heat_capacity_j_kg_k = 1100.0\n" +
-           reaction("primary", A1, E1, H1) + reaction("tar", A2, E2, H2) +
-           reaction("char_gas", A3, E3, H3) +
+    return "[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\nchar_yield = "
+           "0.35\n" reaction("primary", A1, E1, H1) +
+           reaction("tar", A2, E2, H2) + reaction("char_gas", A3, E3, H3) +
            "[chemistry.shrinkage]\npattern = " + std::to_string(pattern) + "\n";
 }
 
@@ -251,9 +250,9 @@ TEST_CASE("the reaction heat changes the particle's enthalpy by exactly the heat
 
 namespace {
 
-/// Reactive cellulose particles on a lattice (spacing 1 mm > d: no contacts) at 773 K in an
-/// isothermal N2 bath at 773 K with convection, outlet at the top; no gravity.
-testing::Scene release_scene(long steps, int pattern, bool thermal_gas) {
+/// Reactive cellulose particles on a lattice (spacing 1 mm > d: no contacts) at 773 K in a
+/// thermal N2/tar/gas mixture at 773 K with convection, outlet at the top; no gravity.
+testing::Scene release_scene(long steps, int pattern) {
     testing::Scene s;
     s.hi[0] = 0.008;
     s.hi[1] = 0.008;
@@ -268,17 +267,23 @@ testing::Scene release_scene(long steps, int pattern, bool thermal_gas) {
                 "box_lo_m = " +
                 testing::vec(lo) + "\nbox_hi_m = " + testing::vec(hi) +
                 "\nspacing_m = 0.001\ntemperature_k = 773.0\n";
-    s.extra = std::string("[stability]\nallow_low_tc_ratio = true\n") + "[gas]\nmodel = \"" +
-              (thermal_gas ? "thermal" : "isothermal") +
-              "\"\ncells = [6, 6, 12]\ndt_s = 1e-4\n"
-              "viscosity_pa_s = 3.58e-5\nmolar_mass_kg_kmol = 28.013\ntemperature_k = 773.0\n"
-              "pressure_pa = 101325.0\ndrag = \"gidaspow\"\n"
-              "heat_capacity_j_kg_k = 1121.0\nconductivity_w_m_k = 0.0565\n"
-              "x_lo = \"no_slip\"\nx_hi = \"no_slip\"\ny_lo = \"no_slip\"\ny_hi = \"no_slip\"\n"
-              "z_lo = \"no_slip\"\nz_hi = \"pressure_outlet\"\nz_hi_pressure_pa = 101325.0\n"
-              "[heat]\nmodel = \"particles\"\nconvection = true\ncontact_conduction = \"none\"\n"
-              "pfp_conduction = \"none\"\nevery_steps = 1\nwalls = \"adiabatic\"\n" +
-              chemistry_toml(pattern, true);
+    s.extra =
+        std::string("[stability]\nallow_low_tc_ratio = true\n") +
+        "[gas]\nmodel = \"thermal\"\nspecies = \"n2_tar_gas\"\n"
+        "diffusivity_m2_s = 1.65e-5\ndiffusivity_reference_temperature_k = 298.2\n"
+        "diffusivity_temperature_exponent = 1.75\ncells = [6, 6, 12]\ndt_s = 1e-4\n"
+        "viscosity_pa_s = 3.58e-5\nmolar_mass_kg_kmol = 28.013\ntemperature_k = 773.0\n"
+        "pressure_pa = 101325.0\ndrag = \"gidaspow\"\n"
+        "heat_capacity_j_kg_k = 1121.0\nconductivity_w_m_k = 0.0565\n"
+        "x_lo = \"no_slip\"\nx_hi = \"no_slip\"\ny_lo = \"no_slip\"\ny_hi = \"no_slip\"\n"
+        "z_lo = \"no_slip\"\nz_hi = \"pressure_outlet\"\nz_hi_pressure_pa = 101325.0\n"
+        "[gas.species_properties.tar]\nmolar_mass_kg_kmol = 100.0\n"
+        "heat_capacity_j_kg_k = 2500.0\nviscosity_pa_s = 3.0e-5\nconductivity_w_m_k = 0.0258\n"
+        "[gas.species_properties.gas]\nmolar_mass_kg_kmol = 30.0\n"
+        "heat_capacity_j_kg_k = 1100.0\nviscosity_pa_s = 3.0e-5\nconductivity_w_m_k = 0.0258\n"
+        "[heat]\nmodel = \"particles\"\nconvection = true\ncontact_conduction = \"none\"\n"
+        "pfp_conduction = \"none\"\nevery_steps = 1\nwalls = \"adiabatic\"\n" +
+        chemistry_toml(pattern, true);
     return s;
 }
 
@@ -292,9 +297,9 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
     // the rounding of the products and additions: 1e-13 relative (measured ~1e-16). Pattern 4
     // shrinks the particles (radius and mass to ghosts every step); at 3 ranks the gas blocks
     // differ from the particles' (the sources cross between the layouts).
-    for (const bool thermal_gas : {false, true}) {
+    {
         const long steps = 300; // 30 fluid steps
-        const auto cs = testing::make_case(release_scene(steps, 4, thermal_gas));
+        const auto cs = testing::make_case(release_scene(steps, 4));
         simulation::Simulation sim(cs, MPI_COMM_WORLD);
         sim.setup();
         REQUIRE(sim.global_particles() == 7 * 7 * 10);
@@ -324,8 +329,8 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
         CHECK(std::abs(sums[0] - sums[1]) <= 1e-13 * sums[1]);
         const double m0 = rho_c * pi / 6 * d0 * d0 * d0 * 490;
         if (world_rank() == 0)
-            WARN((thermal_gas ? "thermal" : "isothermal")
-                 << " gas, " << testing::world_size() << " ranks: released " << total / m0
+            WARN("thermal gas with species, "
+                 << testing::world_size() << " ranks: released " << total / m0
                  << " of the solid mass in " << sim.time() << " s, worst |received - released| / "
                  << "released per fluid step " << worst << ", continuity residual "
                  << sim.last_gas_step().continuity_residual
@@ -499,7 +504,7 @@ TEST_CASE("a reactive gas scene gives the same particles on 1 and on P ranks", "
     // reverse sums), which reaches T_p by convection and the masses through T_p. Measured:
     // bitwise equal at 2 and 4 ranks, 1.6e-14 (char) at 3; bound 1e-10 (the checkpoint tests'
     // bound for another rank count).
-    const auto c = testing::make_case(release_scene(200, 4, true));
+    const auto c = testing::make_case(release_scene(200, 4));
     const char* fields[] = {"cellulose_mass", "active_mass", "char_mass", "radius", "temperature"};
     std::vector<std::vector<double>> all;
     {
@@ -592,7 +597,7 @@ TEST_CASE("a bad particle state in the reaction step stops every rank at the nex
     // it: every rank throws the same NumericalError (no rank waits alone in a collective).
     // (Injected after the first fluid step: a gas at rest with no source at all is the pressure
     // solver's degenerate case, a relative tolerance on ||b|| ~ 1e-12.)
-    const auto c = testing::make_case(release_scene(300, 1, false));
+    const auto c = testing::make_case(release_scene(300, 1));
     simulation::Simulation sim(c, MPI_COMM_WORLD);
     sim.setup();
     for (int k = 0; k < 15; ++k) sim.step();
@@ -618,7 +623,7 @@ TEST_CASE("a reactive gas scene continues bitwise from a checkpoint", "[mpi]") {
     // fluid steps, resumed on the same rank count, must reproduce the uninterrupted run bit for
     // bit (positions, velocities, masses, radii, temperatures) 7 fluid steps later.
     namespace fs = std::filesystem;
-    const auto c = testing::make_case(release_scene(120, 4, true));
+    const auto c = testing::make_case(release_scene(120, 4));
     const fs::path dir = fs::absolute("ckpt_reacting_np" + std::to_string(testing::world_size()));
     if (world_rank() == 0) {
         fs::remove_all(dir);
