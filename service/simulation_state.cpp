@@ -33,6 +33,37 @@ template <class T> const char* element_type() {
         return "u64";
 }
 
+/// Feeding and removal (docs/feeding.md): the next particle id, the exit count and the state of
+/// every feeder (inserted, head_attempts, next_try_step per feeder, replicated).
+void save_feeding(const simulation::ResumeState& st, Writer& w) {
+    w.attribute("simulation", "next_id", static_cast<std::int64_t>(st.next_id));
+    w.attribute("simulation", "exited", st.exited);
+    const auto& feeders = st.feeders ? *st.feeders : std::vector<particles::FeederState>{};
+    w.attribute("simulation", "feeders", static_cast<std::int64_t>(feeders.size()));
+    if (feeders.empty()) return;
+    std::vector<std::int64_t> state;
+    for (const auto& f : feeders)
+        state.insert(state.end(), {f.inserted, f.head_attempts, f.next_try_step});
+    w.write_replicated<std::int64_t>("feeders/state", state);
+}
+
+/// The feeding state of a checkpoint; checkpoints from before feeding have none (next_id 0:
+/// the global max id + 1, no feeder state, no exits).
+void load_feeding(Reader& r, const LoadContext& ctx, simulation::ResumeState& st) {
+    if (!r.has_attribute("simulation", "next_id")) return;
+    st.next_id = static_cast<std::uint64_t>(r.attribute_int64("simulation", "next_id"));
+    st.exited = ctx.sim_rank == 0 ? r.attribute_int64("simulation", "exited") : 0;
+    const auto n = static_cast<std::size_t>(r.attribute_int64("simulation", "feeders"));
+    st.feeders.emplace(n);
+    if (n == 0) return;
+    const auto v = r.read_replicated<std::int64_t>("feeders/state");
+    if (v.size() != 3 * n)
+        throw checkpoint::CheckpointError(r.path() + ": feeders/state holds " +
+                                          std::to_string(v.size()) + " values, expected 3 x " +
+                                          std::to_string(n) + " feeders");
+    for (std::size_t k = 0; k < n; ++k) (*st.feeders)[k] = {v[3 * k], v[3 * k + 1], v[3 * k + 2]};
+}
+
 void save(simulation::Simulation& sim, Writer& w) {
     const auto& p = sim.particles();
     const std::size_t n = p.n_owned();
@@ -84,6 +115,7 @@ void save(simulation::Simulation& sim, Writer& w) {
         const std::vector<std::int32_t> bins(st.bins->begin(), st.bins->end());
         w.write_replicated<std::int32_t>("decomposition/bins", bins);
     }
+    save_feeding(st, w);
     if (st.cuts)
         for (int d = 0; d < 3; ++d) {
             const auto& cb = st.cuts->cut_bins[static_cast<std::size_t>(d)];
@@ -170,6 +202,7 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
     st.rebuilds = r.attribute_int64("simulation", "rebuilds");
     st.overlap_warned = r.attribute_double("simulation", "overlap_warned");
     st.imbalance = r.attribute_double("decomposition", "imbalance");
+    load_feeding(r, ctx, st);
     // another layout: every rank takes the whole history (each keeps what its lists need)
     const auto hrows = my_rows(r, "contact", ctx, !ctx.same_layout());
     const auto ids = r.read_rows<std::uint64_t>("contact/pair_ids", hrows.first, hrows.count);

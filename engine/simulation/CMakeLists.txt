@@ -1,6 +1,7 @@
 add_library(pyrobed_simulation
   case_schema.cpp
   simulation.cpp
+  feeding.cpp
   case_check.cpp
   scene.cpp
   scene_fields.cpp

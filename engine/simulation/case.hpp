@@ -6,6 +6,7 @@
 #include "decomposition/decomposition_params.hpp"
 #include "fluid/gas_params.hpp"
 #include "grid/grid_geometry.hpp"
+#include "particles/feeder.hpp"
 #include "particles/particle_params.hpp"
 #include "thermal/heat_params.hpp"
 
@@ -73,6 +74,28 @@ struct GasCase {
     std::vector<double> mass_inlet_ramp_s;
 };
 
+/// A [[removal_boxes]] box: particles whose centre enters it are removed (docs/feeding.md).
+struct RemovalBox {
+    Vec3 lo_m{}, hi_m{};
+    bool contains(const Vec3& x) const {
+        return x.x >= lo_m.x && x.x <= hi_m.x && x.y >= lo_m.y && x.y <= hi_m.y && x.z >= lo_m.z &&
+               x.z <= hi_m.z;
+    }
+};
+
+/// [removal] and [[removal_boxes]]: where particles leave the domain.
+struct RemovalParams {
+    /// [axis][0 = lo, 1 = hi]: a gas pressure_outlet face open to particles (removal.outlets):
+    /// no particle wall there; a centre beyond it is removed.
+    std::array<std::array<bool, 2>, 3> open_face{};
+    std::vector<RemovalBox> boxes;
+    bool any() const {
+        for (const auto& a : open_face)
+            if (a[0] || a[1]) return true;
+        return !boxes.empty();
+    }
+};
+
 struct Case {
     std::string file;          // path of the case file as given
     std::string resolved_toml; // the case after --set overrides, as TOML text
@@ -80,6 +103,8 @@ struct Case {
     std::vector<particles::Material> materials;
     std::vector<contact::PairLaw> contact_pairs;
     std::vector<particles::InsertRegion> inserts;
+    std::vector<particles::FeederParams> feeders; // [[feeders]] (docs/feeding.md)
+    RemovalParams removal;                        // [removal], [[removal_boxes]]
     particles::NeighborParams neighbor;
     TimeParams time;
     StabilityParams stability;

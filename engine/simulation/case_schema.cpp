@@ -32,6 +32,56 @@ std::string identifier_check(const toml::node& n) {
     return "";
 }
 
+/// [[feeders]], [removal], [[removal_boxes]]: particles that enter and leave during the run
+/// (docs/feeding.md).
+void add_feeding_sections(config::Schema& s, const std::string& with_heat) {
+    auto& feeders = s.add_section(
+        "feeders",
+        "Particles fed during the run through a rectangular port on a wall face (docs/feeding.md): "
+        "inserted at list builds by the rank owning the candidate position, never overlapping "
+        "a particle or a wall; a blocked port waits and catches up later.",
+        SectionKind::array, Presence::optional);
+    feeders.add(Key::string("material", "a [[materials]] name"));
+    feeders.add(Key::floating("diameter_m", "m", "(0, inf)", "diameter of the fed particles"));
+    feeders.add(Key::floating("mass_flow_kg_s", "kg/s", "(0, inf)",
+                              "fed solid mass flow (the paper: 16.7 g/h = 4.639e-6 kg/s)"));
+    feeders.add(Key::floating("temperature_k", "K", "(0, inf)", "temperature of the fed particles")
+                    .required_when(with_heat));
+    feeders.add(Key::enumeration("face", {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"},
+                                 "the wall face holding the port; not a periodic face, and with a "
+                                 "gas phase a no_slip or free_slip face"));
+    feeders.add(Key::float2("lo_m", "m",
+                            "lower corner of the port in the face's two other coordinates, in "
+                            "axis order: (y, z) on x faces, (x, z) on y faces, (x, y) on z faces; "
+                            "inside the face"));
+    feeders.add(Key::float2("hi_m", "m", "upper corner of the port, above lo_m, inside the face"));
+    feeders.add(Key::floating("velocity_m_s", "m/s", "[0, inf)",
+                              "entry speed along the face's inward normal"));
+    feeders.add(Key::floating("start_time_s", "s", "[0, inf)", "feeding starts at this time")
+                    .with_default("0.0"));
+    feeders.add(Key::integer("seed", "[0, 2^63)", "seed of the candidate positions in the port")
+                    .with_default("1"));
+    feeders.add(Key::integer("retry_every_steps", "[1, 1e9]",
+                             "a blocked feeder asks for a list build again after this many steps "
+                             "(it also tries at every other list build)")
+                    .with_default("100"));
+
+    auto& removal = s.add_section("removal", "Particles leaving the domain (docs/feeding.md).",
+                                  SectionKind::table, Presence::optional);
+    removal.add(Key::boolean("outlets",
+                             "true: the gas pressure_outlet faces are open to particles (no "
+                             "particle wall there) and a particle whose centre leaves through one "
+                             "is removed with an exit event; needs a gas phase with a "
+                             "pressure_outlet face")
+                    .with_default("false"));
+    auto& boxes = s.add_section("removal_boxes",
+                                "Boxes that remove every particle whose centre enters them, with "
+                                "an exit event (docs/feeding.md).",
+                                SectionKind::array, Presence::optional);
+    boxes.add(Key::float3("lo_m", "m", "lower corner of the box"));
+    boxes.add(Key::float3("hi_m", "m", "upper corner of the box, above lo_m on every axis"));
+}
+
 config::Schema build_schema() {
     config::Schema s;
 
@@ -113,6 +163,8 @@ config::Schema build_schema() {
     insert.add(Key::integer("velocity_seed", "[0, 2^63)", "seed of the gaussian velocities")
                    .with_default("12345")
                    .when("velocity", {"gaussian"}));
+
+    add_feeding_sections(s, with_heat);
 
     auto& neighbor = s.add_section("neighbor", "Verlet neighbour lists.");
     neighbor.add(Key::floating("skin_m", "m", "(0, inf)",
@@ -406,8 +458,10 @@ public:
         materials(c);
         pairs(c);
         inserts(c);
+        feeders(c);
         coverage(c);
         others(c);
+        removal(c);
         errors_.throw_if_any();
         return c;
     }
@@ -528,7 +582,7 @@ private:
                                               "\" is not a material in [[materials]]" +
                                               config::did_you_mean(r.material, material_names_));
             } else {
-                used_.push_back({r.material, &t, i});
+                used_.push_back({r.material, &t, i, path});
             }
             if (kind == "lattice" || kind == "random") {
                 r.lo_m = vec3(config::get_float3(t, "box_lo_m"));
@@ -621,8 +675,7 @@ private:
             c.domain.periodic[0] && c.domain.periodic[1] && c.domain.periodic[2];
         for (std::size_t j = 0; j < first.size(); ++j) {
             const Use& u = *first[j];
-            const std::string at =
-                "insert[" + std::to_string(u.index) + "] uses material '" + u.material + "': ";
+            const std::string at = u.path + " uses material '" + u.material + "': ";
             for (std::size_t i = 0; i <= j; ++i) {
                 const std::string& other = first[i]->material;
                 if (pair_node_.count(std::minmax(other, u.material))) continue;
@@ -919,6 +972,161 @@ private:
         return is_thermal ? v : 0.0;
     }
 
+    // ------------------------------------------------ feeders and removal (docs/feeding.md)
+
+    /// [[feeders]]: a known material; a port on a wall face (not periodic; with a gas phase a
+    /// no_slip or free_slip face), non-empty and inside the face; the temperature with heat.
+    void feeders(Case& c) {
+        const auto tables = config::get_tables(root_, "feeders");
+        const bool heat = config::get_string(sub_table(root_, "heat"), "model") == "particles";
+        const toml::table* gas = root_.get_as<toml::table>("gas");
+        const bool with_gas = gas && config::get_string(*gas, "model") != "none";
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            const std::string path = "feeders[" + std::to_string(i) + "]";
+            particles::FeederParams f;
+            f.material = config::get_string(t, "material");
+            f.diameter_m = config::get_float(t, "diameter_m");
+            f.mass_flow_kg_s = config::get_float(t, "mass_flow_kg_s");
+            f.velocity_m_s = config::get_float(t, "velocity_m_s");
+            f.start_time_s = config::get_float(t, "start_time_s");
+            f.seed = static_cast<std::uint64_t>(config::get_int(t, "seed"));
+            f.retry_every_steps = config::get_int(t, "retry_every_steps");
+            f.where = doc_.where(t);
+            const auto mat = std::find(material_names_.begin(), material_names_.end(), f.material);
+            if (mat == material_names_.end()) {
+                error(*t.get("material"), path + ".material = \"" + f.material +
+                                              "\" is not a material in [[materials]]" +
+                                              config::did_you_mean(f.material, material_names_));
+            } else {
+                used_.push_back({f.material, &t, i, path});
+                f.material_index = static_cast<int>(mat - material_names_.begin());
+                f.density_kg_m3 =
+                    c.materials[static_cast<std::size_t>(f.material_index)].density_kg_m3;
+            }
+            if (const toml::node* v = t.get("temperature_k")) {
+                if (heat)
+                    f.temperature_k = *v->value<double>();
+                else
+                    error(*v, path + ".temperature_k = " + config::format_value(*v) +
+                                  " has no effect: the scene has no heat transfer (heat.model = "
+                                  "\"none\"); remove it or set heat.model = \"particles\"");
+            }
+            const std::string face = config::get_string(t, "face");
+            f.axis = face[0] - 'x';
+            f.side = face.substr(2) == "lo" ? -1 : +1;
+            f.lo_m = config::get_float2(t, "lo_m");
+            f.hi_m = config::get_float2(t, "hi_m");
+            const toml::node& lo = *t.get("lo_m");
+            const toml::node& hi = *t.get("hi_m");
+            const std::string shown_lo = path + ".lo_m = " + config::format_value(lo);
+            const std::string shown_hi = path + ".hi_m = " + config::format_value(hi);
+            if (!domain_ok_) continue;
+            if (c.domain.periodic[static_cast<std::size_t>(f.axis)]) {
+                error(*t.get("face"), path + ".face = \"" + face +
+                                          "\" is a periodic face "
+                                          "(domain.periodic on axis " +
+                                          axis_name(f.axis) +
+                                          "): a feeder port must be on a wall; allowed: a face of "
+                                          "a non-periodic axis");
+                continue;
+            }
+            if (with_gas) {
+                const std::string kind = config::get_string(*gas, face);
+                if (kind != "no_slip" && kind != "free_slip") {
+                    error(*t.get("face"), path + ".face = \"" + face + "\" is not a wall: gas." +
+                                              face + " = \"" + kind +
+                                              "\"; allowed: a no_slip or free_slip face");
+                    continue;
+                }
+            }
+            const int ax[2] = {f.axis == 0 ? 1 : 0, f.axis == 2 ? 1 : 2}; // tangential axes
+            std::string allowed;
+            for (int a = 0; a < 2; ++a)
+                allowed += std::string(a ? ", " : "") + axis_name(ax[a]) + " in [" +
+                           num(c.domain.lo_m[ax[a]]) + ", " + num(c.domain.hi_m[ax[a]]) + "]";
+            bool ok = true;
+            for (std::size_t a = 0; a < 2 && ok; ++a)
+                if (!(f.hi_m[a] > f.lo_m[a])) {
+                    error(hi, shown_hi + " (m) must exceed " + shown_lo + " on both axes; " +
+                                  axis_name(ax[a]) + ": " + num(f.hi_m[a]) +
+                                  " <= " + num(f.lo_m[a]));
+                    ok = false;
+                }
+            for (std::size_t a = 0; a < 2 && ok; ++a) {
+                const int e = ax[a];
+                const bool below = f.lo_m[a] < c.domain.lo_m[e];
+                const bool above = f.hi_m[a] > c.domain.hi_m[e];
+                if (below || above) {
+                    error(below ? lo : hi,
+                          (below ? shown_lo : shown_hi) + " (m) is outside the " + face +
+                              " face of the domain; " + axis_name(e) + ": " +
+                              (below ? num(f.lo_m[a]) + " < " + num(c.domain.lo_m[e])
+                                     : num(f.hi_m[a]) + " > " + num(c.domain.hi_m[e])) +
+                              "; allowed " + allowed + " (m)");
+                    ok = false;
+                }
+            }
+            const double normal = c.domain.hi_m[f.axis] - c.domain.lo_m[f.axis];
+            if (ok && !(f.diameter_m < normal))
+                error(*t.get("diameter_m"),
+                      path + ".diameter_m = " + config::format_value(*t.get("diameter_m")) +
+                          " (m) does not fit the domain along " + axis_name(f.axis) + " (" +
+                          num(normal) + " m)");
+            c.feeders.push_back(std::move(f));
+        }
+    }
+
+    /// [removal] outlets (a gas phase with a pressure_outlet face) and [[removal_boxes]].
+    void removal(Case& c) {
+        const toml::table& r = sub_table(root_, "removal");
+        auto& rm = c.removal;
+        if (config::get_bool(r, "outlets")) {
+            bool any = false;
+            if (c.gas.enabled)
+                for (int a = 0; a < 3; ++a)
+                    for (int side = 0; side < 2; ++side)
+                        if (c.gas.bc
+                                .face[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)]
+                                .type == fluid::GasBcType::pressure_outlet)
+                            rm.open_face[static_cast<std::size_t>(a)]
+                                        [static_cast<std::size_t>(side)] = true,
+ any = true;
+            if (!any)
+                error(*r.get("outlets"),
+                      "removal.outlets = true needs a gas phase with a pressure_outlet face "
+                      "(gas.<face> = \"pressure_outlet\"); " +
+                          std::string(c.gas.enabled ? "the gas has none"
+                                                    : "the scene has no gas (gas.model = "
+                                                      "\"none\")"));
+        }
+        const auto tables = config::get_tables(root_, "removal_boxes");
+        for (std::size_t i = 0; i < tables.size(); ++i) {
+            const toml::table& t = *tables[i];
+            const std::string path = "removal_boxes[" + std::to_string(i) + "]";
+            RemovalBox b{vec3(config::get_float3(t, "lo_m")), vec3(config::get_float3(t, "hi_m"))};
+            bool ok = true;
+            for (int a = 0; a < 3 && ok; ++a)
+                if (!(b.hi_m[a] > b.lo_m[a])) {
+                    error(*t.get("hi_m"), path + ".hi_m = " + config::format_value(*t.get("hi_m")) +
+                                              " (m) must exceed " + path +
+                                              ".lo_m = " + config::format_value(*t.get("lo_m")) +
+                                              " on every axis; " + axis_name(a) + ": " +
+                                              num(b.hi_m[a]) + " <= " + num(b.lo_m[a]));
+                    ok = false;
+                }
+            for (int a = 0; a < 3 && ok && domain_ok_; ++a)
+                if (b.hi_m[a] <= c.domain.lo_m[a] || b.lo_m[a] >= c.domain.hi_m[a]) {
+                    error(t, path + " lies outside the domain along " + axis_name(a) + " ([" +
+                                 num(b.lo_m[a]) + ", " + num(b.hi_m[a]) + "] m against [" +
+                                 num(c.domain.lo_m[a]) + ", " + num(c.domain.hi_m[a]) +
+                                 "] m); allowed: a box that meets the domain");
+                    ok = false;
+                }
+            rm.boxes.push_back(b);
+        }
+    }
+
     /// [[gas.mass_inlets]]: on a wall face, non-empty, inside the face, holding at least one
     /// face centre of the gas grid, not overlapping an earlier patch of the same face.
     void mass_inlets(Case& c, const toml::table& gas) {
@@ -1007,6 +1215,7 @@ private:
         std::string material;
         const toml::table* table;
         std::size_t index;
+        std::string path; // "insert[0]", "feeders[1]"
     };
 
     const config::Document& doc_;

@@ -6,6 +6,13 @@ SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
     SceneFields f;
     if (c.gas.enabled) f.coupling = coupling::ParticleFields::declare(p);
     if (c.heat.enabled) f.thermal = thermal::ParticleFields::declare(p);
+    if (!c.feeders.empty() || c.removal.any()) {
+        // migrates, no ghosts, checkpointed, exported, recorded; the initial particles (and
+        // those of a checkpoint written before feeding existed) were all there at t = 0
+        particles::FieldInfo info{
+            "birth_time", "s", true, particles::GhostMode::none, true, true, true, 0.0, "feeding"};
+        f.birth_time = p.declare<double>(std::move(info));
+    }
     return f;
 }
 

@@ -15,6 +15,9 @@ namespace pyrobed::simulation {
 struct SceneFields {
     std::optional<coupling::ParticleFields> coupling; // scenes with a gas phase
     std::optional<thermal::ParticleFields> thermal;   // scenes with heat transfer
+    /// birth_time (s), the time a particle entered the domain: scenes with feeders or removal
+    /// (docs/feeding.md); 0 for the initial particles and in checkpoints that predate it.
+    std::optional<particles::FieldId<double>> birth_time;
 };
 
 SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c);

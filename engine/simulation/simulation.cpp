@@ -40,6 +40,17 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
     m_material_names = simulation::material_names(c);
     m_model = contact::ContactModel::build(m_material_names, c.contact_pairs);
     m_walls = contact::box_walls(c.domain.lo_m, c.domain.hi_m, c.domain.periodic);
+    // outlet faces open to particles (removal.outlets) have no particle wall
+    std::erase_if(m_walls, [&](const contact::Wall& w) {
+        return c.removal
+            .open_face[static_cast<std::size_t>(w.axis)][static_cast<std::size_t>(w.side)];
+    });
+    m_feed_states.resize(c.feeders.size());
+    for (const auto& f : m_p.fields())
+        if (f.info.recorded && std::holds_alternative<std::vector<double>*>(f.data)) {
+            m_exit_fields.push_back(f.info.name);
+            m_exit_field_ids.push_back(m_p.id_of<double>(f.info.name));
+        }
     m_dt = c.time.dt_s;
     m_skin = c.neighbor.skin_m;
     if (c.heat.enabled) {
@@ -137,6 +148,11 @@ void Simulation::insert_particles() {
     const std::vector<particles::NewParticle> all = generate_case_particles(m_case);
     m_rmax = 0;
     for (const auto& q : all) m_rmax = std::max(m_rmax, q.radius);
+    // the list and ghost range hold the fed particles from the start: no decomposition rebuild
+    // when the first one arrives (docs/feeding.md)
+    for (const auto& f : m_case.feeders) m_rmax = std::max(m_rmax, f.radius());
+    m_next_id = 1;
+    for (const auto& q : all) m_next_id = std::max(m_next_id, q.id + 1);
     // Particles may press into a wall as in a settled bed (overlap <= stability.overlap_warn of
     // the diameter, like particle contacts); deeper is an input error.
     const auto& dom = m_case.domain;
@@ -214,6 +230,7 @@ void Simulation::set_range() {
 }
 
 void Simulation::setup() {
+    m_feed_time = m_time;
     insert_particles();
     check_time_step();
     m_need_rebuild = true;
@@ -261,6 +278,11 @@ void Simulation::kick_drift() {
 
 void Simulation::vote() {
     // one vote per step: bit 0 = some list needs a rebuild, higher bits = requests
+    // the positions are those of the new time; a feeder with particles due or a particle past an
+    // open outlet or in a removal box asks for a list build (docs/feeding.md)
+    m_feed_time = m_time + m_dt;
+    if (!m_need_rebuild && !m_case.feeders.empty()) m_need_rebuild = feed_wants_build();
+    if (!m_need_rebuild && m_case.removal.any()) m_need_rebuild = any_exited();
     int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
     m_need_rebuild = (flags & 1) != 0;
@@ -322,6 +344,10 @@ void Simulation::convection_step() {
 }
 
 void Simulation::rebuild() {
+    // 0. the feeders' particles of this build, tested against the current owned and ghost
+    // particles (docs/feeding.md); inserted after the migration by their new owners
+    std::vector<particles::FeedChoice> fed;
+    if (!m_case.feeders.empty()) fed = choose_feed();
     // 1. history of the old lists, keyed by id pair, with the destinations of its owners
     std::vector<contact::HistoryRecord> records;
     std::vector<std::array<std::int32_t, 2>> owners;
@@ -341,6 +367,7 @@ void Simulation::rebuild() {
             }
     }
     m_p.clear_ghosts();
+    if (m_case.removal.any()) remove_exited(owners, cost);
 
     // 2. periodic wrap; rebalance when the imbalance exceeds the threshold. With the gas on the
     // bins are groups of whole gas cells (grid::make_decomposition), so the new cuts lie on cell
@@ -395,6 +422,7 @@ void Simulation::rebuild() {
     }
     contact::HistoryTable table;
     table.assign(records);
+    if (!m_case.feeders.empty()) insert_fed(fed);
 
     // 4. periodic spatial sort of the owned particles
     const auto sort_every = m_case.neighbor.sort_every;
@@ -410,6 +438,7 @@ void Simulation::rebuild() {
 
 void Simulation::build_lists(const contact::HistoryTable& table) {
     m_ghosts.build(m_p, m_dec, m_range);
+    m_ghosts_valid = true;
     const Vec3 margin{m_range, m_range, m_range};
     // pairs within r_i + r_j + skin (+ the PFP lens when the scene conducts through the gas)
     m_list.build(m_p, m_skin + m_extra_range, m_dec.block_lo() - margin, m_dec.block_hi() + margin,
@@ -439,6 +468,10 @@ ResumeState Simulation::resume_state() const {
     r.cuts = m_dec.balanced_cuts();
     r.imbalance = m_dec.imbalance();
     r.bins = m_dec.bins();
+    r.next_id = m_next_id;
+    r.feeders = m_feed_states;
+    r.exited = exited_particles(); // collective: resume_state() runs on every simulation rank
+    if (m_rank != 0) r.exited = 0;
     return r;
 }
 
@@ -452,6 +485,8 @@ void Simulation::resume(const ResumeState& r) {
     m_rmax = 0;
     for (std::size_t i = 0; i < m_p.n_owned(); ++i) m_rmax = std::max(m_rmax, m_p.radius[i]);
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+    for (const auto& f : m_case.feeders) m_rmax = std::max(m_rmax, f.radius());
+    resume_feeding(r);
     set_range();
     const auto& dom = m_case.domain;
     const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
@@ -577,7 +612,9 @@ void Simulation::check_health() {
         }
         for (int d = 0; d < 3; ++d) {
             if (dom.periodic[static_cast<std::size_t>(d)]) continue;
-            if (x[d] < dom.lo_m[d] || x[d] > dom.hi_m[d]) {
+            // past an open outlet face is an exit (removed at the list build of that step)
+            const auto& open = m_case.removal.open_face[static_cast<std::size_t>(d)];
+            if ((x[d] < dom.lo_m[d] && !open[0]) || (x[d] > dom.hi_m[d] && !open[1])) {
                 problem = "particle " + std::to_string(m_p.id[i]) + " escaped through the " +
                           std::string(1, "xyz"[d]) + (x[d] < dom.lo_m[d] ? " low" : " high") +
                           " wall" + at + ", position " + fmt_vec(x) + ", velocity " +
@@ -636,6 +673,11 @@ std::vector<CollisionTime> Simulation::collision_times() const {
         m = std::min(m, m_p.mass[i]);
     }
     MPI_Allreduce(MPI_IN_PLACE, mmin.data(), nm, MPI_DOUBLE, MPI_MIN, m_comm);
+    // the particles the feeders will bring (t_c/Δt checked before the first one arrives)
+    for (const auto& f : m_case.feeders) {
+        auto& m = mmin[static_cast<std::size_t>(f.material_index)];
+        m = std::min(m, f.particle_mass());
+    }
     return simulation::collision_times(m_model, m_material_names, mmin, !m_walls.empty(), m_dt);
 }
 
@@ -763,7 +805,7 @@ std::string Simulation::timing_report(double loop_seconds) const {
 
 void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
     const auto& out = m_case.output;
-    const std::int64_t np = global_particles();
+    std::int64_t np = global_particles(); // follows feeding and removal at each thermo line
     char line[256];
     auto print_header = [&] {
         log::info(std::string("      step       time(s)   kinetic(J)   contacts  max_ovl(%)  "
@@ -794,7 +836,15 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
         step(); // the guards are a task of the step (every stability.check_every steps)
         if (m_step % out.thermo_every == 0 || k + 1 == n) {
             const double now = MPI_Wtime();
-            const double pps = static_cast<double>(np) * static_cast<double>(m_step - last_step) /
+            // the mean particle count of the interval when feeders or removal change it
+            std::int64_t np_mean = np;
+            if (!m_case.feeders.empty() || m_case.removal.any()) {
+                const std::int64_t np_now = global_particles();
+                np_mean = (np + np_now) / 2;
+                np = np_now;
+            }
+            const double pps = static_cast<double>(np_mean) *
+                               static_cast<double>(m_step - last_step) /
                                std::max(now - t_last, 1e-12);
             task(t_output, [&] { print(pps); });
             t_last = MPI_Wtime();

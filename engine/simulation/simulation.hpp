@@ -6,6 +6,7 @@
 #include "contact/contact_forces.hpp"
 #include "decomposition/decomposition.hpp"
 #include "decomposition/particle_comm.hpp"
+#include "particles/feeder.hpp"
 #include "particles/neighbor_list.hpp"
 #include "particles/particle_store.hpp"
 #include "simulation/case.hpp"
@@ -23,6 +24,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pyrobed::simulation {
@@ -48,6 +50,22 @@ struct GatheredState {
     std::vector<Vec3> x, v, omega;
 };
 
+/// One particle that left the domain (docs/feeding.md): through an open outlet face or into a
+/// removal box, at a list build.
+struct ExitEvent {
+    std::uint64_t id = 0;
+    int material = 0;
+    double time = 0;       // s, the state time of the list build that removed it
+    double birth_time = 0; // s, when it entered the domain (0: an initial particle)
+    double diameter = 0;   // m
+    double mass = 0;       // kg
+    Vec3 x{}, v{};         // m, m/s (position unwrapped: beyond the outlet face)
+    /// Every `recorded` double particle field, in Simulation::exit_event_fields() order (the
+    /// temperature with heat transfer, the species masses of the chemistry, ...).
+    std::vector<double> recorded;
+    double residence_time() const { return time - birth_time; }
+};
+
 /// What a checkpoint holds besides the particle fields (ParticleStore::fields(), checkpointed).
 struct ResumeState {
     std::int64_t step = 0, rebuilds = 0;
@@ -62,6 +80,12 @@ struct ResumeState {
     /// The bin grid the cuts index (checkpoints from before it was recorded: absent). When it
     /// differs from this build's, the cuts mean other planes: resume() then balances afresh.
     std::optional<std::array<int, 3>> bins;
+    /// The next particle id (0: a checkpoint from before feeding: global max id + 1).
+    std::uint64_t next_id = 0;
+    /// The feeders' state, one per [[feeders]] table (absent in checkpoints from before).
+    std::optional<std::vector<particles::FeederState>> feeders;
+    /// Particles removed so far, over all ranks (on one rank; the others hold 0).
+    std::int64_t exited = 0;
 };
 
 class Simulation {
@@ -124,6 +148,24 @@ public:
     GasPhase* gas() { return m_gas.get(); }
     const fluid::GasStepReport& last_gas_step() const { return m_gas_report; }
 
+    // ---- particles that come and go (docs/feeding.md) ----
+    /// Per-module initialisation of fed particles: called on every rank after each list build
+    /// that inserted particles, with the owned index range [first, last) of the new particles
+    /// (core fields, birth_time and the temperature are set; other fields are zero).
+    using InsertHook = std::function<void(particles::ParticleStore&, std::size_t, std::size_t)>;
+    void on_insert(InsertHook hook) { m_insert_hooks.push_back(std::move(hook)); }
+    /// The exit events of this rank since the last call (removed at list builds).
+    std::vector<ExitEvent> take_exit_events() { return std::exchange(m_exit_events, {}); }
+    /// The names of ExitEvent::recorded.
+    const std::vector<std::string>& exit_event_fields() const { return m_exit_fields; }
+    const std::vector<particles::FeederState>& feeder_states() const { return m_feed_states; }
+    /// Particles fed so far by all feeders (the same on every rank).
+    std::int64_t fed_particles() const;
+    /// Particles removed so far on all ranks (collective).
+    std::int64_t exited_particles() const;
+    /// The id the next fed particle takes (the same on every rank).
+    std::uint64_t next_id() const { return m_next_id; }
+
     /// Run the stability guards now (NaN, escape, overlap); throws NumericalError on every rank.
     void check_health();
 
@@ -156,6 +198,22 @@ private:
     /// next kick_drift, which fuses it into its pass over the particles).
     void complete_kick() const;
     void check_time_step() const;
+    // feeding and removal (docs/feeding.md), parts of rebuild()
+    /// Some feeder has particles due and may try now (the same answer on every rank).
+    bool feed_wants_build() const;
+    /// Some owned particle left through an open outlet face or entered a removal box.
+    bool any_exited() const;
+    bool exited(const Vec3& x) const;
+    /// The particles the feeders insert at this build (the same on every rank): candidates
+    /// tested by their owners against owned and ghost particles, one agreement.
+    std::vector<particles::FeedChoice> choose_feed();
+    /// Remove the exited owned particles (ghosts already cleared) with their exit events;
+    /// `owners` (history record owners) and `cost` follow the new indices.
+    void remove_exited(std::vector<std::array<std::int32_t, 2>>& owners, std::vector<double>& cost);
+    /// Add the chosen particles this rank owns (after migration), run the insert hooks.
+    void insert_fed(const std::vector<particles::FeedChoice>& chosen);
+    /// The feeding state of a checkpoint (next id, feeders, exit count).
+    void resume_feeding(const ResumeState& r);
 
     const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;
@@ -191,6 +249,17 @@ private:
     int m_request_local = 0, m_request_global = 0;
     bool m_uniform = false; // all particles share material, radius, mass (fast paths)
     double m_overlap_warned = 0;
+
+    // feeding and removal
+    std::vector<particles::FeederState> m_feed_states; // one per feeder, same on every rank
+    std::uint64_t m_next_id = 1;
+    double m_feed_time = 0; // the state time of the positions the next list build sees
+    std::vector<InsertHook> m_insert_hooks;
+    std::vector<ExitEvent> m_exit_events;
+    std::vector<std::string> m_exit_fields;
+    std::vector<particles::FieldId<double>> m_exit_field_ids;
+    std::int64_t m_exited_local = 0;
+    bool m_ghosts_valid = false; // a ghost plan exists (lists were built)
 
     TaskTimers m_timers;
     std::vector<StepTask> m_tasks;
