@@ -49,10 +49,10 @@ void save_feeding(const simulation::ResumeState& st, Writer& w) {
 
 /// The feeding state of a checkpoint; checkpoints from before feeding have none (next_id 0:
 /// the global max id + 1, no feeder state, no exits).
-void load_feeding(Reader& r, const LoadContext& ctx, simulation::ResumeState& st) {
+void load_feeding(Reader& r, simulation::ResumeState& st) {
     if (!r.has_attribute("simulation", "next_id")) return;
     st.next_id = static_cast<std::uint64_t>(r.attribute_int64("simulation", "next_id"));
-    st.exited = ctx.sim_rank == 0 ? r.attribute_int64("simulation", "exited") : 0;
+    st.exited = r.attribute_int64("simulation", "exited");
     const auto n = static_cast<std::size_t>(r.attribute_int64("simulation", "feeders"));
     st.feeders.emplace(n);
     if (n == 0) return;
@@ -202,7 +202,7 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
     st.rebuilds = r.attribute_int64("simulation", "rebuilds");
     st.overlap_warned = r.attribute_double("simulation", "overlap_warned");
     st.imbalance = r.attribute_double("decomposition", "imbalance");
-    load_feeding(r, ctx, st);
+    load_feeding(r, st);
     // another layout: every rank takes the whole history (each keeps what its lists need)
     const auto hrows = my_rows(r, "contact", ctx, !ctx.same_layout());
     const auto ids = r.read_rows<std::uint64_t>("contact/pair_ids", hrows.first, hrows.count);

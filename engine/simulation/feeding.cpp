@@ -169,7 +169,7 @@ std::int64_t Simulation::exited_particles() const {
 
 void Simulation::resume_feeding(const ResumeState& r) {
     m_feed_time = m_time;
-    m_exited_local = r.exited;
+    m_exited_local = m_rank == 0 ? r.exited : 0; // the global count, carried by rank 0
     if (r.next_id > 0) {
         m_next_id = r.next_id;
     } else {

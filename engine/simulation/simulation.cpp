@@ -471,7 +471,6 @@ ResumeState Simulation::resume_state() const {
     r.next_id = m_next_id;
     r.feeders = m_feed_states;
     r.exited = exited_particles(); // collective: resume_state() runs on every simulation rank
-    if (m_rank != 0) r.exited = 0;
     return r;
 }
 

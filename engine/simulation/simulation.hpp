@@ -84,7 +84,7 @@ struct ResumeState {
     std::uint64_t next_id = 0;
     /// The feeders' state, one per [[feeders]] table (absent in checkpoints from before).
     std::optional<std::vector<particles::FeederState>> feeders;
-    /// Particles removed so far, over all ranks (on one rank; the others hold 0).
+    /// Particles removed so far, over all ranks (the same on every rank).
     std::int64_t exited = 0;
 };
 
