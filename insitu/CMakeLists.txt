@@ -17,6 +17,7 @@ add_library(pyrobed_insitu
   analysis_link.cpp
   analysis_server.cpp
   gas_tasks.cpp
+  exit_tasks.cpp
   record.cpp
   record_sender.cpp
   result_file.cpp

@@ -112,6 +112,7 @@ std::vector<std::string> default_tasks(const AnalysisConfig& c) {
         for (auto& g : gas_task_names()) t.push_back(g);
     for (auto& h : thermal_task_names())
         if (missing_sample_fields(h).empty()) t.push_back(h);
+    if (exit_kind_enabled()) t.push_back("exits"); // scenes with feeders or removal
     return t;
 }
 

@@ -93,6 +93,9 @@ void AnalysisEngine::consume(const RecordBatch& b) {
     case KindId::status:
         if (is_root() && m_hooks.status) m_hooks.status(b, summaries());
         break;
+    case KindId::exit_event:
+        consume_exits(b);
+        break;
     }
 }
 
@@ -112,6 +115,20 @@ void AnalysisEngine::consume_sample(const RecordBatch& b) {
     m_deliveries.erase(step);
     w.samples.emplace(step, b.time());
     if (step == w.step_end - m_config.sample_every) close_window(index);
+}
+
+void AnalysisEngine::consume_exits(const RecordBatch& b) {
+    // a source sends the events of step s before its particle_sample of the next sample step
+    // s' >= s, which the window of s' waits for: the events always reach an open window
+    const std::int64_t every = m_config.sample_every;
+    const std::int64_t sample = (b.step() + every - 1) / every * every;
+    const std::int64_t index = sample / m_config.window_steps;
+    PYROBED_VERIFY(b.step() >= 0 && index >= m_closed_below,
+                   "exit_event batch at step " << b.step() << " arrived after its window closed");
+    Window& w = pending(index);
+    const std::int64_t slot = (sample - w.step_begin) / every;
+    for (std::size_t t = 0; t < m_tasks.size(); ++t)
+        if (m_tasks[t]->consumes() == b.kind_id()) m_tasks[t]->accumulate(b, slot, w.acc[t]);
 }
 
 void AnalysisEngine::consume_snapshot(const RecordBatch& b) {

@@ -71,6 +71,8 @@ private:
     Window::AccumulatorMerge task_merge() const;
     void consume_sample(const RecordBatch& b);
     void consume_snapshot(const RecordBatch& b);
+    /// A sparse exit_event batch: into the window of the next sample step, no delivery count.
+    void consume_exits(const RecordBatch& b);
     void close_window(std::int64_t index);
     void write_files() const;
     /// Collective: every rank's windows, merged by index on the root.

@@ -14,6 +14,7 @@ bool AnalysisLink::due(KindId kind, std::int64_t step) const {
     case KindId::gas_sample:
         return m_samples_gas && step >= 0 && step % m_config.sample_every == 0;
     case KindId::status:
+    case KindId::exit_event: // sparse: sent by a rank when it has rows
         return true;
     }
     return false;

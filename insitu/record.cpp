@@ -66,6 +66,32 @@ RecordKind particle_kind(KindId id, const std::vector<FieldSpec>& extra) {
     return k;
 }
 
+// One row per removed particle (docs/feeding.md); the configured extra columns follow.
+RecordKind exit_kind(const std::vector<FieldSpec>& extra) {
+    RecordKind k{KindId::exit_event,
+                 "exit_event",
+                 {{"id", u64, 1, "-"},
+                  {"material", i32, 1, "-"},
+                  {"time", f64, 1, "s"},
+                  {"birth_time", f64, 1, "s"},
+                  {"diameter", f64, 1, "m"},
+                  {"mass", f64, 1, "kg"},
+                  {"x", f64, 3, "m"}},
+                 false,
+                 true};
+    for (const FieldSpec& f : extra) {
+        PYROBED_VERIFY(k.find(f.name) < 0, "record kind 'exit_event': extra column '"
+                                               << f.name << "' given twice or is a core column");
+        k.fields.push_back(f);
+    }
+    return k;
+}
+
+bool& exit_enabled() {
+    static bool e = false;
+    return e;
+}
+
 // The kinds, one line per field.
 std::vector<RecordKind> make_kinds() {
     std::vector<RecordKind> k(kind_count);
@@ -97,6 +123,7 @@ std::vector<RecordKind> make_kinds() {
              {"p", f64, 1, "Pa"},
              {"T_f", f64, 1, "K"}}, // the cell's temperature (isothermal: the gas's)
             true};
+    k[4] = exit_kind({});
     return k;
 }
 
@@ -164,6 +191,16 @@ void configure_particle_kinds(ParticleKindColumns extra) {
 
 const ParticleKindColumns& particle_kind_columns() {
     return extra_columns();
+}
+
+void configure_exit_kind(bool enabled, std::vector<FieldSpec> extra) {
+    RecordKind k = exit_kind(extra);
+    kinds()[static_cast<std::size_t>(KindId::exit_event)] = std::move(k);
+    exit_enabled() = enabled;
+}
+
+bool exit_kind_enabled() {
+    return exit_enabled();
 }
 
 const RecordKind& record_kind(KindId id) {

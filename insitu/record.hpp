@@ -40,8 +40,9 @@ enum class KindId : std::int32_t {
     particle_snapshot = 1,
     status = 2,
     gas_sample = 3, // field slab: the owned gas cells of one rank
+    exit_event = 4, // sparse: the particles a rank removed (docs/feeding.md)
 };
-inline constexpr int kind_count = 4;
+inline constexpr int kind_count = 5;
 
 struct RecordKind {
     KindId id = KindId::particle_sample;
@@ -50,6 +51,11 @@ struct RecordKind {
     /// true: every simulation rank sends one batch (possibly empty) at every due step, and window
     /// bookkeeping waits for all of them; false: only simulation rank 0 sends (status).
     bool every_rank = true;
+    /// true (exit_event): a simulation rank sends a batch only when it has rows, at any step,
+    /// to its first analysis rank; the engine adds it to the window of the next sample step
+    /// (sent before that step's particle_sample, so it arrives before the window can close)
+    /// and counts no deliveries.
+    bool sparse = false;
 
     /// Index of a field, or -1.
     int find(std::string_view field) const;
@@ -78,6 +84,14 @@ void configure_particle_kinds(ParticleKindColumns extra);
 /// The extra columns configured now.
 const ParticleKindColumns& particle_kind_columns();
 
+/// Configures exit_event: `enabled` (the scene feeds or removes particles: the exits task then
+/// runs by default) and its extra columns after the core ones (every recorded double field of
+/// the scene that no core column carries). Call on every rank at start, like
+/// configure_particle_kinds().
+void configure_exit_kind(bool enabled, std::vector<FieldSpec> extra);
+/// Whether the scene has exit events (configure_exit_kind()).
+bool exit_kind_enabled();
+
 /// Field indices of the built-in kinds (checked against the tables by a unit test). The extra
 /// columns of the particle kinds start at `first_extra`; find them by name (kind().find()).
 namespace sample_field {
@@ -85,6 +99,10 @@ inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, first_ext
 }
 namespace snapshot_field {
 inline constexpr int id = 0, material = 1, diameter = 2, x = 3, v = 4, omega = 5, first_extra = 6;
+}
+namespace exit_field {
+inline constexpr int id = 0, material = 1, time = 2, birth_time = 3, diameter = 4, mass = 5, x = 6,
+                     first_extra = 7;
 }
 namespace gas_sample_field {
 inline constexpr int cell = 0, eps_f = 1, p = 2, T_f = 3;

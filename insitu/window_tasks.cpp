@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "base/error.hpp"
+#include "insitu/exit_tasks.hpp"
 #include "insitu/gas_tasks.hpp"
 #include "insitu/task_output.hpp"
 #include "insitu/thermal_tasks.hpp"
@@ -339,6 +340,7 @@ const std::vector<Entry>& registry() {
         {"gas_fraction_field", make_gas_fraction_field},
         {"temperature_profile", make_temperature_profile},
         {"heat_rates", make_heat_rates},
+        {"exits", make_exits_task},
     };
     return r;
 }

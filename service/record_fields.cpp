@@ -75,6 +75,57 @@ insitu::ParticleKindColumns particle_record_columns(const simulation::Case& c) {
 
 void configure_particle_records(const simulation::Case& c) {
     insitu::configure_particle_kinds(particle_record_columns(c));
+    particles::ParticleStore scratch;
+    simulation::declare_scene_fields(scratch, c);
+    insitu::configure_exit_kind(!c.feeders.empty() || c.removal.any(),
+                                exit_record_columns(scratch));
+}
+
+std::vector<FieldSpec> exit_record_columns(const particles::ParticleStore& p) {
+    const insitu::RecordKind core = insitu::record_kind(KindId::exit_event);
+    std::vector<FieldSpec> out;
+    for (const auto& f : p.fields()) {
+        if (!f.info.recorded || !std::holds_alternative<std::vector<double>*>(f.data)) continue;
+        const int at = core.find(f.info.name);
+        if (at >= 0 && at < insitu::exit_field::first_extra) continue; // birth_time
+        out.push_back(column_for(f));
+    }
+    return out;
+}
+
+insitu::RecordBatch exit_batch(const std::vector<simulation::ExitEvent>& events,
+                               const std::vector<std::string>& recorded_names, std::int64_t step,
+                               double time, int source) {
+    insitu::RecordBatch b(KindId::exit_event, step, time, source, events.size());
+    namespace ef = insitu::exit_field;
+    auto id = b.column<std::uint64_t>(ef::id);
+    auto mat = b.column<std::int32_t>(ef::material);
+    auto t = b.column<double>(ef::time);
+    auto birth = b.column<double>(ef::birth_time);
+    auto dia = b.column<double>(ef::diameter);
+    auto mass = b.column<double>(ef::mass);
+    auto x = b.column<double>(ef::x);
+    for (std::size_t i = 0; i < events.size(); ++i) {
+        const auto& e = events[i];
+        id[i] = e.id;
+        mat[i] = e.material;
+        t[i] = e.time;
+        birth[i] = e.birth_time;
+        dia[i] = e.diameter;
+        mass[i] = e.mass;
+        for (int d = 0; d < 3; ++d) x[3 * i + static_cast<std::size_t>(d)] = e.x[d];
+    }
+    const auto& fields = b.kind().fields;
+    for (int c = ef::first_extra; c < static_cast<int>(fields.size()); ++c) {
+        const auto& name = fields[static_cast<std::size_t>(c)].name;
+        const auto it = std::find(recorded_names.begin(), recorded_names.end(), name);
+        PYROBED_VERIFY(it != recorded_names.end(),
+                       "exit_event column '" << name << "': not a recorded field of the events");
+        const auto k = static_cast<std::size_t>(it - recorded_names.begin());
+        auto col = b.column<double>(c);
+        for (std::size_t i = 0; i < events.size(); ++i) col[i] = events[i].recorded.at(k);
+    }
+    return b;
 }
 
 void fill_extra_columns(const particles::ParticleStore& p, insitu::RecordBatch& b) {

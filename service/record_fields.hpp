@@ -9,6 +9,7 @@
 #include "insitu/record.hpp"
 #include "particles/particle_store.hpp"
 #include "simulation/case.hpp"
+#include "simulation/simulation.hpp"
 
 #include <optional>
 #include <string>
@@ -25,6 +26,16 @@ insitu::ParticleKindColumns particle_record_columns(const particles::ParticleSto
 insitu::ParticleKindColumns particle_record_columns(const simulation::Case& c);
 /// Every rank, once at start: configures the particle kinds for the scene of `c`.
 void configure_particle_records(const simulation::Case& c);
+
+/// The extra columns of exit_event for the fields declared in `p`: every recorded double field
+/// the exit kind's core columns do not cover (docs/feeding.md).
+std::vector<insitu::FieldSpec> exit_record_columns(const particles::ParticleStore& p);
+/// One exit_event batch of `events` (at `step`, from simulation rank `source`); the extra
+/// columns from ExitEvent::recorded, matched by name against `recorded_names`
+/// (Simulation::exit_event_fields()).
+insitu::RecordBatch exit_batch(const std::vector<simulation::ExitEvent>& events,
+                               const std::vector<std::string>& recorded_names, std::int64_t step,
+                               double time, int source);
 
 /// Fills the extra columns (from first_extra on) of `b` (a particle kind, b.size() rows) with the
 /// owned particles [0, b.size()) of `p`, generically from the registry (double, Vec3, int32,

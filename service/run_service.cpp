@@ -354,6 +354,10 @@ private:
         ScopedTimer timer(m_sim.timers(), t_analysis);
         const std::int64_t step = m_sim.step_count();
         const auto vtk_every = m_case.output.vtk_every;
+        // this rank's removed particles, before the sample of this step (docs/feeding.md)
+        if (auto exits = m_sim.take_exit_events(); !exits.empty())
+            m_link->send(
+                exit_batch(exits, m_sim.exit_event_fields(), step, m_sim.time(), m_comms.sim_rank));
         if (m_sim.gas() && vtk_every > 0 && step % vtk_every == 0)
             write_gas_vtk(m_opt.run_dir + "/vtk", step, m_sim.time(), *m_sim.gas(), m_comms.sim);
         for (KindId kind : {KindId::particle_sample, KindId::particle_snapshot}) {

@@ -255,3 +255,81 @@ TEST_CASE("bad feeders: errors name file, key, value, unit and allowed range", "
                    Catch::Contains("removal_boxes[0] lies outside the domain along z"));
     }
 }
+
+// ---------------------------------------------------------------- exit events in the analysis
+
+#include "base/mpi_env.hpp"
+#include "insitu/analysis_engine.hpp"
+
+TEST_CASE("sparse exit_event batches reach the exits task exactly at any rank count", "[mpi]") {
+    // every rank is a simulation rank with its own engine (K = 0, as InlineAnalysis); rank r
+    // removes r + 1 particles at a few steps that are not sample steps, plus none at most steps:
+    // the exits task must count every event once, in the window of the next sample step
+    using namespace insitu;
+    configure_exit_kind(true, {});
+    AnalysisConfig c;
+    c.sample_every = 10;
+    c.window_steps = 50;
+    c.material_count = 2;
+    c.tasks = {"particle_count", "exits"};
+    const int rank = comm_rank(MPI_COMM_WORLD), size = comm_size(MPI_COMM_WORLD);
+    AnalysisEngine engine(c, MPI_COMM_WORLD, 1, rank, size, {});
+    std::int64_t sent = 0;
+    double residence_sum = 0;
+    for (std::int64_t step = 0; step <= 120; ++step) {
+        if (step % 17 == 3) { // steps 3, 20, 37, 54, 71, 88, 105: 20 is a sample step
+            RecordBatch b(KindId::exit_event, step, 1e-3 * static_cast<double>(step), rank,
+                          static_cast<std::size_t>(rank + 1));
+            for (std::size_t i = 0; i < b.size(); ++i) {
+                b.column<std::uint64_t>(exit_field::id)[i] = static_cast<std::uint64_t>(
+                    1000 * step + 10 * rank + static_cast<std::int64_t>(i));
+                b.column<std::int32_t>(exit_field::material)[i] = static_cast<std::int32_t>(i % 2);
+                b.column<double>(exit_field::time)[i] = 1e-3 * static_cast<double>(step);
+                b.column<double>(exit_field::birth_time)[i] = 0.25e-3 * static_cast<double>(i);
+                b.column<double>(exit_field::mass)[i] = 1e-8;
+                residence_sum +=
+                    1e-3 * static_cast<double>(step) - 0.25e-3 * static_cast<double>(i);
+                ++sent;
+            }
+            engine.consume(b);
+        }
+        if (step % c.sample_every == 0)
+            engine.consume(RecordBatch(KindId::particle_sample, step,
+                                       1e-3 * static_cast<double>(step), rank, 0));
+    }
+    engine.finish();
+    std::int64_t total = 0;
+    double residence_total = 0;
+    MPI_Allreduce(&sent, &total, 1, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Allreduce(&residence_sum, &residence_total, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    CHECK(total == 7 * size * (size + 1) / 2);
+    if (engine.is_root()) {
+        const ResultFile f = engine.result_file();
+        const ResultGroup* g = nullptr;
+        for (const auto& grp : f.groups)
+            if (grp.name == "exits") g = &grp;
+        REQUIRE(g != nullptr);
+        const auto& count = std::get<std::vector<std::int64_t>>(g->find("count")->data);
+        const auto& mass = std::get<std::vector<double>>(g->find("mass")->data);
+        const auto& mean = std::get<std::vector<double>>(g->find("mean_residence_time")->data);
+        // windows [0, 50), [50, 100), [100, 150): events at 3, 20, 37 | 54, 71, 88 | 105
+        REQUIRE(count.size() == 3 * 3);
+        std::int64_t n = 0;
+        double weighted = 0, m = 0;
+        for (std::size_t k = 0; k < count.size(); ++k) {
+            n += count[k];
+            m += mass[k];
+            if (count[k] > 0) weighted += mean[k] * static_cast<double>(count[k]);
+        }
+        CHECK(n == total);
+        CHECK(count[2] == 0); // no "other" material
+        CHECK(m == Approx(1e-8 * static_cast<double>(total)).epsilon(1e-12));
+        // fixed point at 2^-64 s: exact to round-off of the final division
+        CHECK(weighted == Approx(residence_total).epsilon(1e-12));
+        std::int64_t first_window = count[0] + count[1];
+        std::int64_t per_step = size * (size + 1) / 2;
+        CHECK(first_window == 3 * per_step);
+        CHECK(count[6] + count[7] == per_step);
+    }
+    configure_exit_kind(false, {});
+}
