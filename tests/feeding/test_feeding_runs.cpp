@@ -257,3 +257,55 @@ TEST_CASE("feeding and removal are rank invariant and continue bitwise across a 
         CHECK(ref.id.size() > 30);
     }
 }
+
+TEST_CASE("fed particles get the feeder's temperature and run the insert hooks", "[mpi]") {
+    // a scene with heat transfer: the temperature of a fed particle is the feeder's; the hooks
+    // see exactly the new particles (ids, index ranges) on the rank that owns them
+    auto s = feed_scene(3000, 0.5);
+    s.material = "heat_capacity_j_kg_k = 2300.0\nconductivity_w_m_k = 0.1\n";
+    s.inserts.insert(s.inserts.find("[[feeders]]"), "temperature_k = 700.0\n");
+    s.inserts += "temperature_k = 300.0\n";
+    s.extra += "[heat]\nmodel = \"particles\"\nconvection = false\ncontact_conduction = "
+               "\"batchelor_obrien\"\n"
+               "pfp_conduction = \"none\"\nevery_steps = 1\nwalls = \"adiabatic\"\n";
+    const auto c = testing::make_case(s);
+    REQUIRE(c.feeders.at(0).temperature_k == 300.0);
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    std::vector<std::uint64_t> hooked;
+    std::int64_t calls = 0;
+    sim.on_insert([&](particles::ParticleStore& p, std::size_t first, std::size_t last) {
+        ++calls;
+        const auto& T = p[p.id_of<double>("temperature")];
+        for (std::size_t i = first; i < last; ++i) {
+            hooked.push_back(p.id[i]);
+            CHECK(T[i] == 300.0);
+            CHECK(p.material[i] == 0);
+            CHECK(p.v[i].x == 0.5);
+        }
+        CHECK(last == p.n_owned());
+    });
+    sim.setup();
+    for (long k = 0; k < 3000; ++k) sim.step();
+    const std::int64_t n_hooked = sum(static_cast<std::int64_t>(hooked.size()));
+    CHECK(n_hooked == sim.fed_particles());
+    CHECK(sim.fed_particles() == 30);
+    CHECK(calls > 0);
+    // the initial particle kept its own temperature; the fed ones arrived at 300 K
+    const auto T = sim.gather_field("temperature");
+    const auto birth = sim.gather_field("birth_time");
+    const auto g = sim.gather();
+    if (comm_rank(MPI_COMM_WORLD) == 0) {
+        REQUIRE(T.size() == g.id.size());
+        int fed = 0;
+        for (std::size_t i = 0; i < g.id.size(); ++i) {
+            if (g.id[i] == 1) {
+                CHECK(T[i] == 700.0);
+                CHECK(birth[i] == 0.0);
+            } else {
+                CHECK(birth[i] > 0.0);
+                ++fed;
+            }
+        }
+        CHECK(fed == 30);
+    }
+}
