@@ -309,3 +309,49 @@ TEST_CASE("fed particles get the feeder's temperature and run the insert hooks",
         CHECK(fed == 30);
     }
 }
+
+TEST_CASE("an open outlet face removes the particles that leave through it", "[mpi]") {
+    // a gas scene with a pressure outlet on top and removal.outlets = true: the top has no
+    // particle wall; a particle shot upwards leaves (removed with an event, no escape error), one
+    // shot at the x_hi wall bounces back and stays
+    testing::Scene s;
+    s.density = 2500;
+    s.steps = 3000;
+    const double up_c[3] = {0.005, 0.005, 0.009}, up_v[3] = {0, 0, 1.0};
+    const double side_c[3] = {0.009, 0.005, 0.002}, side_v[3] = {0.5, 0, 0};
+    s.inserts =
+        testing::one_particle(up_c, 5e-4, up_v) + testing::one_particle(side_c, 5e-4, side_v);
+    s.extra = "[gas]\nmodel = \"isothermal\"\ncells = [10, 8, 8]\ndt_s = 1e-5\n"
+              "viscosity_pa_s = 1.8e-5\nmolar_mass_kg_kmol = 28.0\ntemperature_k = 300.0\n"
+              "pressure_pa = 101325.0\ndrag = \"gidaspow\"\nx_lo = \"no_slip\"\n"
+              "x_hi = \"no_slip\"\ny_lo = \"no_slip\"\ny_hi = \"no_slip\"\n"
+              "z_lo = \"no_slip\"\nz_hi = \"pressure_outlet\"\nz_hi_pressure_pa = 0.0\n"
+              "[removal]\noutlets = true\n";
+    const auto c = testing::make_case(s);
+    CHECK(c.removal.open_face[2][1]);
+    CHECK_FALSE(c.removal.open_face[2][0]);
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    std::vector<simulation::ExitEvent> events;
+    for (long k = 0; k < 3000; ++k) { // 3 ms; the guards run every 100 steps
+        sim.step();
+        for (auto& e : sim.take_exit_events()) events.push_back(e);
+    }
+    CHECK(sim.exited_particles() == 1);
+    CHECK(sim.global_particles() == 1);
+    CHECK(sum(static_cast<std::int64_t>(events.size())) == 1);
+    for (const auto& e : events) {
+        CHECK(e.id == 1);
+        CHECK(e.x.z > 0.01);
+        CHECK(e.x.z < 0.01 + 1.0 * dt); // removed in the step its centre crossed the face
+        CHECK(e.v.z > 0.9);             // slowed by the gas drag only
+        CHECK(e.birth_time == 0.0);
+        CHECK(e.residence_time() == Approx(1e-3).epsilon(0.1)); // 1 mm at about 1 m/s
+    }
+    const auto g = sim.gather();
+    if (comm_rank(MPI_COMM_WORLD) == 0) {
+        REQUIRE(g.id.size() == 1);
+        CHECK(g.id[0] == 2);
+        CHECK(g.v[0].x < 0); // bounced off the x_hi wall, which stays a wall
+    }
+}
