@@ -355,3 +355,40 @@ TEST_CASE("an open outlet face removes the particles that leave through it", "[m
         CHECK(g.v[0].x < 0); // bounced off the x_hi wall, which stays a wall
     }
 }
+
+TEST_CASE("feeding into a sheared, colliding bed is rank invariant to round-off", "[mpi]") {
+    // the dense mixing bed of the checkpoint tests (periodic x, gravity, strong random
+    // velocities, rebalancing every second build) with a feeder on the top wall shooting 0.8 mm
+    // grains down into it: the fed particles collide at once. The P-rank run against the run on
+    // rank 0 alone: the same ids (every insertion decision agrees) and the same state to 1e-10
+    // relative, the bound of the checkpoint tests (the pair sums' order differs between rank
+    // counts: round-off, which the collisions amplify; measured 1e-13 in v at 2-4 ranks)
+    auto s = testing::mixing_scene(800);
+    const double mp = 2500 * std::numbers::pi * 0.0008 * 0.0008 * 0.0008 / 6;
+    s.inserts += "[[feeders]]\nmaterial = \"grain\"\ndiameter_m = 0.0008\nmass_flow_kg_s = " +
+                 testing::g17(mp / (40 * s.dt)) +
+                 "\nface = \"z_hi\"\nlo_m = [0.0, 0.0]\nhi_m = [0.012, 0.006]\n"
+                 "velocity_m_s = 0.3\n";
+    const auto c = testing::make_case(s);
+    simulation::GatheredState solo;
+    if (comm_rank(MPI_COMM_WORLD) == 0) {
+        simulation::Simulation one(c, MPI_COMM_SELF);
+        one.setup();
+        for (long k = 0; k < 800; ++k) one.step();
+        solo = one.gather();
+    }
+    simulation::Simulation sim(c, MPI_COMM_WORLD);
+    sim.setup();
+    for (long k = 0; k < 800; ++k) sim.step();
+    const auto g = sim.gather();
+    CHECK(sim.fed_particles() == 20);
+    if (comm_rank(MPI_COMM_WORLD) == 0) {
+        REQUIRE(solo.id == g.id);
+        const double dx = testing::max_rel(solo.x, g.x), dv = testing::max_rel(solo.v, g.v);
+        WARN("colliding bed with feeding, " << comm_size(MPI_COMM_WORLD)
+                                            << " ranks against 1: max relative difference x " << dx
+                                            << ", v " << dv);
+        CHECK(dx <= 1e-10);
+        CHECK(dv <= 1e-10);
+    }
+}
