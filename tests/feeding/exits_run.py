@@ -9,7 +9,9 @@ time as 1500 steps + `pyrobed resume` to 3000 (in-line):
   initial + fed - exited = present;
 - the exits group is bitwise equal between K = 0 and K = 1 (exact accumulators, the same
   particle states) and between the uninterrupted and the resumed run;
-- every particle in the final checkpoint has a unique id below simulation/next_id.
+- every particle in the final checkpoint has a unique id below simulation/next_id;
+- the resumed run's final particles (ids, positions, birth times) equal the uninterrupted run's
+  bitwise.
 
 usage: exits_run.py PYROBED MPIEXEC WORKDIR CASE
 """
@@ -84,5 +86,17 @@ for other in ("k1", "resumed"):
     for k in ("count", "mass", "mean_residence_time"):
         if not np.array_equal(e[k], o[k], equal_nan=(k != "count")):
             fail(f"exits/{k} differs between k0 and {other}: {e[k]} vs {o[k]}")
+# the resumed run continues bitwise (same rank count): ids, positions and birth times
+def state(run_dir):
+    with h5py.File(final_checkpoint(run_dir), "r") as f:
+        ids = f["particles/id"][()]
+        order = np.argsort(ids)
+        return {k: f["particles/" + k][()][order] for k in ("id", "position", "birth_time")}
+
+
+a, b = state(dirs["k0"]), state(dirs["resumed"])
+for k in a:
+    if a[k].shape != b[k].shape or not np.array_equal(a[k], b[k]):
+        fail(f"particles/{k} of the resumed run differs from the uninterrupted one")
 print("OK" if fails == 0 else f"{fails} failure(s)")
 sys.exit(1 if fails else 0)
