@@ -40,10 +40,16 @@ Vec3 candidate_position(const FeederParams& f, std::int64_t k, std::int64_t a, c
         const std::uint64_t counter =
             (static_cast<std::uint64_t>(k) << 24) ^
             (static_cast<std::uint64_t>(a) * 4 + static_cast<unsigned>(e));
-        x[d] =
-            a_hi > a_lo
-                ? a_lo + (a_hi - a_lo) * uniform01(seed, counter)
-                : 0.5 * (f.lo_m[static_cast<std::size_t>(e)] + f.hi_m[static_cast<std::size_t>(e)]);
+        if (a_hi > a_lo) {
+            x[d] = a_lo + (a_hi - a_lo) * uniform01(seed, counter);
+        } else {
+            // a port narrower than the particle: its centre, kept one radius from a side wall
+            x[d] =
+                0.5 * (f.lo_m[static_cast<std::size_t>(e)] + f.hi_m[static_cast<std::size_t>(e)]);
+            if (!periodic[static_cast<std::size_t>(d)])
+                x[d] = std::clamp(x[d], std::min(lo[d] + r, 0.5 * (lo[d] + hi[d])),
+                                  std::max(hi[d] - r, 0.5 * (lo[d] + hi[d])));
+        }
     }
     return x;
 }

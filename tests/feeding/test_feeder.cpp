@@ -86,6 +86,12 @@ TEST_CASE("feeder candidates lie in the port, touch the wall and repeat exactly"
     g.axis = 2, g.side = +1;
     CHECK(particles::entry_velocity(g).z == -0.1);
     CHECK(particles::candidate_position(g, 0, 0, lo, hi, periodic).z == 0.1 - r);
+    // a port narrower than the particle at the side wall: centred, but one radius off the wall
+    auto n = f;
+    n.lo_m = {0.0, 0.012};
+    n.hi_m = {1e-4, 0.020};
+    for (std::int64_t a = 0; a < 4; ++a)
+        CHECK(particles::candidate_position(n, 0, a, lo, hi, periodic).y == r);
 }
 
 TEST_CASE("overlap test: largest overlap, touching is free, minimum image", "[unit]") {
