@@ -15,8 +15,9 @@ namespace pyrobed::simulation {
 
 namespace {
 /// Due particles of one feeder taken at one list build, and candidates per particle and build.
-/// 8 attempts find a free spot in a port whose area is up to ~1 - 0.5^(1/8) ≈ 8 % covered ...
-/// a crowded port keeps the deficit and tries again (FeederParams::retry_every_steps).
+/// With a fraction φ of the port's candidate area excluded by particles, all 8 candidates of a
+/// particle are blocked with probability φ^8 (φ = 0.5: 0.4 %, φ = 0.8: 17 %); a blocked particle
+/// keeps the deficit and tries 8 new spots at the next build (FeederParams::retry_every_steps).
 constexpr int max_per_build = 256;
 constexpr int attempts_per_build = 8;
 } // namespace
