@@ -13,6 +13,13 @@ SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
         p.set_ghost_mode("radius", particles::GhostMode::every_step);
         p.set_ghost_mode("mass", particles::GhostMode::every_step);
     }
+    if (!c.feeders.empty() || c.removal.any()) {
+        // migrates, no ghosts, checkpointed, exported, recorded; the initial particles (and
+        // those of a checkpoint written before feeding existed) were all there at t = 0
+        particles::FieldInfo info{
+            "birth_time", "s", true, particles::GhostMode::none, true, true, true, 0.0, "feeding"};
+        f.birth_time = p.declare<double>(std::move(info));
+    }
     return f;
 }
 
