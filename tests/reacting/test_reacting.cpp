@@ -50,9 +50,10 @@ std::string chemistry_toml(int pattern, bool heats) {
                "\nactivation_energy_j_mol = " + g17(e) +
                "\nenthalpy_j_kg = " + g17(heats ? h : 0.0) + "\n";
     };
-    return "[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\nchar_yield = "
-           "0.35\n" reaction("primary", A1, E1, H1) +
-           reaction("tar", A2, E2, H2) + reaction("char_gas", A3, E3, H3) +
+    return std::string("[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\n"
+                       "char_yield = 0.35\n") +
+           reaction("primary", A1, E1, H1) + reaction("tar", A2, E2, H2) +
+           reaction("char_gas", A3, E3, H3) +
            "[chemistry.shrinkage]\npattern = " + std::to_string(pattern) + "\n";
 }
 
