@@ -39,9 +39,12 @@ set(PYROBED_DEMO ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml)
 add_test(NAME cli_check COMMAND pyrobed check ${PYROBED_DEMO} --ranks 4)
 set_tests_properties(cli_check PROPERTIES
   PASS_REGULAR_EXPRESSION "total +8928.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]")
-add_test(NAME cli_check_low_tc COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
+# the demo softens light pairs (stability.min_tc_steps = 10): without the limit, dt = 1e-5 s is refused
+add_test(NAME cli_check_low_tc COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+  --set stability.min_tc_steps=0)
 set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
-add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5)
+add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+  --set stability.min_tc_steps=0)
 set_tests_properties(cli_check_low_tc_message PROPERTIES
   PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
 # the collision-time limit (docs/light-particles.md) lifts the same pairs to 10 steps and says so
