@@ -26,16 +26,16 @@ import zlib
 import numpy as np
 
 
-def read_vtr_array(path, name):
-    """(extent, values) of cell array `name` in one .vtr piece written by pyrobed."""
+def read_appended(path, name, dtype="Float64"):
+    """(header, values, components) of DataArray `name` in a VTK XML file written by pyrobed
+    (raw appended data, zlib blocks)."""
     raw = open(path, "rb").read()
     head_end = raw.index(b"<AppendedData")
     header = raw[:head_end].decode("latin-1")
-    extent = [int(v) for v in re.search(r'<Piece Extent="([^"]+)"', header).group(1).split()]
-    m = re.search(r'<DataArray type="Float64" Name="%s"[^>]*offset="(\d+)"' % re.escape(name),
+    m = re.search(r'<DataArray type="%s" Name="%s"[^>]*offset="(\d+)"' % (dtype, re.escape(name)),
                   header)
     if m is None:
-        raise SystemExit(f"{path}: no cell array {name}")
+        raise SystemExit(f"{path}: no array {name}")
     comps = re.search(r'Name="%s"(?: NumberOfComponents="(\d+)")?' % re.escape(name), header)
     ncomp = int(comps.group(1) or 1)
     start = raw.index(b"_", head_end) + 1 + int(m.group(1))
@@ -46,7 +46,14 @@ def read_vtr_array(path, name):
     for s in sizes:
         data += zlib.decompress(raw[pos:pos + s])
         pos += s
-    vals = np.frombuffer(bytes(data), dtype="<f8")
+    np_type = {"Float64": "<f8", "Int32": "<i4", "Int64": "<i8", "UInt64": "<u8"}[dtype]
+    return header, np.frombuffer(bytes(data), dtype=np_type), ncomp
+
+
+def read_vtr_array(path, name):
+    """(extent, values) of cell array `name` in one .vtr piece written by pyrobed."""
+    header, vals, ncomp = read_appended(path, name)
+    extent = [int(v) for v in re.search(r'<Piece Extent="([^"]+)"', header).group(1).split()]
     nx, ny, nz = extent[1] - extent[0], extent[3] - extent[2], extent[5] - extent[4]
     return extent, vals.reshape(nz, ny, nx, ncomp)[..., 0] if ncomp > 1 else vals.reshape(nz, ny, nx)
 
@@ -61,20 +68,24 @@ def domain_mm(run):
     return 1e3 * (hi[0] - lo[0]), 1e3 * (hi[2] - lo[2])
 
 
-def read_snapshot(pvtr):
-    """Depth-averaged ε_f (nz, nx) of one .pvtr."""
+def read_field(pvtr, name):
+    """Cell field `name` (nz, ny, nx) of one .pvtr, assembled from its pieces."""
     root = ET.parse(pvtr).getroot()
     grid = root.find("PRectilinearGrid")
     whole = [int(v) for v in grid.get("WholeExtent").split()]
     nx, ny, nz = whole[1] - whole[0], whole[3] - whole[2], whole[5] - whole[4]
-    eps = np.full((nz, ny, nx), np.nan)
+    field = np.full((nz, ny, nx), np.nan)
     for piece in grid.findall("Piece"):
-        ext, vals = read_vtr_array(os.path.join(os.path.dirname(pvtr), piece.get("Source")),
-                                   "eps_f")
-        eps[ext[4]:ext[5], ext[2]:ext[3], ext[0]:ext[1]] = vals
-    if np.isnan(eps).any():
+        ext, vals = read_vtr_array(os.path.join(os.path.dirname(pvtr), piece.get("Source")), name)
+        field[ext[4]:ext[5], ext[2]:ext[3], ext[0]:ext[1]] = vals
+    if np.isnan(field).any():
         raise SystemExit(f"{pvtr}: the pieces do not cover the grid")
-    return eps.mean(axis=1)
+    return field
+
+
+def read_snapshot(pvtr):
+    """Depth-averaged ε_f (nz, nx) of one .pvtr."""
+    return read_field(pvtr, "eps_f").mean(axis=1)
 
 
 def bubbles(e, bubble_eps, dense_eps):
