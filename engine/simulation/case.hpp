@@ -100,9 +100,10 @@ struct ChemistryCase {
 /// A [[removal_boxes]] box: particles whose centre enters it are removed (docs/feeding.md).
 struct RemovalBox {
     Vec3 lo_m{}, hi_m{};
-    bool contains(const Vec3& x) const {
-        return x.x >= lo_m.x && x.x <= hi_m.x && x.y >= lo_m.y && x.y <= hi_m.y && x.z >= lo_m.z &&
-               x.z <= hi_m.z;
+    /// x inside the box grown by `margin` (m) on every side.
+    bool contains(const Vec3& x, double margin = 0.0) const {
+        return x.x >= lo_m.x - margin && x.x <= hi_m.x + margin && x.y >= lo_m.y - margin &&
+               x.y <= hi_m.y + margin && x.z >= lo_m.z - margin && x.z <= hi_m.z + margin;
     }
 };
 

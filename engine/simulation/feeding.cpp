@@ -33,23 +33,35 @@ bool Simulation::feed_wants_build() const {
     return false;
 }
 
-bool Simulation::exited(const Vec3& x) const {
+bool Simulation::exited(const Vec3& x, double margin) const {
     const auto& dom = m_case.domain;
     const auto& rm = m_case.removal;
     for (int d = 0; d < 3; ++d) {
         const auto& open = rm.open_face[static_cast<std::size_t>(d)];
-        if ((open[0] && x[d] < dom.lo_m[d]) || (open[1] && x[d] > dom.hi_m[d])) return true;
+        if ((open[0] && x[d] < dom.lo_m[d] + margin) || (open[1] && x[d] > dom.hi_m[d] - margin))
+            return true;
     }
     if (rm.boxes.empty()) return false;
     const Vec3 w = m_dec.wrap(x);
     return std::any_of(rm.boxes.begin(), rm.boxes.end(),
-                       [&](const RemovalBox& b) { return b.contains(w); });
+                       [&](const RemovalBox& b) { return b.contains(w, margin); });
+}
+
+void Simulation::find_exit_candidates() {
+    m_exit_candidates.clear();
+    if (!m_case.removal.any()) return;
+    // kick_drift asks for a build once a particle has moved more than half a skin since this
+    // one, so a particle farther than that from every exit cannot leave before the next build
+    // (the margin's own rounding is covered by the factor 1.01)
+    const double margin = 1.01 * 0.5 * m_skin;
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        if (exited(m_p.x_at_build[i], margin))
+            m_exit_candidates.push_back(static_cast<std::uint32_t>(i));
 }
 
 bool Simulation::any_exited() const {
-    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
-        if (exited(m_p.x[i])) return true;
-    return false;
+    return std::any_of(m_exit_candidates.begin(), m_exit_candidates.end(),
+                       [&](std::uint32_t i) { return exited(m_p.x[i]); });
 }
 
 std::vector<particles::FeedChoice> Simulation::choose_feed() {

@@ -520,6 +520,7 @@ void Simulation::build_lists(const contact::HistoryTable& table) {
     contact::build_wall_contacts(m_p, m_walls, m_skin, table, m_wall_contacts);
     std::copy(m_p.x.begin(), m_p.x.begin() + static_cast<std::ptrdiff_t>(m_p.n_owned()),
               m_p.x_at_build.begin());
+    find_exit_candidates();
     m_need_rebuild = false;
     // the same kernel variant on every rank, so both ranks of a cross-rank pair agree bitwise
     // (never in a reactive scene: masses and radii change between list builds)

@@ -226,8 +226,13 @@ private:
     /// Some feeder has particles due and may try now (the same answer on every rank).
     bool feed_wants_build() const;
     /// Some owned particle left through an open outlet face or entered a removal box.
+    /// (Checks only the exit candidates of the last list build: m_exit_candidates.)
     bool any_exited() const;
-    bool exited(const Vec3& x) const;
+    /// x beyond an open outlet face or inside a removal box, each grown by `margin` (m).
+    bool exited(const Vec3& x, double margin = 0.0) const;
+    /// The owned particles within half a skin of an open face or a removal box at this build:
+    /// no other can exit before the skin check asks for the next build (kick_drift).
+    void find_exit_candidates();
     /// The particles the feeders insert at this build (the same on every rank): candidates
     /// tested by their owners against owned and ghost particles, one agreement.
     std::vector<particles::FeedChoice> choose_feed();
@@ -287,7 +292,8 @@ private:
     std::vector<std::string> m_exit_fields;
     std::vector<particles::FieldId<double>> m_exit_field_ids;
     std::int64_t m_exited_local = 0;
-    bool m_ghosts_valid = false; // a ghost plan exists (lists were built)
+    bool m_ghosts_valid = false;                  // a ghost plan exists (lists were built)
+    std::vector<std::uint32_t> m_exit_candidates; // see find_exit_candidates()
 
     TaskTimers m_timers;
     std::vector<StepTask> m_tasks;
