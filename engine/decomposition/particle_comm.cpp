@@ -98,17 +98,24 @@ void GhostPlan::build(ParticleStore& p, const Decomposition& dec, double range) 
             s.recv_first = p.n_local();
             s.recv_count = static_cast<std::size_t>(from >= 0 ? nrecv : 0);
             p.resize(s.recv_first + s.recv_count);
-            apply(p, s, false);
+            apply(p, s, Fields::at_build);
             m_swaps.push_back(std::move(s));
         }
     }
     m_ghosts = p.n_ghost();
 }
 
-void GhostPlan::apply(ParticleStore& p, const Swap& s, bool every_step_only) const {
+void GhostPlan::apply(ParticleStore& p, const Swap& s, Fields fields) const {
     std::vector<char> sendbuf, recvbuf;
-    auto sel = [every_step_only](const particles::FieldInfo& f) {
-        return every_step_only ? particles::ghost_every_step(f) : particles::ghost_at_build(f);
+    auto sel = [fields](const particles::FieldInfo& f) {
+        switch (fields) {
+        case Fields::every_step:
+            return particles::ghost_every_step(f);
+        case Fields::every_step_and_changed:
+            return particles::ghost_every_step_or_changed(f);
+        default:
+            return particles::ghost_at_build(f);
+        }
     };
     const std::size_t rec = p.record_bytes(sel);
     p.pack(sel, s.send_index, sendbuf);
@@ -126,8 +133,9 @@ void GhostPlan::apply(ParticleStore& p, const Swap& s, bool every_step_only) con
         for (std::size_t k = 0; k < s.recv_count; ++k) p.x[s.recv_first + k] += s.recv_shift;
 }
 
-void GhostPlan::update(ParticleStore& p) const {
-    for (const auto& s : m_swaps) apply(p, s, true);
+void GhostPlan::update(ParticleStore& p, bool changed) const {
+    for (const auto& s : m_swaps)
+        apply(p, s, changed ? Fields::every_step_and_changed : Fields::every_step);
 }
 
 } // namespace pyrobed::decomposition

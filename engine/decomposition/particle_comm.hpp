@@ -30,8 +30,9 @@ public:
     /// Ghosts of every particle within `range` of this block's faces (range >= largest
     /// r_i + r_j + skin). Clears existing ghosts first.
     void build(particles::ParticleStore& p, const Decomposition& dec, double range);
-    /// Refresh positions, velocities, angular velocities (GhostMode::every_step fields).
-    void update(particles::ParticleStore& p) const;
+    /// Refresh positions, velocities, angular velocities (GhostMode::every_step fields), and
+    /// with `changed` the GhostMode::when_changed fields too, in the same messages.
+    void update(particles::ParticleStore& p, bool changed = false) const;
     std::size_t ghosts() const { return m_ghosts; }
 
 private:
@@ -41,7 +42,8 @@ private:
         std::size_t recv_first = 0, recv_count = 0;
         Vec3 recv_shift{}; // added to received positions
     };
-    void apply(particles::ParticleStore& p, const Swap& s, bool every_step_only) const;
+    enum class Fields { at_build, every_step, every_step_and_changed };
+    void apply(particles::ParticleStore& p, const Swap& s, Fields fields) const;
     std::vector<Swap> m_swaps;
     MPI_Comm m_comm = MPI_COMM_NULL;
     int m_rank = 0;

@@ -21,7 +21,11 @@
 
 namespace pyrobed::particles {
 
-enum class GhostMode { none, at_build, every_step };
+/// How a field reaches the ghosts: not at all; when they are built; at every step; or when
+/// built and at the next step after the module that owns the field changed it
+/// (GhostPlan::update(p, true)), for fields that change only at some steps (T_p, and radius and
+/// mass in reactive scenes): the same values as every_step at a fraction of the traffic.
+enum class GhostMode { none, at_build, every_step, when_changed };
 
 struct FieldInfo {
     std::string name;
@@ -223,6 +227,9 @@ inline bool ghost_at_build(const FieldInfo& f) {
 }
 inline bool ghost_every_step(const FieldInfo& f) {
     return f.ghost == GhostMode::every_step;
+}
+inline bool ghost_every_step_or_changed(const FieldInfo& f) {
+    return f.ghost == GhostMode::every_step || f.ghost == GhostMode::when_changed;
 }
 
 } // namespace pyrobed::particles

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <utility>
 
 namespace pyrobed::simulation {
 
@@ -71,7 +72,7 @@ std::vector<particles::FeedChoice> Simulation::choose_feed() {
                                    attempts_per_build, dom.lo_m, dom.hi_m, dom.periodic);
     if (candidates.empty()) return {}; // the same on every rank: nothing due
     // vote() skipped the ghosts' update at this build: bring them to the current positions
-    if (m_ghosts_valid) m_ghosts.update(m_p);
+    if (m_ghosts_valid) m_ghosts.update(m_p, std::exchange(m_ghost_fields_changed, false));
     // the particles that can touch a candidate: within r_c + r_max of the candidates' box
     double r_feed = 0;
     for (const auto& f : m_case.feeders) r_feed = std::max(r_feed, f.radius());

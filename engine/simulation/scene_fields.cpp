@@ -10,8 +10,8 @@ SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
         f.chemistry = chemistry::ParticleFields::declare(p);
         // masses change every reaction step and radii with shrinkage: both ranks of a
         // cross-rank pair must see the same values (contact forces use both)
-        p.set_ghost_mode("radius", particles::GhostMode::every_step);
-        p.set_ghost_mode("mass", particles::GhostMode::every_step);
+        p.set_ghost_mode("radius", particles::GhostMode::when_changed);
+        p.set_ghost_mode("mass", particles::GhostMode::when_changed);
     }
     if (!c.feeders.empty() || c.removal.any()) {
         // migrates, no ghosts, checkpointed, exported, recorded; the initial particles (and

@@ -18,6 +18,7 @@
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
+#include <utility>
 
 namespace pyrobed::simulation {
 
@@ -183,6 +184,7 @@ double Simulation::reaction_dt() const {
 }
 
 void Simulation::reaction_step() {
+    m_ghost_fields_changed = true; // T_p (and radius, mass) of the owned particles change
     // a bad particle state (a non-finite T_p after an unstable heat step) is rank-local: it is
     // recorded, this rank's reactions stop, and the next guard agrees it (check_health)
     if (m_reaction_failure.failed()) [[unlikely]]
@@ -360,7 +362,7 @@ void Simulation::vote() {
     m_need_rebuild = (flags & 1) != 0;
     m_request_global = flags >> 1;
     m_request_local = 0;
-    if (!m_need_rebuild) m_ghosts.update(m_p);
+    if (!m_need_rebuild) m_ghosts.update(m_p, std::exchange(m_ghost_fields_changed, false));
 }
 
 void Simulation::complete_kick() const {
@@ -397,6 +399,7 @@ void Simulation::drag_forces() {
 }
 
 void Simulation::heat_step() {
+    m_ghost_fields_changed = true; // T_p (and radius, mass) of the owned particles change
     const auto& h = m_case.heat;
     const double dt_heat = static_cast<double>(h.every_steps) * m_dt;
     const auto& tf = *m_fields.thermal;
@@ -408,6 +411,7 @@ void Simulation::heat_step() {
 }
 
 void Simulation::convection_step() {
+    m_ghost_fields_changed = true; // T_p (and radius, mass) of the owned particles change
     // the heat of the deposit's exchange (GasPhase::receive_particles), over the fluid step
     const auto& tf = *m_fields.thermal;
     m_convection_step = thermal::advance_temperature(
@@ -594,7 +598,7 @@ void Simulation::resume(const ResumeState& r) {
                   m_p.x.begin());
         task(m_timers.id("neighbor"), [&] { build_lists(table); });
         std::copy(x_now.begin(), x_now.end(), m_p.x.begin());
-        m_ghosts.update(m_p);
+        m_ghosts.update(m_p, true);
     } else {
         // another rank count: balance the particle count, move particles to their owners and
         // build fresh lists (the skin check restarts from the current positions)

@@ -131,6 +131,7 @@ public:
     }
     particles::ParticleStore& particles() {
         complete_kick();
+        m_ghost_fields_changed = true; // the caller may change them: the next step sends them
         return m_p;
     }
     const decomposition::Decomposition& decomposition() const { return m_dec; }
@@ -294,6 +295,9 @@ private:
     std::int64_t m_exited_local = 0;
     bool m_ghosts_valid = false;                  // a ghost plan exists (lists were built)
     std::vector<std::uint32_t> m_exit_candidates; // see find_exit_candidates()
+    /// A GhostMode::when_changed field (T_p, radius, mass) of an owned particle changed since
+    /// the ghosts last received them: the next vote() sends them with the positions.
+    bool m_ghost_fields_changed = false;
 
     TaskTimers m_timers;
     std::vector<StepTask> m_tasks;

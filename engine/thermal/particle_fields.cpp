@@ -8,7 +8,7 @@ ParticleFields ParticleFields::declare(particles::ParticleStore& p) {
     ParticleFields f;
     //                                   name, unit, migrates, ghost, ckpt, VTK, records, default
     f.temperature = p.declare<double>(
-        FieldInfo{"temperature", "K", true, G::every_step, true, true, true, {}, "thermal"});
+        FieldInfo{"temperature", "K", true, G::when_changed, true, true, true, {}, "thermal"});
     const auto rate = [](const char* name) {
         return FieldInfo{name, "W", true, G::none, true, true, true, 0.0, "thermal"};
     };
