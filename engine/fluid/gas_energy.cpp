@@ -14,17 +14,11 @@ namespace pyrobed::fluid {
 
 namespace {
 
+using grid::axis_index;
 using grid::CellBox;
 using grid::Field;
 using grid::Index3;
-
-inline std::size_t ud(int d) {
-    return static_cast<std::size_t>(d);
-}
-inline Index3 sh(Index3 c, int d, int by) {
-    c[ud(d)] += by;
-    return c;
-}
+using grid::shifted;
 
 } // namespace
 
@@ -58,9 +52,9 @@ GasEnergy::FaceCondition GasEnergy::face_condition(int d, int side, const Index3
             const PatchFaces& pf = m_patch_faces[q];
             bool inside = true;
             for (std::size_t t = 0; t < 2; ++t) {
-                const int e = pf.axis[t], ne = geom.n[ud(e)];
-                int i = c[ud(e)];
-                if (m_layout.periodic()[ud(e)]) i = ((i % ne) + ne) % ne;
+                const int e = pf.axis[t], ne = geom.n[axis_index(e)];
+                int i = c[axis_index(e)];
+                if (m_layout.periodic()[axis_index(e)]) i = ((i % ne) + ne) % ne;
                 inside = inside && i >= pf.first[t] && i < pf.last[t];
             }
             if (inside) return {true, true, p.temperature};
@@ -79,16 +73,16 @@ void GasEnergy::complete_ghosts(Field& T) const {
     for (int e = 0; e < 3; ++e)
         for (int side : {-1, +1}) {
             if (!T.layout().at_wall(e, side)) continue;
-            const int ne = n[ud(e)];
+            const int ne = n[axis_index(e)];
             CellBox box = T.allocated();
             if (side < 0)
-                box.hi[ud(e)] = 0;
+                box.hi[axis_index(e)] = 0;
             else
-                box.lo[ud(e)] = ne;
+                box.lo[axis_index(e)] = ne;
             Field::for_each(box, [&](int i, int j, int k) {
                 const Index3 g{i, j, k};
                 Index3 m = g; // the mirrored interior cell
-                m[ud(e)] = side < 0 ? -1 - g[ud(e)] : 2 * ne - 1 - g[ud(e)];
+                m[axis_index(e)] = side < 0 ? -1 - g[axis_index(e)] : 2 * ne - 1 - g[axis_index(e)];
                 const FaceCondition fc = face_condition(e, side, g);
                 T(g) = fc.dirichlet ? 2.0 * fc.temperature - T(m) : T(m);
             });
@@ -124,13 +118,15 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
         double mass_out = 0.0, conv_out = 0.0, cond_in = 0.0; // kg/s, W, W
         for (int d = 0; d < 3; ++d)
             for (int side : {-1, +1}) {
-                const Index3 f = side < 0 ? c : sh(c, d, 1); // the face (index of its hi cell)
-                const Index3 lc = sh(f, d, -1);              // cells left and right of the face
+                const Index3 f = side < 0 ? c : shifted(c, d, 1); // the face (index of its hi cell)
+                const Index3 lc = shifted(f, d, -1); // cells left and right of the face
                 // F = (ρ ε)^n_face u^n A: the mass flux of the continuity equation, kg/s
                 const double ef = 0.5 * (eps(lc) + eps(f));
-                const double flux = 0.5 * (rho(lc) + rho(f)) * ef * s.u[ud(d)](f) * area[ud(d)];
-                const int fd = f[ud(d)];
-                const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
+                const double flux =
+                    0.5 * (rho(lc) + rho(f)) * ef * s.u[axis_index(d)](f) * area[axis_index(d)];
+                const int fd = f[axis_index(d)];
+                const bool boundary =
+                    !periodic[axis_index(d)] && (fd == 0 || fd == n[axis_index(d)]);
                 double face_theta;
                 if (boundary) {
                     const int bside = fd == 0 ? -1 : +1;
@@ -139,14 +135,14 @@ GasHeatBudget GasEnergy::advance(GasState& s, const Field* heat_source, const Fi
                     face_theta =
                         entering && fc.prescribed_inflow ? fc.temperature - t_ref : theta(c);
                 } else {
-                    face_theta = face_value(m_scheme, flux, theta(sh(lc, d, -1)), theta(lc),
-                                            theta(f), theta(sh(f, d, 1)));
+                    face_theta = face_value(m_scheme, flux, theta(shifted(lc, d, -1)), theta(lc),
+                                            theta(f), theta(shifted(f, d, 1)));
                 }
                 const double cpf = CP ? 0.5 * ((*CP)(lc) + (*CP)(f)) : cp;
                 const double kf = KF ? 0.5 * ((*KF)(lc) + (*KF)(f)) : k;
                 const double conv = cpf * flux * face_theta; // W along +d
-                const double cond =
-                    kf * ef * (theta(lc) - theta(f)) / h[ud(d)] * area[ud(d)]; // W, +d
+                const double cond = kf * ef * (theta(lc) - theta(f)) / h[axis_index(d)] *
+                                    area[axis_index(d)]; // W, +d
                 if (side < 0) {
                     mass_out -= flux;
                     conv_out -= conv;

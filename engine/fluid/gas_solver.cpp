@@ -29,17 +29,11 @@ constexpr int mirrored_index(int g, int side, int n) {
     return side < 0 ? -1 - g : 2 * n - 1 - g;
 }
 
+using grid::axis_index;
 using grid::CellBox;
 using grid::Field;
 using grid::Index3;
-
-inline Index3 sh(Index3 c, int d, int by) {
-    c[static_cast<std::size_t>(d)] += by;
-    return c;
-}
-inline std::size_t ud(int d) {
-    return static_cast<std::size_t>(d);
-}
+using grid::shifted;
 
 /// Calls op(ghost, mirror, c) for every entry c of box (on f's storage): ghost is c's flat
 /// index, mirror the flat index of the entry with coordinate mirror_of(c[e]) along e (the
@@ -53,7 +47,7 @@ void for_each_ghost(const Field& f, const CellBox& box, int e, MirrorOf mirror_o
             auto b = static_cast<std::ptrdiff_t>(f.index(box.lo[0], j, k));
             for (int i = box.lo[0]; i < box.hi[0]; ++i, ++b) {
                 const Index3 c{i, j, k};
-                const int g = c[ud(e)];
+                const int g = c[axis_index(e)];
                 op(b, b + (mirror_of(g) - g) * st, c);
             }
         }
@@ -87,8 +81,8 @@ void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const
     const double* M = source ? source->data() : nullptr;
     std::array<std::ptrdiff_t, 3> cs{}, fs{};
     for (int d = 0; d < 3; ++d) {
-        cs[ud(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
-        fs[ud(d)] = static_cast<std::ptrdiff_t>(u[ud(d)].stride(d));
+        cs[axis_index(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
+        fs[axis_index(d)] = static_cast<std::ptrdiff_t>(u[axis_index(d)].stride(d));
     }
     const CellBox& box = eps.owned();
     for (int k = box.lo[2]; k < box.hi[2]; ++k)
@@ -96,16 +90,18 @@ void for_each_continuity(const GasState& s, const std::array<Field, 3>& u, const
             const auto c0 = static_cast<std::ptrdiff_t>(eps.index(box.lo[0], j, k));
             std::array<const double*, 3> U0{};
             for (int d = 0; d < 3; ++d)
-                U0[ud(d)] = u[ud(d)].data() + u[ud(d)].index(box.lo[0], j, k);
+                U0[axis_index(d)] =
+                    u[axis_index(d)].data() + u[axis_index(d)].index(box.lo[0], j, k);
             for (int i = box.lo[0]; i < box.hi[0]; ++i) {
                 const std::ptrdiff_t di = i - box.lo[0], c = c0 + di;
                 double r = (E[c] * R[c] - Ep[c] * Rp[c]) * inv_dt;
                 for (int d = 0; d < 3; ++d) {
-                    const std::ptrdiff_t sd = cs[ud(d)];
-                    const double* U = U0[ud(d)] + di;
-                    r += (0.5 * (R[c] + R[c + sd]) * (0.5 * (E[c] + E[c + sd])) * U[fs[ud(d)]] -
+                    const std::ptrdiff_t sd = cs[axis_index(d)];
+                    const double* U = U0[axis_index(d)] + di;
+                    r += (0.5 * (R[c] + R[c + sd]) * (0.5 * (E[c] + E[c + sd])) *
+                              U[fs[axis_index(d)]] -
                           0.5 * (R[c - sd] + R[c]) * (0.5 * (E[c - sd] + E[c])) * U[0]) /
-                         h[ud(d)];
+                         h[axis_index(d)];
                 }
                 if (M) r -= M[c];
                 use(c, r);
@@ -173,9 +169,9 @@ GasSolver::GasSolver(const grid::Layout& layout, const GasParams& params,
         throw InputError("gas solver: the grid layout needs at least 2 ghost layers (has " +
                          std::to_string(layout.ghost_width()) + ")");
     for (int d = 0; d < 3; ++d) {
-        m_mass_flux[ud(d)] = Field(layout, grid::face_stagger(d));
-        m_ustar[ud(d)] = Field(layout, grid::face_stagger(d));
-        m_coef[ud(d)] = Field(layout, grid::face_stagger(d), 1.0);
+        m_mass_flux[axis_index(d)] = Field(layout, grid::face_stagger(d));
+        m_ustar[axis_index(d)] = Field(layout, grid::face_stagger(d));
+        m_coef[axis_index(d)] = Field(layout, grid::face_stagger(d), 1.0);
     }
     m_rhs = Field(layout, grid::Stagger::cell);
     m_p_gauge = Field(layout, grid::Stagger::cell);
@@ -232,11 +228,11 @@ void GasSolver::mirror_cell(Field& f, bool pressure, double offset) const {
             const bool dirichlet = pressure && bc.type == GasBcType::pressure_outlet;
             const double twice_b = 2.0 * (bc.pressure - offset);
             CellBox box = f.allocated();
-            const int ne = n[ud(e)];
+            const int ne = n[axis_index(e)];
             if (side < 0)
-                box.hi[ud(e)] = 0;
+                box.hi[axis_index(e)] = 0;
             else
-                box.lo[ud(e)] = ne;
+                box.lo[axis_index(e)] = ne;
             for_each_ghost(
                 f, box, e, [&](int g) { return mirrored_index(g, side, ne); },
                 [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3&) {
@@ -253,20 +249,20 @@ void GasSolver::mirror_face(Field& f) const {
         for (int side : {-1, +1}) {
             if (!f.layout().at_wall(e, side)) continue;
             const GasBcType type = m_bc.at(e, side).type;
-            const int ne = n[ud(e)];
+            const int ne = n[axis_index(e)];
             CellBox box = f.allocated();
             if (e == d) { // normal component: ghost faces beyond the wall face fw
                 const int fw = side < 0 ? 0 : ne;
                 if (side < 0)
-                    box.hi[ud(e)] = 0;
+                    box.hi[axis_index(e)] = 0;
                 else
-                    box.lo[ud(e)] = ne + 1;
+                    box.lo[axis_index(e)] = ne + 1;
                 const auto st = static_cast<std::ptrdiff_t>(f.stride(e));
                 const bool outlet = type == GasBcType::pressure_outlet;
                 for_each_ghost(
                     f, box, e, [&](int g) { return 2 * fw - g; },
                     [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3& c) {
-                        const double wall = F[gc + (fw - c[ud(e)]) * st];
+                        const double wall = F[gc + (fw - c[axis_index(e)]) * st];
                         // outlet: zero normal gradient; walls and inlets: odd about the wall
                         F[gc] = outlet ? wall : 2.0 * wall - F[mc];
                     });
@@ -275,9 +271,9 @@ void GasSolver::mirror_face(Field& f) const {
                     type == GasBcType::no_slip_wall || type == GasBcType::velocity_inlet;
                 const bool patches = type == GasBcType::free_slip_wall && !m_patch_faces.empty();
                 if (side < 0)
-                    box.hi[ud(e)] = 0;
+                    box.hi[axis_index(e)] = 0;
                 else
-                    box.lo[ud(e)] = ne;
+                    box.lo[axis_index(e)] = ne;
                 for_each_ghost(
                     f, box, e, [&](int g) { return mirrored_index(g, side, ne); },
                     [&](std::ptrdiff_t gc, std::ptrdiff_t mc, const Index3& c) {
@@ -298,9 +294,9 @@ bool GasSolver::on_patch(int wall_axis, int side, int component, const Index3& g
         const PatchFaces& pf = m_patch_faces[q];
         bool inside = true;
         for (std::size_t t = 0; t < 2; ++t) {
-            const int e = pf.axis[t], ne = geom.n[ud(e)];
-            int i = ghost[ud(e)];
-            if (m_layout.periodic()[ud(e)]) i = ((i % ne) + ne) % ne;
+            const int e = pf.axis[t], ne = geom.n[axis_index(e)];
+            int i = ghost[axis_index(e)];
+            if (m_layout.periodic()[axis_index(e)]) i = ((i % ne) + ne) % ne;
             inside =
                 inside && i >= pf.first[t] && (e == component ? i <= pf.last[t] : i < pf.last[t]);
         }
@@ -313,17 +309,17 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
     const auto& geom = m_layout.geometry();
     const auto& n = geom.n;
     for (int d = 0; d < 3; ++d) {
-        Field& u = s.u[ud(d)];
+        Field& u = s.u[axis_index(d)];
         for (int side : {-1, +1}) {
             if (!m_layout.at_wall(d, side)) continue;
             const GasFaceBc& bc = m_bc.at(d, side);
             if (bc.type == GasBcType::pressure_outlet) continue; // computed by the step
-            const int fw = side < 0 ? 0 : n[ud(d)];
-            const int cell = side < 0 ? 0 : n[ud(d)] - 1;
+            const int fw = side < 0 ? 0 : n[axis_index(d)];
+            const int cell = side < 0 ? 0 : n[axis_index(d)] - 1;
             const double into = side < 0 ? 1.0 : -1.0;
             CellBox box = m_layout.owned_faces(d);
-            box.lo[ud(d)] = fw;
-            box.hi[ud(d)] = fw + 1;
+            box.lo[axis_index(d)] = fw;
+            box.hi[axis_index(d)] = fw + 1;
             const bool inlet = bc.type == GasBcType::velocity_inlet;
             if (inlet && m_energy) {
                 // thermal: the superficial velocity U at the inlet temperature, mass flux
@@ -334,13 +330,13 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
                               : m_energy->density(bc.temperature);
                 Field::for_each(box, [&](int i, int j, int k) {
                     Index3 c{i, j, k};
-                    c[ud(d)] = cell;
+                    c[axis_index(d)] = cell;
                     u(i, j, k) = into * (rho_in * bc.velocity) / (s.rho_f(c) * s.eps_f(c));
                 });
             } else {
                 Field::for_each(box, [&](int i, int j, int k) {
                     Index3 c{i, j, k};
-                    c[ud(d)] = cell;
+                    c[axis_index(d)] = cell;
                     u(i, j, k) = inlet ? into * bc.velocity / s.eps_f(c) : 0.0;
                 });
             }
@@ -354,14 +350,14 @@ void GasSolver::apply_velocity_bcs(GasState& s) const {
                 const PatchFaces& pf = m_patch_faces[q];
                 CellBox pb = box; // the owned faces of the patch
                 for (std::size_t t = 0; t < 2; ++t) {
-                    const auto e = ud(pf.axis[t]);
+                    const auto e = axis_index(pf.axis[t]);
                     pb.lo[e] = std::max(pb.lo[e], pf.first[t]);
                     pb.hi[e] = std::min(pb.hi[e], pf.last[t]);
                 }
                 const double G = p.mass_flow / (static_cast<double>(pf.count()) * area);
                 Field::for_each(pb, [&](int i, int j, int k) {
                     Index3 c{i, j, k};
-                    c[ud(d)] = cell;
+                    c[axis_index(d)] = cell;
                     u(i, j, k) = into * G / (s.rho_f(c) * s.eps_f(c));
                 });
             }
@@ -390,11 +386,11 @@ void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
     grid::exchange(cell);
     mirror_cell(cell, false);
     for (int d = 0; d < 3; ++d) {
-        Field& f = faces[ud(d)];
+        Field& f = faces[axis_index(d)];
         if (f.size() == 0 || f.normal_axis() != d) f = Field(m_layout, grid::face_stagger(d));
         Field::for_each(f.owned(), [&](int i, int j, int k) {
             const Index3 c{i, j, k};
-            f(c) = 0.5 * (cell(sh(c, d, -1)) + cell(c));
+            f(c) = 0.5 * (cell(shifted(c, d, -1)) + cell(c));
         });
     }
 }
@@ -403,10 +399,10 @@ void GasSolver::cell_to_faces(Field& cell, std::array<Field, 3>& faces) const {
 
 bool GasSolver::is_fixed_face(int d, const Index3& c) const {
     // a boundary face whose normal velocity is set (walls, inlets), not computed
-    if (m_layout.periodic()[ud(d)]) return false;
-    const int n = m_layout.geometry().n[ud(d)];
-    if (c[ud(d)] == 0) return m_bc.at(d, -1).type != GasBcType::pressure_outlet;
-    if (c[ud(d)] == n) return m_bc.at(d, +1).type != GasBcType::pressure_outlet;
+    if (m_layout.periodic()[axis_index(d)]) return false;
+    const int n = m_layout.geometry().n[axis_index(d)];
+    if (c[axis_index(d)] == 0) return m_bc.at(d, -1).type != GasBcType::pressure_outlet;
+    if (c[axis_index(d)] == n) return m_bc.at(d, +1).type != GasBcType::pressure_outlet;
     return false;
 }
 
@@ -466,14 +462,14 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     // cells stored (the convecting fluxes of the momentum control volumes).
     PYROBED_VERIFY(same_storage(s.rho_f_prev, s.eps_f_prev), "gas predictor: ρ, ε storage");
     for (int d = 0; d < 3; ++d) {
-        PYROBED_VERIFY(same_storage(s.u[ud(d)], m_mass_flux[ud(d)]),
+        PYROBED_VERIFY(same_storage(s.u[axis_index(d)], m_mass_flux[axis_index(d)]),
                        "gas predictor: mass flux storage");
-        Field& G = m_mass_flux[ud(d)];
-        const Field& u = s.u[ud(d)];
+        Field& G = m_mass_flux[axis_index(d)];
+        const Field& u = s.u[axis_index(d)];
         G.fill(0.0);
         CellBox b = G.allocated();
-        b.lo[ud(d)] += 1;
-        b.hi[ud(d)] -= 1;
+        b.lo[axis_index(d)] += 1;
+        b.hi[axis_index(d)] -= 1;
         // flat offsets along rows: G shares u's storage, ρ and ε the cells' (checked below)
         const double *R = s.rho_f_prev.data(), *E = s.eps_f_prev.data(), *U = u.data();
         double* Gd = G.data();
@@ -495,23 +491,25 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     std::array<std::ptrdiff_t, 3> cs{};                // stride along a, cell fields
     for (int e = 0; e < 3; ++e)
         for (int q = 0; q < 3; ++q) {
-            fs[ud(e)][ud(q)] = static_cast<std::ptrdiff_t>(s.u[ud(e)].stride(q));
-            cs[ud(q)] = static_cast<std::ptrdiff_t>(eps.stride(q));
+            fs[axis_index(e)][axis_index(q)] =
+                static_cast<std::ptrdiff_t>(s.u[axis_index(e)].stride(q));
+            cs[axis_index(q)] = static_cast<std::ptrdiff_t>(eps.stride(q));
         }
     for (int e = 0; e < 3; ++e)
-        PYROBED_VERIFY(same_storage(s.u[ud(e)], m_mass_flux[ud(e)]) &&
-                           same_storage(s.u[ud(e)], m_ustar[ud(e)]) &&
-                           same_storage(s.u[ud(e)], m_coef[ud(e)]) && same_storage(eps, rho),
+        PYROBED_VERIFY(same_storage(s.u[axis_index(e)], m_mass_flux[axis_index(e)]) &&
+                           same_storage(s.u[axis_index(e)], m_ustar[axis_index(e)]) &&
+                           same_storage(s.u[axis_index(e)], m_coef[axis_index(e)]) &&
+                           same_storage(eps, rho),
                        "gas predictor: fields of one stagger on different storage");
     for (int d = 0; d < 3; ++d) {
-        const Field& ux = s.u[ud(d)];
-        Field& us = m_ustar[ud(d)];
-        Field& a = m_coef[ud(d)];
-        const double inv_hd = inv_h[ud(d)];
+        const Field& ux = s.u[axis_index(d)];
+        Field& us = m_ustar[axis_index(d)];
+        Field& a = m_coef[axis_index(d)];
+        const double inv_hd = inv_h[axis_index(d)];
         const double gd = m_params.gravity[d];
-        const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[ud(d)] : nullptr;
-        const Field* S = in.drag_source ? &(*in.drag_source)[ud(d)] : nullptr;
-        const auto& su = fs[ud(d)]; // strides of the d-faces
+        const Field* K = in.drag_coefficient ? &(*in.drag_coefficient)[axis_index(d)] : nullptr;
+        const Field* S = in.drag_source ? &(*in.drag_source)[axis_index(d)] : nullptr;
+        const auto& su = fs[axis_index(d)]; // strides of the d-faces
         // with_mixture: the species' per-cell μ (a compile-time branch, so that the constant-μ
         // loop stays the arithmetic it was: -march=native contracts products into FMAs per
         // expression, and a run-time choice of μ changed those contractions)
@@ -532,41 +530,48 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                     with_mixture ? mix_mu->data() + (E - eps.data()) : nullptr;
                 std::array<const double*, 3> Ue{}, Ge{};
                 for (int e = 0; e < 3; ++e) {
-                    const std::size_t at = s.u[ud(e)].index(i, j, k);
-                    Ue[ud(e)] = s.u[ud(e)].data() + at;
-                    Ge[ud(e)] = m_mass_flux[ud(e)].data() + at;
+                    const std::size_t at = s.u[axis_index(e)].index(i, j, k);
+                    Ue[axis_index(e)] = s.u[axis_index(e)].data() + at;
+                    Ge[axis_index(e)] = m_mass_flux[axis_index(e)].data() + at;
                 }
-                const std::ptrdiff_t cd = cs[ud(d)];
+                const std::ptrdiff_t cd = cs[axis_index(d)];
                 // τ_dd ε at cell q = c + shift e_d (shift 0 or -1), with ∇·u at q
                 auto tau_normal = [&](std::ptrdiff_t shift) {
                     double div = 0.0;
                     for (int e = 0; e < 3; ++e) {
-                        const std::ptrdiff_t qe = shift * fs[ud(e)][ud(d)]; // q on the e-faces
-                        div += (Ue[ud(e)][qe + fs[ud(e)][ud(e)]] - Ue[ud(e)][qe]) * inv_h[ud(e)];
+                        const std::ptrdiff_t qe =
+                            shift * fs[axis_index(e)][axis_index(d)]; // q on the e-faces
+                        div += (Ue[axis_index(e)][qe + fs[axis_index(e)][axis_index(e)]] -
+                                Ue[axis_index(e)][qe]) *
+                               inv_h[axis_index(e)];
                     }
-                    const std::ptrdiff_t qc = shift * cs[ud(d)], qu = shift * su[ud(d)];
+                    const std::ptrdiff_t qc = shift * cs[axis_index(d)],
+                                         qu = shift * su[axis_index(d)];
                     if constexpr (decltype(with_mixture)::value)
                         return E[qc] * MU[qc] *
-                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                               (2.0 * (U[qu + su[axis_index(d)]] - U[qu]) * inv_hd -
+                                (2.0 / 3.0) * div);
                     else
                         return E[qc] * mu *
-                               (2.0 * (U[qu + su[ud(d)]] - U[qu]) * inv_hd - (2.0 / 3.0) * div);
+                               (2.0 * (U[qu + su[axis_index(d)]] - U[qu]) * inv_hd -
+                                (2.0 / 3.0) * div);
                 };
                 const double u0 = U[0];
                 const double ef = 0.5 * (E[-cd] + E[0]), rf = 0.5 * (R[-cd] + R[0]), m = ef * rf;
                 double conv = 0.0, visc = 0.0;
                 for (int e = 0; e < 3; ++e) {
-                    const double inv_he = inv_h[ud(e)];
-                    const double* G = Ge[ud(e)];
-                    const auto& sg = fs[ud(e)]; // strides of the e-faces
-                    const std::ptrdiff_t ue_ = su[ud(e)];
+                    const double inv_he = inv_h[axis_index(e)];
+                    const double* G = Ge[axis_index(e)];
+                    const auto& sg = fs[axis_index(e)]; // strides of the e-faces
+                    const std::ptrdiff_t ue_ = su[axis_index(e)];
                     double phi_up, phi_lo;
                     if (e == d) {
-                        phi_up = 0.5 * (G[0] + G[sg[ud(d)]]);
-                        phi_lo = 0.5 * (G[-sg[ud(d)]] + G[0]);
+                        phi_up = 0.5 * (G[0] + G[sg[axis_index(d)]]);
+                        phi_lo = 0.5 * (G[-sg[axis_index(d)]] + G[0]);
                     } else {
-                        phi_up = 0.5 * (G[sg[ud(e)]] + G[-sg[ud(d)] + sg[ud(e)]]);
-                        phi_lo = 0.5 * (G[0] + G[-sg[ud(d)]]);
+                        phi_up = 0.5 *
+                                 (G[sg[axis_index(e)]] + G[-sg[axis_index(d)] + sg[axis_index(e)]]);
+                        phi_lo = 0.5 * (G[0] + G[-sg[axis_index(d)]]);
                     }
                     const double vm2 = U[-2 * ue_], vm1 = U[-ue_];
                     const double vp1 = U[ue_], vp2 = U[2 * ue_];
@@ -577,8 +582,8 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                     if (e == d) {
                         visc += (tau_normal(0) - tau_normal(-1)) * inv_hd;
                     } else {
-                        const double* Uo = Ue[ud(e)];
-                        const std::ptrdiff_t ce = cs[ud(e)];
+                        const double* Uo = Ue[axis_index(e)];
+                        const std::ptrdiff_t ce = cs[axis_index(e)];
                         // ε τ_de at the d-e edge of the d-face q: offsets of q for the cell
                         // fields (qc), the d-faces (qu) and the e-faces (qo)
                         auto tau_shear = [&](std::ptrdiff_t qc, std::ptrdiff_t qu,
@@ -590,13 +595,14 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
                                     0.25 * (MU[qc] + MU[qdc] + MU[qc - ce] + MU[qdc - ce]);
                                 return ee * me *
                                        ((U[qu] - U[qu - ue_]) * inv_he +
-                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                                        (Uo[qo] - Uo[qo - sg[axis_index(d)]]) * inv_hd);
                             } else
                                 return ee * mu *
                                        ((U[qu] - U[qu - ue_]) * inv_he +
-                                        (Uo[qo] - Uo[qo - sg[ud(d)]]) * inv_hd);
+                                        (Uo[qo] - Uo[qo - sg[axis_index(d)]]) * inv_hd);
                         };
-                        visc += (tau_shear(ce, ue_, sg[ud(e)]) - tau_shear(0, 0, 0)) * inv_he;
+                        visc +=
+                            (tau_shear(ce, ue_, sg[axis_index(e)]) - tau_shear(0, 0, 0)) * inv_he;
                     }
                 }
                 const double kf = K ? (*K)(c) : 0.0;
@@ -655,7 +661,7 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     const Field& eps = s.eps_f;
     const Field& rho = s.rho_f;
     auto favg = [](const Field& f, const Index3& c, int d) {
-        return 0.5 * (f(sh(c, d, -1)) + f(c));
+        return 0.5 * (f(shifted(c, d, -1)) + f(c));
     };
     auto fixed_face = [&](int d, const Index3& c) { return is_fixed_face(d, c); };
 
@@ -663,10 +669,10 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     // (~1e5 Pa) would lose ~1e-11 Pa, i.e. 1e-12 of the outlet mass flow. Boundary values and
     // ghosts after.
     for (int d = 0; d < 3; ++d) {
-        Field& u = s.u[ud(d)];
-        const Field& us = m_ustar[ud(d)];
-        const Field& a = m_coef[ud(d)];
-        const double dxd = h[ud(d)];
+        Field& u = s.u[axis_index(d)];
+        const Field& us = m_ustar[axis_index(d)];
+        const Field& a = m_coef[axis_index(d)];
+        const double dxd = h[axis_index(d)];
         PYROBED_VERIFY(same_storage(u, us) && same_storage(u, a) && same_storage(eps, rho) &&
                            same_storage(eps, m_p_gauge),
                        "gas corrector: fields of one stagger on different storage");
@@ -699,14 +705,14 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     for (int d = 0; d < 3; ++d)
         for (int side : {-1, +1}) {
             if (!m_layout.at_wall(d, side)) continue;
-            const double area = geom.cell_volume() / h[ud(d)];
+            const double area = geom.cell_volume() / h[axis_index(d)];
             CellBox box = m_layout.owned_faces(d);
-            const int fw = side < 0 ? 0 : n[ud(d)];
-            box.lo[ud(d)] = fw;
-            box.hi[ud(d)] = fw + 1;
+            const int fw = side < 0 ? 0 : n[axis_index(d)];
+            box.lo[axis_index(d)] = fw;
+            box.hi[axis_index(d)] = fw + 1;
             Field::for_each(box, [&](int i, int j, int k) {
                 const Index3 c{i, j, k};
-                outflow += side * favg(rho, c, d) * favg(eps, c, d) * s.u[ud(d)](c) * area;
+                outflow += side * favg(rho, c, d) * favg(eps, c, d) * s.u[axis_index(d)](c) * area;
             });
         }
     const MPI_Comm comm = m_layout.comm();
@@ -730,8 +736,8 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
         const Index3 c{i, j, k};
         double v = 0.0;
         for (int d = 0; d < 3; ++d) {
-            const Field& u = s.u[ud(d)];
-            v += std::max(std::abs(u(c)), std::abs(u(sh(c, d, 1)))) / geom.spacing(d);
+            const Field& u = s.u[axis_index(d)];
+            v += std::max(std::abs(u(c)), std::abs(u(shifted(c, d, 1)))) / geom.spacing(d);
         }
         cfl = std::max(cfl, v);
         rho_min = std::min(rho_min, s.rho_f(c));

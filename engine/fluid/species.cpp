@@ -15,17 +15,11 @@ namespace pyrobed::fluid {
 
 namespace {
 
+using grid::axis_index;
 using grid::CellBox;
 using grid::Field;
 using grid::Index3;
-
-inline std::size_t ud(int d) {
-    return static_cast<std::size_t>(d);
-}
-inline Index3 sh(Index3 c, int d, int by) {
-    c[ud(d)] += by;
-    return c;
-}
+using grid::shifted;
 
 } // namespace
 
@@ -83,9 +77,9 @@ SpeciesTransport::FaceCondition SpeciesTransport::face_condition(int d, int side
         const PatchFaces& pf = m_patch_faces[q];
         bool inside = true;
         for (std::size_t t = 0; t < 2; ++t) {
-            const int e = pf.axis[t], ne = geom.n[ud(e)];
-            int i = c[ud(e)];
-            if (m_layout.periodic()[ud(e)]) i = ((i % ne) + ne) % ne;
+            const int e = pf.axis[t], ne = geom.n[axis_index(e)];
+            int i = c[axis_index(e)];
+            if (m_layout.periodic()[axis_index(e)]) i = ((i % ne) + ne) % ne;
             inside = inside && i >= pf.first[t] && i < pf.last[t];
         }
         if (inside) return {true, p.mass_fractions};
@@ -101,16 +95,17 @@ void SpeciesTransport::complete_ghosts(GasState& s) const {
         for (int e = 0; e < 3; ++e)
             for (int side : {-1, +1}) {
                 if (!Y.layout().at_wall(e, side)) continue;
-                const int ne = n[ud(e)];
+                const int ne = n[axis_index(e)];
                 CellBox box = Y.allocated();
                 if (side < 0)
-                    box.hi[ud(e)] = 0;
+                    box.hi[axis_index(e)] = 0;
                 else
-                    box.lo[ud(e)] = ne;
+                    box.lo[axis_index(e)] = ne;
                 Field::for_each(box, [&](int i, int j, int k) {
                     const Index3 g{i, j, k};
                     Index3 m = g; // the mirrored interior cell
-                    m[ud(e)] = side < 0 ? -1 - g[ud(e)] : 2 * ne - 1 - g[ud(e)];
+                    m[axis_index(e)] =
+                        side < 0 ? -1 - g[axis_index(e)] : 2 * ne - 1 - g[axis_index(e)];
                     const FaceCondition fc = face_condition(e, side, g);
                     Y(g) = fc.dirichlet ? 2.0 * fc.y[q] - Y(m) : Y(m);
                 });
@@ -220,8 +215,8 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                                           source ? (*source)[1].data() : nullptr};
     std::array<std::ptrdiff_t, 3> cs{}, fs{};
     for (int d = 0; d < 3; ++d) {
-        cs[ud(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
-        fs[ud(d)] = static_cast<std::ptrdiff_t>(s.u[ud(d)].stride(d));
+        cs[axis_index(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
+        fs[axis_index(d)] = static_cast<std::ptrdiff_t>(s.u[axis_index(d)].stride(d));
     }
     const CellBox& box = eps.owned();
     for (int k3 = box.lo[2]; k3 < box.hi[2]; ++k3)
@@ -229,26 +224,30 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
             const auto c0 = static_cast<std::ptrdiff_t>(Yt.index(box.lo[0], j, k3));
             std::array<const double*, 3> U0{};
             for (int d = 0; d < 3; ++d)
-                U0[ud(d)] = s.u[ud(d)].data() + s.u[ud(d)].index(box.lo[0], j, k3);
+                U0[axis_index(d)] =
+                    s.u[axis_index(d)].data() + s.u[axis_index(d)].index(box.lo[0], j, k3);
             for (int i = box.lo[0]; i < box.hi[0]; ++i) {
                 const std::ptrdiff_t di = i - box.lo[0], cc = c0 + di;
                 const Index3 c{i, j, k3};
                 std::array<double, 2> conv_out{}, diff_in{};
                 for (int d = 0; d < 3; ++d) {
-                    const std::ptrdiff_t sd = cs[ud(d)];
+                    const std::ptrdiff_t sd = cs[axis_index(d)];
                     for (int side : {-1, +1}) {
                         // the face: its hi cell f and lo cell lc (flat), its u entry
                         const std::ptrdiff_t f = side < 0 ? cc : cc + sd, lc = f - sd;
-                        const double uf = U0[ud(d)][di + (side < 0 ? 0 : fs[ud(d)])];
+                        const double uf =
+                            U0[axis_index(d)][di + (side < 0 ? 0 : fs[axis_index(d)])];
                         // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
                         const double rf = 0.5 * (R[lc] + R[f]), ef = 0.5 * (E[lc] + E[f]);
-                        const double flux = rf * ef * uf * area[ud(d)];
-                        const int fd = c[ud(d)] + (side < 0 ? 0 : 1);
-                        const bool boundary = !periodic[ud(d)] && (fd == 0 || fd == n[ud(d)]);
+                        const double flux = rf * ef * uf * area[axis_index(d)];
+                        const int fd = c[axis_index(d)] + (side < 0 ? 0 : 1);
+                        const bool boundary =
+                            !periodic[axis_index(d)] && (fd == 0 || fd == n[axis_index(d)]);
                         const double d_face = boundary
                                                   ? m_params.diffusivity_at(0.5 * (TT[lc] + TT[f]))
-                                                  : 0.5 * (DD[lc] + DD[f]);           // m²/s
-                        const double dfa = rf * ef * d_face * area[ud(d)] / h[ud(d)]; // kg/s/ΔY
+                                                  : 0.5 * (DD[lc] + DD[f]); // m²/s
+                        const double dfa =
+                            rf * ef * d_face * area[axis_index(d)] / h[axis_index(d)]; // kg/s/ΔY
                         FaceCondition fc;
                         bool entering = false;
                         if (boundary) {

@@ -13,6 +13,16 @@ namespace pyrobed::grid {
 
 using Index3 = std::array<int, 3>;
 
+/// Axis d as an array index.
+inline std::size_t axis_index(int d) {
+    return static_cast<std::size_t>(d);
+}
+/// The index c moved by `by` along axis d.
+inline Index3 shifted(Index3 c, int d, int by) {
+    c[axis_index(d)] += by;
+    return c;
+}
+
 struct GridGeometry {
     Vec3 lo{}, hi{};
     Index3 n{1, 1, 1}; // global cell counts

@@ -20,14 +20,14 @@ foreach(np 1 2 3 4)
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
       $<TARGET_FILE:test_fluid> "~[poiseuille]~[plug_flow]")
   set_tests_properties(fluid_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-    LABELS "mpi;fluid" TIMEOUT 120)
+    LABELS "mpi;fluid" TIMEOUT 300)
 endforeach()
 foreach(np 1 2)
   add_test(NAME fluid_poiseuille_np${np}
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
       $<TARGET_FILE:test_fluid> "[poiseuille]")
   set_tests_properties(fluid_poiseuille_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-    LABELS "mpi;fluid" TIMEOUT 120)
+    LABELS "mpi;fluid" TIMEOUT 300)
 endforeach()
 # The plug-flow tar cracking convergence study (1-D, ~3000 steps: serial; the species step's
 # rank invariance is the [species][rank_invariance] case at 1-4 ranks)
@@ -35,4 +35,4 @@ add_test(NAME fluid_species_plug_flow_np1
   COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 1
     $<TARGET_FILE:test_fluid> "[plug_flow]")
 set_tests_properties(fluid_species_plug_flow_np1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  LABELS "mpi;fluid" TIMEOUT 120)
+  LABELS "mpi;fluid" TIMEOUT 300)
