@@ -2,6 +2,7 @@
 # checkpoints of every module's state (one registry), the link to the analysis ranks, VTK and
 # live status. The engine modules below it know nothing of files or analysis ranks.
 add_library(pyrobed_service
+  budget_csv.cpp
   checkpoints.cpp
   gas_state_section.cpp
   gas_vtk.cpp

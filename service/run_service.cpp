@@ -9,6 +9,7 @@
 #include "insitu/analysis_link.hpp"
 #include "insitu/analysis_server.hpp"
 #include "monitor/live_status.hpp"
+#include "service/budget_csv.hpp"
 #include "service/checkpoints.hpp"
 #include "service/gas_state_section.hpp"
 #include "service/gas_vtk.hpp"
@@ -303,6 +304,7 @@ private:
             m_sim.setup();
             emit_records(); // step 0
         }
+        start_budget();
         const auto& dims = m_sim.decomposition().dims();
         log::info("particles " + std::to_string(m_sim.global_particles()) + ", blocks " +
                   std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
@@ -320,6 +322,9 @@ private:
         emit_records();
         const auto& ck = m_case.checkpoint;
         const std::int64_t step = m_sim.step_count();
+        if (m_sim.has_budget() &&
+            (step % m_case.output.thermo_every == 0 || step == m_case.time.steps))
+            write_budget(); // with the thermo line
         const bool stop = (req & request_stop) != 0;
         if ((req & request_signal) && m_stop_signal == 0) m_stop_signal = pending_stop_signal();
         const bool due = (ck.every_steps > 0 && step % ck.every_steps == 0) ||
@@ -353,6 +358,29 @@ private:
         }
         return true;
     }
+
+    /// budget.csv (docs/chemistry.md, "Budget"): a fresh run starts it with the header and the
+    /// set-up's line; a resume keeps the lines up to the checkpoint's step and appends. The file
+    /// is for looking: a failed write is a warning (rank 0's), never the run's end.
+    void start_budget() {
+        if (!m_sim.has_budget()) return;
+        const auto b = m_sim.reactive_budget(); // collective (sets a resumed budget's origin)
+        if (m_comms.sim_rank != 0) return;
+        try {
+            prepare_budget_csv(budget_path(), m_opt.resume, m_sim.step_count());
+            if (!m_opt.resume) append_budget_csv(budget_path(), b);
+        } catch (const std::exception& e) {
+            log::warn_local(std::string("budget.csv not written: ") + e.what());
+        }
+    }
+
+    void write_budget() {
+        ScopedTimer timer(m_sim.timers(), t_analysis);
+        const auto b = m_sim.reactive_budget(); // collective
+        if (m_comms.sim_rank == 0) append_budget_csv(budget_path(), b);
+    }
+
+    std::string budget_path() const { return m_opt.run_dir + "/budget.csv"; }
 
     void emit_records() {
         ScopedTimer timer(m_sim.timers(), t_analysis);

@@ -64,6 +64,38 @@ void load_feeding(Reader& r, simulation::ResumeState& st) {
     for (std::size_t k = 0; k < n; ++k) (*st.feeders)[k] = {v[3 * k], v[3 * k + 1], v[3 * k + 2]};
 }
 
+/// The budget's counters (docs/chemistry.md, "Budget"): the replicated ones, and one row per
+/// writer rank of the rank-local ones (its own reaction steps' sums).
+void save_budget(const simulation::ResumeState& st, Writer& w) {
+    if (!st.budget) return;
+    w.write_replicated<double>("budget/counters", *st.budget);
+    w.write_global<double>("budget/rank_counters", st.budget_rank,
+                           static_cast<int>(st.budget_rank.size()));
+}
+
+/// Checkpoints without the budget (written before it): st.budget stays empty and the budget
+/// restarts at the resume. Rank-local counters: each rank its own row on the writer's rank
+/// count, else rank 0 the column sums over the rows (the totals continue to round-off).
+void load_budget(Reader& r, const LoadContext& ctx, simulation::ResumeState& st) {
+    if (!r.exists("budget/counters")) return;
+    st.budget = r.read_replicated<double>("budget/counters");
+    const std::size_t cols = simulation::Simulation::budget_rank_counter_names().size();
+    const std::uint64_t rows = r.global_rows("budget/rank_counters");
+    if (ctx.same_layout()) {
+        st.budget_rank = r.read_rows<double>("budget/rank_counters",
+                                             static_cast<std::uint64_t>(ctx.sim_rank), 1);
+    } else {
+        const auto all =
+            r.read_rows<double>("budget/rank_counters", 0, ctx.sim_rank == 0 ? rows : 0);
+        st.budget_rank.assign(cols, 0.0);
+        for (std::size_t k = 0; k < all.size(); ++k) st.budget_rank[k % cols] += all[k];
+    }
+    if (st.budget_rank.size() != cols)
+        throw checkpoint::CheckpointError(r.path() + ": budget/rank_counters holds " +
+                                          std::to_string(st.budget_rank.size()) +
+                                          " values per rank, expected " + std::to_string(cols));
+}
+
 void save(simulation::Simulation& sim, Writer& w) {
     const auto& p = sim.particles();
     const std::size_t n = p.n_owned();
@@ -116,6 +148,7 @@ void save(simulation::Simulation& sim, Writer& w) {
         w.write_replicated<std::int32_t>("decomposition/bins", bins);
     }
     save_feeding(st, w);
+    save_budget(st, w);
     if (st.cuts)
         for (int d = 0; d < 3; ++d) {
             const auto& cb = st.cuts->cut_bins[static_cast<std::size_t>(d)];
@@ -203,6 +236,7 @@ void load(simulation::Simulation& sim, Reader& r, const LoadContext& ctx) {
     st.overlap_warned = r.attribute_double("simulation", "overlap_warned");
     st.imbalance = r.attribute_double("decomposition", "imbalance");
     load_feeding(r, st);
+    load_budget(r, ctx, st);
     // another layout: every rank takes the whole history (each keeps what its lists need)
     const auto hrows = my_rows(r, "contact", ctx, !ctx.same_layout());
     const auto ids = r.read_rows<std::uint64_t>("contact/pair_ids", hrows.first, hrows.count);

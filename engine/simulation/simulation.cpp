@@ -77,6 +77,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
             m_inv_heat_capacity.push_back(1.0 / tm.heat_capacity);
     }
     if (c.chemistry.enabled) set_up_reactions();
+    m_budget_on = c.chemistry.enabled || !c.feeders.empty() || c.removal.any();
     build_tasks();
 }
 
@@ -147,6 +148,7 @@ void Simulation::build_tasks() {
             const auto pressure = m_gas_report.pressure;
             m_gas_report = m_gas->correct();
             m_gas_report.pressure = pressure;
+            if (m_budget_on) account_gas_step();
         });
         add("sample gas", gas, n, fluid, "gas", t_coupling, [this] { m_gas->sample(m_p); });
     }
@@ -205,6 +207,11 @@ void Simulation::reaction_step() {
     m_reaction_sums.solid_loss += t.solid_loss;
     m_reaction_sums.heat_j += t.heat_j;
     m_reaction_sums.particles = t.particles;
+    m_budget_rank.released_tar += t.tar;
+    m_budget_rank.released_gas += t.gas;
+    m_budget_rank.solid_loss += t.solid_loss;
+    m_budget_rank.char_formed += t.char_gain;
+    m_budget_rank.reaction_heat += t.heat_j;
 }
 
 void Simulation::init_new_particle(std::size_t i) {
@@ -316,11 +323,14 @@ void Simulation::setup() {
     }
     compute_forces();
     check_health();
+    if (m_budget_on) set_budget_origin();
 }
 
 // ---------------------------------------------------------------- the step
 
 void Simulation::step() {
+    if (m_budget_origin_pending) [[unlikely]]
+        set_budget_origin(); // a resume without budget counters: the gas state is read by now
     for (const StepTask& t : m_tasks) {
         const bool due = t.cadence == Cadence::every_step ||
                          (t.cadence == Cadence::at_list_build && m_need_rebuild) ||
@@ -439,7 +449,10 @@ void Simulation::rebuild() {
             }
     }
     m_p.clear_ghosts();
-    if (m_case.removal.any()) remove_exited(owners, cost);
+    if (m_case.removal.any()) {
+        account_exits(); // the budget's exited masses, before the particles go
+        remove_exited(owners, cost);
+    }
 
     // 2. periodic wrap; rebalance when the imbalance exceeds the threshold. With the gas on the
     // bins are groups of whole gas cells (grid::make_decomposition), so the new cuts lie on cell
@@ -494,7 +507,10 @@ void Simulation::rebuild() {
     }
     contact::HistoryTable table;
     table.assign(records);
-    if (!m_case.feeders.empty()) insert_fed(fed);
+    if (!m_case.feeders.empty()) {
+        insert_fed(fed);
+        account_fed(fed);
+    }
 
     // 4. periodic spatial sort of the owned particles
     const auto sort_every = m_case.neighbor.sort_every;
@@ -545,6 +561,10 @@ ResumeState Simulation::resume_state() const {
     r.next_id = m_next_id;
     r.feeders = m_feed_states;
     r.exited = exited_particles(); // collective: resume_state() runs on every simulation rank
+    if (m_budget_on) {
+        r.budget = budget_values();
+        r.budget_rank = budget_rank_values();
+    }
     return r;
 }
 
@@ -560,6 +580,7 @@ void Simulation::resume(const ResumeState& r) {
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
     for (const auto& f : m_case.feeders) m_rmax = std::max(m_rmax, f.radius());
     resume_feeding(r);
+    resume_budget(r);
     set_range();
     const auto& dom = m_case.domain;
     const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
@@ -1005,6 +1026,233 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
         if (after_step && !after_step()) break;
     }
     m_loop_seconds = MPI_Wtime() - t0;
+}
+
+// ---------------------------------------------------------------- the budget
+
+// The counters, in the order of budget_counter_names() (the checkpoint's layout).
+#define PYROBED_BUDGET_COUNTERS(X)                                                                 \
+    X(origin_step)                                                                                 \
+    X(origin_time) X(initial_solid) X(initial_tar) X(initial_gas) X(initial_particle_enthalpy)     \
+        X(initial_gas_enthalpy) X(fed) X(fed_enthalpy) X(exited_cellulose) X(exited_active)        \
+            X(exited_char) X(exited) X(exited_enthalpy) X(tar_out) X(gas_out) X(tar_cracked)       \
+                X(tar_received) X(gas_received) X(cracking_heat) X(gas_heat_in)
+#define PYROBED_BUDGET_RANK_COUNTERS(X)                                                            \
+    X(released_tar) X(released_gas) X(solid_loss) X(char_formed) X(reaction_heat)
+
+const std::vector<std::string>& Simulation::budget_counter_names() {
+#define PYROBED_NAME(n) #n,
+    static const std::vector<std::string> names{PYROBED_BUDGET_COUNTERS(PYROBED_NAME)};
+    return names;
+}
+
+const std::vector<std::string>& Simulation::budget_rank_counter_names() {
+    static const std::vector<std::string> names{PYROBED_BUDGET_RANK_COUNTERS(PYROBED_NAME)};
+    return names;
+#undef PYROBED_NAME
+}
+
+std::vector<double> Simulation::budget_values() const {
+#define PYROBED_VALUE(n) m_budget.n,
+    return {PYROBED_BUDGET_COUNTERS(PYROBED_VALUE)};
+#undef PYROBED_VALUE
+}
+
+std::vector<double> Simulation::budget_rank_values() const {
+#define PYROBED_VALUE(n) m_budget_rank.n,
+    return {PYROBED_BUDGET_RANK_COUNTERS(PYROBED_VALUE)};
+#undef PYROBED_VALUE
+}
+
+void Simulation::resume_budget(const ResumeState& r) {
+    m_budget = {};
+    m_budget_rank = {};
+    m_budget_origin_pending = false;
+    if (!m_budget_on) return;
+    if (!r.budget) {
+        // a checkpoint from before the budget: its cumulative counters are unknown, so the
+        // budget restarts here, its origin the state read (exact from this step on)
+        m_budget_origin_pending = true;
+        if (m_rank == 0)
+            log::info("resume: the checkpoint has no budget counters (written before the "
+                      "budget): the budget starts afresh at step " +
+                      std::to_string(r.step) + " (its origin in budget.csv)");
+        return;
+    }
+    const auto& names = budget_counter_names();
+    if (r.budget->size() != names.size())
+        throw InputError("the checkpoint's budget holds " + std::to_string(r.budget->size()) +
+                         " counters, this build's " + std::to_string(names.size()) +
+                         "; resume with the pyrobed that wrote it");
+    std::size_t k = 0;
+#define PYROBED_RESTORE(n) m_budget.n = (*r.budget)[k++];
+    PYROBED_BUDGET_COUNTERS(PYROBED_RESTORE)
+#undef PYROBED_RESTORE
+    if (r.budget_rank.size() == budget_rank_counter_names().size()) {
+        k = 0;
+#define PYROBED_RESTORE(n) m_budget_rank.n = r.budget_rank[k++];
+        PYROBED_BUDGET_RANK_COUNTERS(PYROBED_RESTORE)
+#undef PYROBED_RESTORE
+    }
+}
+
+double Simulation::budget_heat_capacity(int material) const {
+    if (!m_case.heat.enabled) return 0.0;
+    return m_case.heat.materials.at(static_cast<std::size_t>(material)).heat_capacity;
+}
+
+double Simulation::budget_reference_temperature() const {
+    return m_case.gas.enabled ? m_case.gas.params.temperature : 0.0;
+}
+
+namespace {
+/// This rank's tracked solids: [cellulose, active, char, total, enthalpy] of the owned
+/// particles for which keep(i) holds.
+template <class Keep>
+std::array<double, 5> tracked_solids(const particles::ParticleStore& p, const SceneFields& f,
+                                     int reactive, const std::vector<double>& cp, double t_ref,
+                                     Keep&& keep) {
+    std::array<double, 5> s{};
+    const std::vector<double>* temperature = f.thermal ? &p[f.thermal->temperature] : nullptr;
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        if (!keep(i)) continue;
+        if (temperature)
+            s[4] += p.mass[i] * cp[static_cast<std::size_t>(p.material[i])] *
+                    ((*temperature)[i] - t_ref);
+        if (!f.chemistry) {
+            s[3] += p.mass[i];
+            continue;
+        }
+        if (p.material[i] != reactive) continue;
+        const double c = p[f.chemistry->cellulose][i], a = p[f.chemistry->active][i],
+                     ch = p[f.chemistry->char_mass][i];
+        s[0] += c;
+        s[1] += a;
+        s[2] += ch;
+        s[3] += c + a + ch;
+    }
+    return s;
+}
+
+std::vector<double> material_heat_capacities(const Case& c) {
+    std::vector<double> cp(c.materials.size(), 0.0);
+    if (c.heat.enabled)
+        for (std::size_t m = 0; m < cp.size() && m < c.heat.materials.size(); ++m)
+            cp[m] = c.heat.materials[m].heat_capacity;
+    return cp;
+}
+} // namespace
+
+void Simulation::account_exits() {
+    const auto cp = material_heat_capacities(m_case);
+    auto s =
+        tracked_solids(m_p, m_fields, m_case.chemistry.material, cp, budget_reference_temperature(),
+                       [&](std::size_t i) { return exited(m_p.x[i]); });
+    if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, s.data(), 5, MPI_DOUBLE, MPI_SUM, m_comm);
+    m_budget.exited_cellulose += s[0];
+    m_budget.exited_active += s[1];
+    m_budget.exited_char += s[2];
+    m_budget.exited += s[3];
+    m_budget.exited_enthalpy += s[4];
+}
+
+void Simulation::account_fed(const std::vector<particles::FeedChoice>& fed) {
+    // the choices are the same on every rank, in the same order: a replicated sum
+    const double t_ref = budget_reference_temperature();
+    for (const auto& c : fed) {
+        const auto& f = m_case.feeders[static_cast<std::size_t>(c.feeder)];
+        const double m = f.particle_mass();
+        if (m_case.heat.enabled)
+            m_budget.fed_enthalpy +=
+                m * budget_heat_capacity(f.material_index) * (f.temperature_k - t_ref);
+        if (!m_case.chemistry.enabled || f.material_index == m_case.chemistry.material)
+            m_budget.fed += m;
+    }
+}
+
+void Simulation::account_gas_step() {
+    // the gas step's budgets are global sums (the same on every rank)
+    const auto& sp = m_gas_report.species;
+    if (sp.dt > 0) {
+        m_budget.tar_out += sp.dt * sp.outflow(0);
+        m_budget.gas_out += sp.dt * sp.outflow(1);
+        m_budget.tar_cracked += sp.dt * sp.cracking;
+        m_budget.tar_received += sp.dt * sp.particle_source[0];
+        m_budget.gas_received += sp.dt * sp.particle_source[1];
+        m_budget.cracking_heat += sp.dt * sp.cracking_heat;
+    }
+    const auto& h = m_gas_report.heat;
+    if (h.dt > 0) m_budget.gas_heat_in += h.dt * h.heat_in();
+}
+
+void Simulation::set_budget_origin() {
+    m_budget_origin_pending = false;
+    const ReactiveBudget now = reactive_budget();
+    m_budget.origin_step = static_cast<double>(m_step);
+    m_budget.origin_time = m_time;
+    m_budget.initial_solid = now.solid;
+    m_budget.initial_tar = now.tar_in_gas;
+    m_budget.initial_gas = now.gas_in_gas;
+    m_budget.initial_particle_enthalpy = now.particle_enthalpy;
+    m_budget.initial_gas_enthalpy = now.gas_enthalpy;
+}
+
+ReactiveBudget Simulation::reactive_budget() {
+    if (m_budget_origin_pending) set_budget_origin();
+    complete_kick();
+    ReactiveBudget b;
+    b.step = m_step;
+    b.time = m_time;
+    const auto cp = material_heat_capacities(m_case);
+    const auto s = tracked_solids(m_p, m_fields, m_case.chemistry.material, cp,
+                                  budget_reference_temperature(), [](std::size_t) { return true; });
+    // one reduction: the solids and enthalpy, and the particles' own reaction counters
+    const auto& r = m_budget_rank;
+    double v[10] = {s[0],           s[1],           s[2],         s[3],          s[4],
+                    r.released_tar, r.released_gas, r.solid_loss, r.char_formed, r.reaction_heat};
+    MPI_Allreduce(MPI_IN_PLACE, v, 10, MPI_DOUBLE, MPI_SUM, m_comm);
+    b.solid_cellulose = v[0];
+    b.solid_active = v[1];
+    b.solid_char = v[2];
+    b.solid = v[3];
+    b.particle_enthalpy = v[4];
+    b.released_tar = v[5];
+    b.released_gas = v[6];
+    b.solid_loss = v[7];
+    b.char_formed = v[8];
+    b.reaction_heat = v[9];
+    if (m_gas) {
+        const auto& solver = m_gas->solver();
+        if (solver.species()) {
+            b.tar_in_gas = solver.species_mass(m_gas->state(), 0);
+            b.gas_in_gas = solver.species_mass(m_gas->state(), 1);
+        }
+        // the transported enthalpy, with the mixture's c_p per cell in a species gas
+        if (m_gas->state().thermal()) b.gas_enthalpy = solver.gas_enthalpy(m_gas->state());
+    }
+    const auto& c = m_budget;
+    b.origin_step = static_cast<std::int64_t>(c.origin_step);
+    b.origin_time = c.origin_time;
+    b.initial_solid = c.initial_solid;
+    b.fed = c.fed;
+    b.exited_cellulose = c.exited_cellulose;
+    b.exited_active = c.exited_active;
+    b.exited_char = c.exited_char;
+    b.exited = c.exited;
+    b.initial_tar_in_gas = c.initial_tar;
+    b.initial_gas_in_gas = c.initial_gas;
+    b.tar_out = c.tar_out;
+    b.gas_out = c.gas_out;
+    b.tar_cracked = c.tar_cracked;
+    b.tar_received = c.tar_received;
+    b.gas_received = c.gas_received;
+    b.cracking_heat = c.cracking_heat;
+    b.initial_particle_enthalpy = c.initial_particle_enthalpy;
+    b.fed_enthalpy = c.fed_enthalpy;
+    b.exited_enthalpy = c.exited_enthalpy;
+    b.initial_gas_enthalpy = c.initial_gas_enthalpy;
+    b.gas_heat_in = c.gas_heat_in;
+    return b;
 }
 
 } // namespace pyrobed::simulation

@@ -68,6 +68,64 @@ struct ExitEvent {
     double residence_time() const { return time - birth_time; }
 };
 
+/// The mass and energy budget of a scene with chemistry, feeders or removal (docs/chemistry.md,
+/// "Budget"): global sums, the same on every rank. Masses in kg, energies in J. "Cumulative"
+/// counts from the budget's origin (set-up; or the resume of a checkpoint written without the
+/// budget, where the balance restarts exactly at the state read). The solids are those of the
+/// tracked particles: the reactive material with chemistry (its three species), every particle
+/// without (total mass only).
+struct ReactiveBudget {
+    std::int64_t step = 0, origin_step = 0;
+    double time = 0, origin_time = 0; // s
+    // solids in the domain now, and at the origin
+    double solid_cellulose = 0, solid_active = 0, solid_char = 0, solid = 0, initial_solid = 0;
+    double fed = 0; // cumulative mass fed by the feeders (tracked material)
+    // cumulative mass removed at outlets and removal boxes, per species and in total
+    double exited_cellulose = 0, exited_active = 0, exited_char = 0, exited = 0;
+    // tar and gas (species) in the gas now, Σ ε_f ρ_f Y V, and at the origin
+    double tar_in_gas = 0, gas_in_gas = 0, initial_tar_in_gas = 0, initial_gas_in_gas = 0;
+    // cumulative net outflow through the domain faces (convection + diffusion), and cracking
+    double tar_out = 0, gas_out = 0, tar_cracked = 0;
+    // cumulative: what the gas species received from the particles (Σ S_k V Δt_f), and what the
+    // particles released and lost (their reaction steps; char formed stays in the particles)
+    double tar_received = 0, gas_received = 0;
+    double released_tar = 0, released_gas = 0, solid_loss = 0, char_formed = 0;
+    // energy: cumulative reaction heat of the particles (Σ Q, > 0 heats them) and of the tar
+    // cracking (−ΔH4 × cracked, into the gas); the particles' enthalpy Σ m c_p (T_p − T_ref)
+    // and the fed and exited particles' enthalpy (cumulative); the gas enthalpy
+    // Σ ε ρ c_p (T − T_ref) V now and at the origin, and the cumulative heat into the gas of its
+    // energy steps (Δt × GasHeatBudget::heat_in()). T_ref: the gas's temperature_k (0 K
+    // without a gas). Zeros where the scene has no such term.
+    double reaction_heat = 0, cracking_heat = 0;
+    double particle_enthalpy = 0, initial_particle_enthalpy = 0, fed_enthalpy = 0;
+    double exited_enthalpy = 0;
+    double gas_enthalpy = 0, initial_gas_enthalpy = 0, gas_heat_in = 0;
+
+    /// The mass balance, in − out − in the domain (kg; round-off):
+    /// initial + fed − exited − solid − [(tar + gas in the gas − initial) + tar out + gas out].
+    double mass_residual() const {
+        return initial_solid + fed - exited - solid -
+               ((tar_in_gas - initial_tar_in_gas) + (gas_in_gas - initial_gas_in_gas) + tar_out +
+                gas_out);
+    }
+    /// The mass basis of the yields: initial solids + fed (kg).
+    double basis() const { return initial_solid + fed; }
+    /// Yields on the basis: char (in the particles and exited), tar and gas (in the gas, above
+    /// the origin's, and out through the faces; cracking moves tar to gas), and the solid not
+    /// yet converted (cellulose + active, in the domain and exited).
+    double yield_char() const { return ratio(solid_char + exited_char); }
+    double yield_tar() const { return ratio(tar_in_gas - initial_tar_in_gas + tar_out); }
+    double yield_gas() const { return ratio(gas_in_gas - initial_gas_in_gas + gas_out); }
+    double unconverted() const {
+        return ratio(solid_cellulose + solid_active + exited_cellulose + exited_active);
+    }
+    /// The gas's energy balance (J; round-off): enthalpy change − cumulative heat in.
+    double gas_energy_residual() const { return gas_enthalpy - initial_gas_enthalpy - gas_heat_in; }
+
+private:
+    double ratio(double m) const { return basis() > 0 ? m / basis() : 0.0; }
+};
+
 /// What a checkpoint holds besides the particle fields (ParticleStore::fields(), checkpointed).
 struct ResumeState {
     std::int64_t step = 0, rebuilds = 0;
@@ -88,6 +146,12 @@ struct ResumeState {
     std::optional<std::vector<particles::FeederState>> feeders;
     /// Particles removed so far, over all ranks (the same on every rank).
     std::int64_t exited = 0;
+    /// The budget's replicated counters (Simulation::budget_counters() order); absent in
+    /// checkpoints written before the budget: the budget restarts at the resume (exact).
+    std::optional<std::vector<double>> budget;
+    /// This rank's counters of its own reaction steps (same rank count as the writer), or on
+    /// rank 0 the sums over the writer's ranks (another rank count; zeros elsewhere).
+    std::vector<double> budget_rank;
 };
 
 class Simulation {
@@ -190,6 +254,15 @@ public:
     std::int64_t reaction_every() const;
     double reaction_dt() const;
 
+    // ---- the mass and energy budget (docs/chemistry.md, "Budget") ----
+    /// Scenes with chemistry, feeders or removal keep a budget.
+    bool has_budget() const { return m_budget_on; }
+    /// The budget now (collective: a few reductions; the same result on every rank).
+    ReactiveBudget reactive_budget();
+    /// Names of the replicated and rank-local counters (checkpoint layout).
+    static const std::vector<std::string>& budget_counter_names();
+    static const std::vector<std::string>& budget_rank_counter_names();
+
 private:
     template <class F> void task(int id, F&& f) {
         ScopedTimer t(m_timers, id);
@@ -238,6 +311,23 @@ private:
     void insert_fed(const std::vector<particles::FeedChoice>& chosen);
     /// The feeding state of a checkpoint (next id, feeders, exit count).
     void resume_feeding(const ResumeState& r);
+    // the budget (budget.cpp-like section of simulation.cpp)
+    /// The counters that define the budget's origin (solids, gas species and enthalpies now).
+    /// Collective.
+    void set_budget_origin();
+    /// At a list build before removal: the exiting tracked masses and enthalpy (one reduction).
+    void account_exits();
+    /// At a list build after insertion: the fed mass and enthalpy (replicated choices).
+    void account_fed(const std::vector<particles::FeedChoice>& fed);
+    /// After each fluid step: the species and heat budgets of the gas step.
+    void account_gas_step();
+    /// c_p of material m (0 without heat transfer) and T_ref of the enthalpies.
+    double budget_heat_capacity(int material) const;
+    double budget_reference_temperature() const;
+    /// The counters as the checkpoint holds them (budget_counter_names() order), and back.
+    std::vector<double> budget_values() const;
+    std::vector<double> budget_rank_values() const;
+    void resume_budget(const ResumeState& r);
 
     const Case m_case; // a copy: the simulation never depends on the caller keeping it alive
     MPI_Comm m_comm;
@@ -288,6 +378,26 @@ private:
     std::vector<particles::FieldId<double>> m_exit_field_ids;
     std::int64_t m_exited_local = 0;
     bool m_ghosts_valid = false; // a ghost plan exists (lists were built)
+
+    // the budget: replicated counters (the same on every rank) and this rank's own
+    struct BudgetCounters {
+        double origin_step = 0, origin_time = 0;
+        double initial_solid = 0, initial_tar = 0, initial_gas = 0;
+        double initial_particle_enthalpy = 0, initial_gas_enthalpy = 0;
+        double fed = 0, fed_enthalpy = 0;
+        double exited_cellulose = 0, exited_active = 0, exited_char = 0, exited = 0;
+        double exited_enthalpy = 0;
+        double tar_out = 0, gas_out = 0, tar_cracked = 0, tar_received = 0, gas_received = 0;
+        double cracking_heat = 0, gas_heat_in = 0;
+    };
+    struct BudgetRankCounters {
+        double released_tar = 0, released_gas = 0, solid_loss = 0, char_formed = 0;
+        double reaction_heat = 0;
+    };
+    bool m_budget_on = false;
+    bool m_budget_origin_pending = false; // set_budget_origin() at the next step or budget
+    BudgetCounters m_budget;
+    BudgetRankCounters m_budget_rank;
 
     TaskTimers m_timers;
     std::vector<StepTask> m_tasks;

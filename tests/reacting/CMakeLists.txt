@@ -25,3 +25,11 @@ add_test(NAME cli_resume_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe 
 set_tests_properties(cli_resume_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   FIXTURES_REQUIRED reacting_run
   PASS_REGULAR_EXPRESSION "resume: from .*checkpoint_000000000300.h5.*       400 ")
+
+# The budget of a reactive run with feeding and removal (docs/chemistry.md, "Budget").
+add_executable(test_budget ../support/mpi_main.cpp test_budget.cpp)
+target_include_directories(test_budget PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_budget PRIVATE pyrobed::simulation pyrobed::service pyrobed::checkpoint
+  Catch2::Catch2 pyrobed_warnings)
+add_test(NAME budget_unit COMMAND test_budget "[unit]")
+pyrobed_mpi_tests(budget test_budget "[mpi]")
