@@ -33,3 +33,8 @@ target_link_libraries(test_budget PRIVATE pyrobed::simulation pyrobed::service p
   Catch2::Catch2 pyrobed_warnings)
 add_test(NAME budget_unit COMMAND test_budget "[unit]")
 pyrobed_mpi_tests(budget test_budget "[mpi]")
+# budget.csv of the run above after its resume: one line per thermo line, none duplicated
+add_test(NAME cli_budget_reacting COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_budget_csv.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting 0 300 400)
+set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED reacting_run
+  DEPENDS cli_resume_reacting PASS_REGULAR_EXPRESSION "budget.csv: steps")
