@@ -30,7 +30,7 @@ set_tests_properties(cli_resume_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_E
 add_executable(test_budget ../support/mpi_main.cpp test_budget.cpp)
 target_include_directories(test_budget PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_budget PRIVATE pyrobed::simulation pyrobed::service pyrobed::checkpoint
-  Catch2::Catch2 pyrobed_warnings)
+  pyrobed_hdf5 Catch2::Catch2 pyrobed_warnings)
 add_test(NAME budget_unit COMMAND test_budget "[unit]")
 pyrobed_mpi_tests(budget test_budget "[mpi]")
 # budget.csv of the run above after its resume: one line per thermo line, none duplicated

@@ -11,6 +11,7 @@
 #include "simulation/simulation.hpp"
 
 #include <catch2/catch.hpp>
+#include <hdf5.h>
 
 #include <cmath>
 #include <filesystem>
@@ -243,6 +244,86 @@ TEST_CASE("the budget continues bitwise from a checkpoint", "[mpi]") {
     }
     CHECK(ref[10] + ref[11] + ref[12] > 0); // grains exited
     CHECK(ref[23] > 0);                     // tar released
+
+    // another rank count (the P-rank checkpoint read by rank 0 alone): rank 0 takes the sums
+    // of the rank-local counters, and the budget continues to round-off. Tolerance 1e-9 of
+    // each value's scale: the 1-rank continuation differs from the P-rank run only by the
+    // order of its sums (the reactive scene is rank invariant to ~1e-14, docs/chemistry.md)
+    // and the pressure solver's tolerance; a counter lost in the re-slicing (e.g. the
+    // released tar of P − 1 ranks) would be off by a large fraction.
+    if (testing::world_size() > 1 && world_rank() == 0) {
+        simulation::Simulation one(c, MPI_COMM_SELF);
+        service::StateRegistry reg1;
+        reg1.add(service::simulation_section(one, MPI_COMM_SELF));
+        reg1.add(service::gas_section(one));
+        service::read_checkpoint(found.found->path, reg1, MPI_COMM_SELF);
+        for (int k = 0; k < 700; ++k) one.step();
+        const auto b1 = one.reactive_budget();
+        const auto v1 = all_values(b1);
+        double worst = 0;
+        for (std::size_t q = 0; q < ref.size(); ++q) {
+            const double scale = std::max(std::abs(ref[q]), 1e-300);
+            worst = std::max(worst, std::abs(v1[q] - ref[q]) / scale);
+            INFO("budget value " << q << ": " << v1[q] << " against " << ref[q]);
+            CHECK(std::abs(v1[q] - ref[q]) <= 1e-9 * std::abs(ref[q]));
+        }
+        CHECK(std::abs(b1.mass_residual()) <= 1e-10 * b1.basis());
+        WARN("resumed on 1 rank from " << testing::world_size()
+                                       << " ranks: worst relative difference of the budget "
+                                       << worst);
+    }
+}
+
+TEST_CASE("a checkpoint without the budget restarts it at the resume, exact from there", "[mpi]") {
+    // A checkpoint written before the budget existed (here: its budget group deleted) has no
+    // cumulative counters: the budget's origin becomes the state read (step 1800), where the
+    // balance is 0 by definition, and from where it must close to 1e-10 again (the argument
+    // of the first test) while grains are fed and removed.
+    namespace fs = std::filesystem;
+    const auto c = testing::make_case(budget_scene(2500));
+    const fs::path dir = fs::absolute("ckpt_budget_old_np" + std::to_string(testing::world_size()));
+    if (world_rank() == 0) {
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    fs::path file;
+    {
+        simulation::Simulation first(c, MPI_COMM_WORLD);
+        first.setup();
+        for (int k = 0; k < 1800; ++k) first.step();
+        service::StateRegistry reg;
+        reg.add(service::simulation_section(first, MPI_COMM_WORLD));
+        reg.add(service::gas_section(first));
+        file = service::write_checkpoint(dir, first.step_count(), first.time(), reg,
+                                         c.resolved_toml, 3, MPI_COMM_WORLD)
+                   .path;
+    }
+    if (world_rank() == 0) {
+        const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+        REQUIRE(f >= 0);
+        CHECK(H5Ldelete(f, "budget", H5P_DEFAULT) >= 0);
+        H5Fclose(f);
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    simulation::Simulation second(c, MPI_COMM_WORLD);
+    service::StateRegistry reg;
+    reg.add(service::simulation_section(second, MPI_COMM_WORLD));
+    reg.add(service::gas_section(second));
+    service::read_checkpoint(file, reg, MPI_COMM_WORLD);
+    const auto b0 = second.reactive_budget();
+    CHECK(b0.origin_step == 1800);
+    CHECK(b0.mass_residual() == 0.0);
+    CHECK(b0.fed == 0.0);
+    CHECK(b0.initial_solid == b0.solid);
+    CHECK(b0.initial_tar_in_gas == b0.tar_in_gas);
+    REQUIRE(b0.tar_in_gas > 0);
+    for (int k = 0; k < 700; ++k) second.step();
+    const auto b = second.reactive_budget();
+    CHECK(b.origin_step == 1800);
+    CHECK(b.fed > 0);
+    CHECK(b.exited > 0);
+    CHECK(std::abs(b.mass_residual()) <= 1e-10 * b.basis());
 }
 
 TEST_CASE("budget.csv: a resume keeps the lines up to its step and appends", "[unit]") {
