@@ -55,12 +55,16 @@ const std::vector<Column>& columns() {
         {"gas_enthalpy_j", [](const B& b) { return b.gas_enthalpy; }},
         {"initial_gas_enthalpy_j", [](const B& b) { return b.initial_gas_enthalpy; }},
         {"gas_heat_in_j", [](const B& b) { return b.gas_heat_in; }},
+        {"convection_heat_j", [](const B& b) { return b.convection_heat; }},
+        {"conduction_heat_j", [](const B& b) { return b.conduction_heat; }},
+        {"mass_loss_enthalpy_j", [](const B& b) { return b.mass_loss_enthalpy; }},
         {"yield_char_1", [](const B& b) { return b.yield_char(); }},
         {"yield_tar_1", [](const B& b) { return b.yield_tar(); }},
         {"yield_gas_1", [](const B& b) { return b.yield_gas(); }},
         {"unconverted_1", [](const B& b) { return b.unconverted(); }},
         {"mass_residual_kg", [](const B& b) { return b.mass_residual(); }},
         {"gas_energy_residual_j", [](const B& b) { return b.gas_energy_residual(); }},
+        {"particle_energy_residual_j", [](const B& b) { return b.particle_energy_residual(); }},
         {"origin_time_s", [](const B& b) { return b.origin_time; }},
     };
     return c;

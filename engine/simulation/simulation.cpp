@@ -190,6 +190,11 @@ void Simulation::reaction_step() {
     if (m_reaction_failure.failed()) [[unlikely]]
         return;
     chemistry::ReactionTotals t;
+    // the budget's mass-loss enthalpy: T_p += Q/(m' c_p) makes m' c_p θ' = m' c_p θ + Q, so
+    // Σ m c_p θ falls by Σ Δm c_p θ − Q over the step (θ = T_p − T_ref before it)
+    const bool budget_energy = m_budget_on && m_fields.thermal;
+    const double enthalpy_before =
+        budget_energy ? local_particle_enthalpy(m_case.chemistry.material) : 0.0;
     try {
         t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
                              m_reaction, reaction_dt());
@@ -212,6 +217,9 @@ void Simulation::reaction_step() {
     m_budget_rank.solid_loss += t.solid_loss;
     m_budget_rank.char_formed += t.char_gain;
     m_budget_rank.reaction_heat += t.heat_j;
+    if (budget_energy)
+        m_budget_rank.mass_loss_enthalpy +=
+            enthalpy_before + t.heat_j - local_particle_enthalpy(m_case.chemistry.material);
 }
 
 void Simulation::init_new_particle(std::size_t i) {
@@ -415,6 +423,12 @@ void Simulation::heat_step() {
     m_conduction_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_contact], &m_p[tf.heat_pfp]}, m_inv_heat_capacity,
         m_conductance_sum, dt_heat);
+    if (m_budget_on) { // the owned particles' net heat (pairs across ranks: both halves)
+        const auto &qc = m_p[tf.heat_contact], &qp = m_p[tf.heat_pfp];
+        double sum = 0.0;
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i) sum += qc[i] + qp[i];
+        m_budget_rank.conduction_heat += dt_heat * sum;
+    }
 }
 
 void Simulation::convection_step() {
@@ -423,6 +437,12 @@ void Simulation::convection_step() {
     m_convection_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_convection]}, m_inv_heat_capacity,
         m_gas->convection_conductance(), m_gas->solver().params().dt);
+    if (m_budget_on) { // the explicit step: Σ m c_p ΔT = Δt_f Σ q_conv (round-off)
+        const auto& q = m_p[tf.heat_convection];
+        double sum = 0.0;
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i) sum += q[i];
+        m_budget_rank.convection_heat += m_gas->solver().params().dt * sum;
+    }
 }
 
 void Simulation::rebuild() {
@@ -1033,12 +1053,15 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
 // The counters, in the order of budget_counter_names() (the checkpoint's layout).
 #define PYROBED_BUDGET_COUNTERS(X)                                                                 \
     X(origin_step)                                                                                 \
-    X(origin_time) X(initial_solid) X(initial_tar) X(initial_gas) X(initial_particle_enthalpy)     \
+    X(origin_time)                                                                                 \
+    X(initial_solid) X(initial_tar) X(initial_gas) X(initial_particle_enthalpy)                    \
         X(initial_gas_enthalpy) X(fed) X(fed_enthalpy) X(exited_cellulose) X(exited_active)        \
             X(exited_char) X(exited) X(exited_enthalpy) X(tar_out) X(gas_out) X(tar_cracked)       \
                 X(tar_received) X(gas_received) X(cracking_heat) X(gas_heat_in)
 #define PYROBED_BUDGET_RANK_COUNTERS(X)                                                            \
-    X(released_tar) X(released_gas) X(solid_loss) X(char_formed) X(reaction_heat)
+    X(released_tar)                                                                                \
+    X(released_gas) X(solid_loss) X(char_formed) X(reaction_heat) X(convection_heat)               \
+        X(conduction_heat) X(mass_loss_enthalpy)
 
 const std::vector<std::string>& Simulation::budget_counter_names() {
 #define PYROBED_NAME(n) #n,
@@ -1099,6 +1122,16 @@ void Simulation::resume_budget(const ResumeState& r) {
 double Simulation::budget_heat_capacity(int material) const {
     if (!m_case.heat.enabled) return 0.0;
     return m_case.heat.materials.at(static_cast<std::size_t>(material)).heat_capacity;
+}
+
+double Simulation::local_particle_enthalpy(int material) const {
+    const auto& T = m_p[m_fields.thermal->temperature];
+    const double t_ref = budget_reference_temperature();
+    double e = 0.0;
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        if (material < 0 || m_p.material[i] == material)
+            e += m_p.mass[i] * budget_heat_capacity(m_p.material[i]) * (T[i] - t_ref);
+    return e;
 }
 
 double Simulation::budget_reference_temperature() const {
@@ -1208,9 +1241,20 @@ ReactiveBudget Simulation::reactive_budget() {
                                   budget_reference_temperature(), [](std::size_t) { return true; });
     // one reduction: the solids and enthalpy, and the particles' own reaction counters
     const auto& r = m_budget_rank;
-    double v[10] = {s[0],           s[1],           s[2],         s[3],          s[4],
-                    r.released_tar, r.released_gas, r.solid_loss, r.char_formed, r.reaction_heat};
-    MPI_Allreduce(MPI_IN_PLACE, v, 10, MPI_DOUBLE, MPI_SUM, m_comm);
+    double v[13] = {s[0],
+                    s[1],
+                    s[2],
+                    s[3],
+                    s[4],
+                    r.released_tar,
+                    r.released_gas,
+                    r.solid_loss,
+                    r.char_formed,
+                    r.reaction_heat,
+                    r.convection_heat,
+                    r.conduction_heat,
+                    r.mass_loss_enthalpy};
+    MPI_Allreduce(MPI_IN_PLACE, v, 13, MPI_DOUBLE, MPI_SUM, m_comm);
     b.solid_cellulose = v[0];
     b.solid_active = v[1];
     b.solid_char = v[2];
@@ -1221,6 +1265,9 @@ ReactiveBudget Simulation::reactive_budget() {
     b.solid_loss = v[7];
     b.char_formed = v[8];
     b.reaction_heat = v[9];
+    b.convection_heat = v[10];
+    b.conduction_heat = v[11];
+    b.mass_loss_enthalpy = v[12];
     if (m_gas) {
         const auto& solver = m_gas->solver();
         if (solver.species()) {

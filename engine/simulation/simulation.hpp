@@ -21,6 +21,7 @@
 
 #include <mpi.h>
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -100,6 +101,11 @@ struct ReactiveBudget {
     double particle_enthalpy = 0, initial_particle_enthalpy = 0, fed_enthalpy = 0;
     double exited_enthalpy = 0;
     double gas_enthalpy = 0, initial_gas_enthalpy = 0, gas_heat_in = 0;
+    // the particles' side, cumulative (J into the particles): the convective heat of the
+    // convection steps (Δt_f Σ q_conv), the conduction steps' net heat (Σ over the pairs
+    // cancels: the walls' heat), and the enthalpy that leaves with the mass they release
+    // (Σ Δm c_p (T_p − T_ref) of the reaction steps, the T_p before the step)
+    double convection_heat = 0, conduction_heat = 0, mass_loss_enthalpy = 0;
 
     /// The mass balance, in − out − in the domain (kg; round-off):
     /// initial + fed − exited − solid − [(tar + gas in the gas − initial) + tar out + gas out].
@@ -119,8 +125,22 @@ struct ReactiveBudget {
     double unconverted() const {
         return ratio(solid_cellulose + solid_active + exited_cellulose + exited_active);
     }
-    /// The gas's energy balance (J; round-off): enthalpy change − cumulative heat in.
+    /// The gas's energy balance (J; not round-off, docs/chemistry.md "Energy"): enthalpy
+    /// change − cumulative heat in.
     double gas_energy_residual() const { return gas_enthalpy - initial_gas_enthalpy - gas_heat_in; }
+    /// The particles' energy balance (J; round-off): enthalpy change − (fed − exited + reaction
+    /// heat − mass-loss enthalpy + convective and conduction heat).
+    double particle_energy_residual() const {
+        return particle_enthalpy - initial_particle_enthalpy -
+               (fed_enthalpy - exited_enthalpy + reaction_heat - mass_loss_enthalpy +
+                convection_heat + conduction_heat);
+    }
+    /// The scale of that balance: Σ of the terms' magnitudes (J).
+    double particle_energy_scale() const {
+        return std::abs(particle_enthalpy) + std::abs(initial_particle_enthalpy) +
+               std::abs(fed_enthalpy) + std::abs(exited_enthalpy) + std::abs(reaction_heat) +
+               std::abs(mass_loss_enthalpy) + std::abs(convection_heat) + std::abs(conduction_heat);
+    }
 
 private:
     double ratio(double m) const { return basis() > 0 ? m / basis() : 0.0; }
@@ -324,6 +344,8 @@ private:
     /// c_p of material m (0 without heat transfer) and T_ref of the enthalpies.
     double budget_heat_capacity(int material) const;
     double budget_reference_temperature() const;
+    /// Σ m c_p (T_p − T_ref) of this rank's owned particles of `material` (-1: all).
+    double local_particle_enthalpy(int material) const;
     /// The counters as the checkpoint holds them (budget_counter_names() order), and back.
     std::vector<double> budget_values() const;
     std::vector<double> budget_rank_values() const;
@@ -392,7 +414,8 @@ private:
     };
     struct BudgetRankCounters {
         double released_tar = 0, released_gas = 0, solid_loss = 0, char_formed = 0;
-        double reaction_heat = 0;
+        double reaction_heat = 0, convection_heat = 0, conduction_heat = 0;
+        double mass_loss_enthalpy = 0;
     };
     bool m_budget_on = false;
     bool m_budget_origin_pending = false; // set_budget_origin() at the next step or budget

@@ -124,7 +124,10 @@ std::vector<double> all_values(const simulation::ReactiveBudget& b) {
             b.exited_enthalpy,
             b.gas_enthalpy,
             b.initial_gas_enthalpy,
-            b.gas_heat_in};
+            b.gas_heat_in,
+            b.convection_heat,
+            b.conduction_heat,
+            b.mass_loss_enthalpy};
 }
 
 } // namespace
@@ -183,6 +186,15 @@ TEST_CASE("the mass balance of a reactive run with feeding and removal closes to
     CHECK(b.tar_cracked > 0);
     CHECK(b.solid_char > 0);
     CHECK(b.yield_tar() > 0.03);
+    // the particles' energy: Σ m c_p (T_p − T_ref) changes by the fed and exited enthalpy, the
+    // reaction heat, the mass-loss enthalpy and the convective heat (adiabatic walls: no
+    // conduction), each applied by an explicit update whose m c_p ΔT is the term to a few
+    // roundings: 1e-10 of the terms' magnitudes. A term left out fails by far (each is
+    // printed below: the smallest, the exited enthalpy, is far above 1e-10 of the scale).
+    CHECK(std::abs(b.particle_energy_residual()) <= 1e-10 * b.particle_energy_scale());
+    CHECK(b.convection_heat != 0.0);
+    CHECK(b.mass_loss_enthalpy != 0.0);
+    CHECK(b.exited_enthalpy != 0.0);
     // the yields and the unconverted solid add up to 1 (the balance in other words)
     const double sum = b.yield_char() + b.yield_tar() + b.yield_gas() + b.unconverted();
     CHECK(std::abs(sum - 1.0) <= 1e-10);
@@ -197,14 +209,18 @@ TEST_CASE("the mass balance of a reactive run with feeding and removal closes to
              << "ΔH " << b.gas_enthalpy - b.initial_gas_enthalpy << " J against Σ heat in "
              << b.gas_heat_in << " J (residual " << b.gas_energy_residual() << " J); reaction heat "
              << b.reaction_heat << " J, particle enthalpy change "
-             << b.particle_enthalpy - b.initial_particle_enthalpy << " J");
+             << b.particle_enthalpy - b.initial_particle_enthalpy << " J, convective heat "
+             << b.convection_heat << " J, mass-loss enthalpy " << b.mass_loss_enthalpy << " J, fed "
+             << b.fed_enthalpy << " J, exited " << b.exited_enthalpy
+             << " J: particle energy residual " << b.particle_energy_residual() << " J of "
+             << b.particle_energy_scale() << " J");
 }
 
 TEST_CASE("the budget continues bitwise from a checkpoint", "[mpi]") {
     // The replicated counters are checkpointed as they are; the rank-local ones (the reaction
     // steps' sums) one row per rank, restored to the same rank on the same rank count: every
     // sum continues in the same order, so the budget after the resume equals the
-    // uninterrupted run's bit for bit (all 36 numbers).
+    // uninterrupted run's bit for bit (all 39 numbers).
     namespace fs = std::filesystem;
     const auto c = testing::make_case(budget_scene(2500));
     const fs::path dir = fs::absolute("ckpt_budget_np" + std::to_string(testing::world_size()));
