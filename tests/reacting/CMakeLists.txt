@@ -36,5 +36,6 @@ pyrobed_mpi_tests(budget test_budget "[mpi]")
 # budget.csv of the run above after its resume: one line per thermo line, none duplicated
 add_test(NAME cli_budget_reacting COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/check_budget_csv.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting 0 300 400)
-set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED reacting_run
-  DEPENDS cli_resume_reacting PASS_REGULAR_EXPRESSION "budget.csv: steps")
+set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resumed)
+set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
+  PASS_REGULAR_EXPRESSION "budget.csv: steps")

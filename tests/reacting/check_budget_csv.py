@@ -1,6 +1,7 @@
 """budget.csv of a run that was resumed (docs/chemistry.md, "Budget"): the header with units,
 one line per thermo line with steps strictly increasing (no line duplicated by the resume), the
-expected steps, and the mass balance to 1e-10 of the basis on every line.
+expected steps, the mass balance to 1e-10 of the basis and the particles' energy balance to
+1e-10 of its terms on every line.
 
 usage: check_budget_csv.py RUN_DIR STEP [STEP ...]   (the steps the file must hold, in order)
 """
@@ -22,6 +23,14 @@ def main():
         worst = max(worst, residual)
         if residual > 1e-10:
             sys.exit(f"step {r['step']}: |mass residual| / basis = {residual:.3g} > 1e-10")
+        terms = ("particle_enthalpy_j", "initial_particle_enthalpy_j", "fed_enthalpy_j",
+                 "exited_enthalpy_j", "reaction_heat_j", "mass_loss_enthalpy_j",
+                 "convection_heat_j", "conduction_heat_j")
+        scale = sum(abs(float(r[k])) for k in terms)
+        energy = abs(float(r["particle_energy_residual_j"]))
+        if energy > 1e-10 * scale:
+            sys.exit(f"step {r['step']}: |particle energy residual| = {energy:.3g} J of "
+                     f"{scale:.3g} J")
         total = sum(float(r[k]) for k in ("yield_char_1", "yield_tar_1", "yield_gas_1",
                                           "unconverted_1"))
         if abs(total - 1.0) > 1e-10:
