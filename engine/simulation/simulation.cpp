@@ -1050,41 +1050,76 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
 
 // ---------------------------------------------------------------- the budget
 
-// The counters, in the order of budget_counter_names() (the checkpoint's layout).
-#define PYROBED_BUDGET_COUNTERS(X)                                                                 \
-    X(origin_step)                                                                                 \
-    X(origin_time)                                                                                 \
-    X(initial_solid) X(initial_tar) X(initial_gas) X(initial_particle_enthalpy)                    \
-        X(initial_gas_enthalpy) X(fed) X(fed_enthalpy) X(exited_cellulose) X(exited_active)        \
-            X(exited_char) X(exited) X(exited_enthalpy) X(tar_out) X(gas_out) X(tar_cracked)       \
-                X(tar_received) X(gas_received) X(cracking_heat) X(gas_heat_in)
-#define PYROBED_BUDGET_RANK_COUNTERS(X)                                                            \
-    X(released_tar)                                                                                \
-    X(released_gas) X(solid_loss) X(char_formed) X(reaction_heat) X(convection_heat)               \
-        X(conduction_heat) X(mass_loss_enthalpy)
+// The counters by name, in the checkpoint's order (budget/counters, budget/rank_counters).
+const std::vector<std::pair<std::string, double Simulation::BudgetCounters::*>>&
+Simulation::budget_table() {
+    using C = BudgetCounters;
+    static const std::vector<std::pair<std::string, double C::*>> t{
+        {"origin_step", &C::origin_step},
+        {"origin_time", &C::origin_time},
+        {"initial_solid", &C::initial_solid},
+        {"initial_tar", &C::initial_tar},
+        {"initial_gas", &C::initial_gas},
+        {"initial_particle_enthalpy", &C::initial_particle_enthalpy},
+        {"initial_gas_enthalpy", &C::initial_gas_enthalpy},
+        {"fed", &C::fed},
+        {"fed_enthalpy", &C::fed_enthalpy},
+        {"exited_cellulose", &C::exited_cellulose},
+        {"exited_active", &C::exited_active},
+        {"exited_char", &C::exited_char},
+        {"exited", &C::exited},
+        {"exited_enthalpy", &C::exited_enthalpy},
+        {"tar_out", &C::tar_out},
+        {"gas_out", &C::gas_out},
+        {"tar_cracked", &C::tar_cracked},
+        {"tar_received", &C::tar_received},
+        {"gas_received", &C::gas_received},
+        {"cracking_heat", &C::cracking_heat},
+        {"gas_heat_in", &C::gas_heat_in},
+    };
+    return t;
+}
+
+const std::vector<std::pair<std::string, double Simulation::BudgetRankCounters::*>>&
+Simulation::budget_rank_table() {
+    using R = BudgetRankCounters;
+    static const std::vector<std::pair<std::string, double R::*>> t{
+        {"released_tar", &R::released_tar},       {"released_gas", &R::released_gas},
+        {"solid_loss", &R::solid_loss},           {"char_formed", &R::char_formed},
+        {"reaction_heat", &R::reaction_heat},     {"convection_heat", &R::convection_heat},
+        {"conduction_heat", &R::conduction_heat}, {"mass_loss_enthalpy", &R::mass_loss_enthalpy},
+    };
+    return t;
+}
 
 const std::vector<std::string>& Simulation::budget_counter_names() {
-#define PYROBED_NAME(n) #n,
-    static const std::vector<std::string> names{PYROBED_BUDGET_COUNTERS(PYROBED_NAME)};
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const auto& e : budget_table()) n.push_back(e.first);
+        return n;
+    }();
     return names;
 }
 
 const std::vector<std::string>& Simulation::budget_rank_counter_names() {
-    static const std::vector<std::string> names{PYROBED_BUDGET_RANK_COUNTERS(PYROBED_NAME)};
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const auto& e : budget_rank_table()) n.push_back(e.first);
+        return n;
+    }();
     return names;
-#undef PYROBED_NAME
 }
 
 std::vector<double> Simulation::budget_values() const {
-#define PYROBED_VALUE(n) m_budget.n,
-    return {PYROBED_BUDGET_COUNTERS(PYROBED_VALUE)};
-#undef PYROBED_VALUE
+    std::vector<double> v;
+    for (const auto& e : budget_table()) v.push_back(m_budget.*e.second);
+    return v;
 }
 
 std::vector<double> Simulation::budget_rank_values() const {
-#define PYROBED_VALUE(n) m_budget_rank.n,
-    return {PYROBED_BUDGET_RANK_COUNTERS(PYROBED_VALUE)};
-#undef PYROBED_VALUE
+    std::vector<double> v;
+    for (const auto& e : budget_rank_table()) v.push_back(m_budget_rank.*e.second);
+    return v;
 }
 
 void Simulation::resume_budget(const ResumeState& r) {
@@ -1102,21 +1137,16 @@ void Simulation::resume_budget(const ResumeState& r) {
                       std::to_string(r.step) + " (its origin in budget.csv)");
         return;
     }
-    const auto& names = budget_counter_names();
-    if (r.budget->size() != names.size())
+    const auto& table = budget_table();
+    if (r.budget->size() != table.size())
         throw InputError("the checkpoint's budget holds " + std::to_string(r.budget->size()) +
-                         " counters, this build's " + std::to_string(names.size()) +
+                         " counters, this build's " + std::to_string(table.size()) +
                          "; resume with the pyrobed that wrote it");
-    std::size_t k = 0;
-#define PYROBED_RESTORE(n) m_budget.n = (*r.budget)[k++];
-    PYROBED_BUDGET_COUNTERS(PYROBED_RESTORE)
-#undef PYROBED_RESTORE
-    if (r.budget_rank.size() == budget_rank_counter_names().size()) {
-        k = 0;
-#define PYROBED_RESTORE(n) m_budget_rank.n = r.budget_rank[k++];
-        PYROBED_BUDGET_RANK_COUNTERS(PYROBED_RESTORE)
-#undef PYROBED_RESTORE
-    }
+    for (std::size_t k = 0; k < table.size(); ++k) m_budget.*table[k].second = (*r.budget)[k];
+    const auto& rank_table = budget_rank_table();
+    if (r.budget_rank.size() == rank_table.size())
+        for (std::size_t k = 0; k < rank_table.size(); ++k)
+            m_budget_rank.*rank_table[k].second = r.budget_rank[k];
 }
 
 double Simulation::budget_heat_capacity(int material) const {

@@ -417,6 +417,9 @@ private:
         double reaction_heat = 0, convection_heat = 0, conduction_heat = 0;
         double mass_loss_enthalpy = 0;
     };
+    static const std::vector<std::pair<std::string, double BudgetCounters::*>>& budget_table();
+    static const std::vector<std::pair<std::string, double BudgetRankCounters::*>>&
+    budget_rank_table();
     bool m_budget_on = false;
     bool m_budget_origin_pending = false; // set_budget_origin() at the next step or budget
     BudgetCounters m_budget;
