@@ -78,6 +78,7 @@ Simulation::Simulation(const Case& c, MPI_Comm sim_comm)
             m_inv_heat_capacity.push_back(1.0 / tm.heat_capacity);
     }
     if (c.chemistry.enabled) set_up_reactions();
+    m_budget_on = c.chemistry.enabled || !c.feeders.empty() || c.removal.any();
     build_tasks();
 }
 
@@ -148,6 +149,7 @@ void Simulation::build_tasks() {
             const auto pressure = m_gas_report.pressure;
             m_gas_report = m_gas->correct();
             m_gas_report.pressure = pressure;
+            if (m_budget_on) account_gas_step();
         });
         add("sample gas", gas, n, fluid, "gas", t_coupling, [this] { m_gas->sample(m_p); });
     }
@@ -190,6 +192,11 @@ void Simulation::reaction_step() {
     if (m_reaction_failure.failed()) [[unlikely]]
         return;
     chemistry::ReactionTotals t;
+    // the budget's mass-loss enthalpy: T_p += Q/(m' c_p) makes m' c_p θ' = m' c_p θ + Q, so
+    // Σ m c_p θ falls by Σ Δm c_p θ − Q over the step (θ = T_p − T_ref before it)
+    const bool budget_energy = m_budget_on && m_fields.thermal;
+    const double enthalpy_before =
+        budget_energy ? local_particle_enthalpy(m_case.chemistry.material) : 0.0;
     try {
         t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
                              m_reaction, reaction_dt());
@@ -207,6 +214,14 @@ void Simulation::reaction_step() {
     m_reaction_sums.solid_loss += t.solid_loss;
     m_reaction_sums.heat_j += t.heat_j;
     m_reaction_sums.particles = t.particles;
+    m_budget_rank.released_tar += t.tar;
+    m_budget_rank.released_gas += t.gas;
+    m_budget_rank.solid_loss += t.solid_loss;
+    m_budget_rank.char_formed += t.char_gain;
+    m_budget_rank.reaction_heat += t.heat_j;
+    if (budget_energy)
+        m_budget_rank.mass_loss_enthalpy +=
+            enthalpy_before + t.heat_j - local_particle_enthalpy(m_case.chemistry.material);
 }
 
 void Simulation::init_new_particle(std::size_t i) {
@@ -318,11 +333,14 @@ void Simulation::setup() {
     }
     compute_forces();
     check_health();
+    if (m_budget_on) set_budget_origin();
 }
 
 // ---------------------------------------------------------------- the step
 
 void Simulation::step() {
+    if (m_budget_origin_pending) [[unlikely]]
+        set_budget_origin(); // a resume without budget counters: the gas state is read by now
     for (const StepTask& t : m_tasks) {
         const bool due = t.cadence == Cadence::every_step ||
                          (t.cadence == Cadence::at_list_build && m_need_rebuild) ||
@@ -408,6 +426,12 @@ void Simulation::heat_step() {
     m_conduction_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_contact], &m_p[tf.heat_pfp]}, m_inv_heat_capacity,
         m_conductance_sum, dt_heat);
+    if (m_budget_on) { // the owned particles' net heat (pairs across ranks: both halves)
+        const auto &qc = m_p[tf.heat_contact], &qp = m_p[tf.heat_pfp];
+        double sum = 0.0;
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i) sum += qc[i] + qp[i];
+        m_budget_rank.conduction_heat += dt_heat * sum;
+    }
 }
 
 void Simulation::convection_step() {
@@ -417,6 +441,12 @@ void Simulation::convection_step() {
     m_convection_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_convection]}, m_inv_heat_capacity,
         m_gas->convection_conductance(), m_gas->solver().params().dt);
+    if (m_budget_on) { // the explicit step: Σ m c_p ΔT = Δt_f Σ q_conv (round-off)
+        const auto& q = m_p[tf.heat_convection];
+        double sum = 0.0;
+        for (std::size_t i = 0; i < m_p.n_owned(); ++i) sum += q[i];
+        m_budget_rank.convection_heat += m_gas->solver().params().dt * sum;
+    }
 }
 
 void Simulation::rebuild() {
@@ -443,7 +473,10 @@ void Simulation::rebuild() {
             }
     }
     m_p.clear_ghosts();
-    if (m_case.removal.any()) remove_exited(owners, cost);
+    if (m_case.removal.any()) {
+        account_exits(); // the budget's exited masses, before the particles go
+        remove_exited(owners, cost);
+    }
 
     // 2. periodic wrap; rebalance when the imbalance exceeds the threshold. With the gas on the
     // bins are groups of whole gas cells (grid::make_decomposition), so the new cuts lie on cell
@@ -498,7 +531,10 @@ void Simulation::rebuild() {
     }
     contact::HistoryTable table;
     table.assign(records);
-    if (!m_case.feeders.empty()) insert_fed(fed);
+    if (!m_case.feeders.empty()) {
+        insert_fed(fed);
+        account_fed(fed);
+    }
 
     // 4. periodic spatial sort of the owned particles
     const auto sort_every = m_case.neighbor.sort_every;
@@ -550,6 +586,10 @@ ResumeState Simulation::resume_state() const {
     r.next_id = m_next_id;
     r.feeders = m_feed_states;
     r.exited = exited_particles(); // collective: resume_state() runs on every simulation rank
+    if (m_budget_on) {
+        r.budget = budget_values();
+        r.budget_rank = budget_rank_values();
+    }
     return r;
 }
 
@@ -565,6 +605,7 @@ void Simulation::resume(const ResumeState& r) {
     MPI_Allreduce(MPI_IN_PLACE, &m_rmax, 1, MPI_DOUBLE, MPI_MAX, m_comm);
     for (const auto& f : m_case.feeders) m_rmax = std::max(m_rmax, f.radius());
     resume_feeding(r);
+    resume_budget(r);
     set_range();
     const auto& dom = m_case.domain;
     const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
@@ -1010,6 +1051,290 @@ void Simulation::run(std::int64_t n, const std::function<bool()>& after_step) {
         if (after_step && !after_step()) break;
     }
     m_loop_seconds = MPI_Wtime() - t0;
+}
+
+// ---------------------------------------------------------------- the budget
+
+// The counters by name, in the checkpoint's order (budget/counters, budget/rank_counters).
+const std::vector<std::pair<std::string, double Simulation::BudgetCounters::*>>&
+Simulation::budget_table() {
+    using C = BudgetCounters;
+    static const std::vector<std::pair<std::string, double C::*>> t{
+        {"origin_step", &C::origin_step},
+        {"origin_time", &C::origin_time},
+        {"initial_solid", &C::initial_solid},
+        {"initial_tar", &C::initial_tar},
+        {"initial_gas", &C::initial_gas},
+        {"initial_particle_enthalpy", &C::initial_particle_enthalpy},
+        {"initial_gas_enthalpy", &C::initial_gas_enthalpy},
+        {"fed", &C::fed},
+        {"fed_enthalpy", &C::fed_enthalpy},
+        {"exited_cellulose", &C::exited_cellulose},
+        {"exited_active", &C::exited_active},
+        {"exited_char", &C::exited_char},
+        {"exited", &C::exited},
+        {"exited_enthalpy", &C::exited_enthalpy},
+        {"tar_out", &C::tar_out},
+        {"gas_out", &C::gas_out},
+        {"tar_cracked", &C::tar_cracked},
+        {"tar_received", &C::tar_received},
+        {"gas_received", &C::gas_received},
+        {"cracking_heat", &C::cracking_heat},
+        {"gas_heat_in", &C::gas_heat_in},
+    };
+    return t;
+}
+
+const std::vector<std::pair<std::string, double Simulation::BudgetRankCounters::*>>&
+Simulation::budget_rank_table() {
+    using R = BudgetRankCounters;
+    static const std::vector<std::pair<std::string, double R::*>> t{
+        {"released_tar", &R::released_tar},       {"released_gas", &R::released_gas},
+        {"solid_loss", &R::solid_loss},           {"char_formed", &R::char_formed},
+        {"reaction_heat", &R::reaction_heat},     {"convection_heat", &R::convection_heat},
+        {"conduction_heat", &R::conduction_heat}, {"mass_loss_enthalpy", &R::mass_loss_enthalpy},
+    };
+    return t;
+}
+
+const std::vector<std::string>& Simulation::budget_counter_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const auto& e : budget_table()) n.push_back(e.first);
+        return n;
+    }();
+    return names;
+}
+
+const std::vector<std::string>& Simulation::budget_rank_counter_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const auto& e : budget_rank_table()) n.push_back(e.first);
+        return n;
+    }();
+    return names;
+}
+
+std::vector<double> Simulation::budget_values() const {
+    std::vector<double> v;
+    for (const auto& e : budget_table()) v.push_back(m_budget.*e.second);
+    return v;
+}
+
+std::vector<double> Simulation::budget_rank_values() const {
+    std::vector<double> v;
+    for (const auto& e : budget_rank_table()) v.push_back(m_budget_rank.*e.second);
+    return v;
+}
+
+void Simulation::resume_budget(const ResumeState& r) {
+    m_budget = {};
+    m_budget_rank = {};
+    m_budget_origin_pending = false;
+    if (!m_budget_on) return;
+    if (!r.budget) {
+        // a checkpoint from before the budget: its cumulative counters are unknown, so the
+        // budget restarts here, its origin the state read (exact from this step on)
+        m_budget_origin_pending = true;
+        if (m_rank == 0)
+            log::info("resume: the checkpoint has no budget counters (written before the "
+                      "budget): the budget starts afresh at step " +
+                      std::to_string(r.step) + " (its origin in budget.csv)");
+        return;
+    }
+    const auto& table = budget_table();
+    if (r.budget->size() != table.size())
+        throw InputError("the checkpoint's budget holds " + std::to_string(r.budget->size()) +
+                         " counters, this build's " + std::to_string(table.size()) +
+                         "; resume with the pyrobed that wrote it");
+    for (std::size_t k = 0; k < table.size(); ++k) m_budget.*table[k].second = (*r.budget)[k];
+    const auto& rank_table = budget_rank_table();
+    if (r.budget_rank.size() == rank_table.size())
+        for (std::size_t k = 0; k < rank_table.size(); ++k)
+            m_budget_rank.*rank_table[k].second = r.budget_rank[k];
+}
+
+double Simulation::budget_heat_capacity(int material) const {
+    if (!m_case.heat.enabled) return 0.0;
+    return m_case.heat.materials.at(static_cast<std::size_t>(material)).heat_capacity;
+}
+
+double Simulation::local_particle_enthalpy(int material) const {
+    const auto& T = m_p[m_fields.thermal->temperature];
+    const double t_ref = budget_reference_temperature();
+    double e = 0.0;
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        if (material < 0 || m_p.material[i] == material)
+            e += m_p.mass[i] * budget_heat_capacity(m_p.material[i]) * (T[i] - t_ref);
+    return e;
+}
+
+double Simulation::budget_reference_temperature() const {
+    return m_case.gas.enabled ? m_case.gas.params.temperature : 0.0;
+}
+
+namespace {
+/// This rank's tracked solids: [cellulose, active, char, total, enthalpy] of the owned
+/// particles for which keep(i) holds.
+template <class Keep>
+std::array<double, 5> tracked_solids(const particles::ParticleStore& p, const SceneFields& f,
+                                     int reactive, const std::vector<double>& cp, double t_ref,
+                                     Keep&& keep) {
+    std::array<double, 5> s{};
+    const std::vector<double>* temperature = f.thermal ? &p[f.thermal->temperature] : nullptr;
+    for (std::size_t i = 0; i < p.n_owned(); ++i) {
+        if (!keep(i)) continue;
+        if (temperature)
+            s[4] += p.mass[i] * cp[static_cast<std::size_t>(p.material[i])] *
+                    ((*temperature)[i] - t_ref);
+        if (!f.chemistry) {
+            s[3] += p.mass[i];
+            continue;
+        }
+        if (p.material[i] != reactive) continue;
+        const double c = p[f.chemistry->cellulose][i], a = p[f.chemistry->active][i],
+                     ch = p[f.chemistry->char_mass][i];
+        s[0] += c;
+        s[1] += a;
+        s[2] += ch;
+        s[3] += c + a + ch;
+    }
+    return s;
+}
+
+std::vector<double> material_heat_capacities(const Case& c) {
+    std::vector<double> cp(c.materials.size(), 0.0);
+    if (c.heat.enabled)
+        for (std::size_t m = 0; m < cp.size() && m < c.heat.materials.size(); ++m)
+            cp[m] = c.heat.materials[m].heat_capacity;
+    return cp;
+}
+} // namespace
+
+void Simulation::account_exits() {
+    const auto cp = material_heat_capacities(m_case);
+    auto s =
+        tracked_solids(m_p, m_fields, m_case.chemistry.material, cp, budget_reference_temperature(),
+                       [&](std::size_t i) { return exited(m_p.x[i]); });
+    if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, s.data(), 5, MPI_DOUBLE, MPI_SUM, m_comm);
+    m_budget.exited_cellulose += s[0];
+    m_budget.exited_active += s[1];
+    m_budget.exited_char += s[2];
+    m_budget.exited += s[3];
+    m_budget.exited_enthalpy += s[4];
+}
+
+void Simulation::account_fed(const std::vector<particles::FeedChoice>& fed) {
+    // the choices are the same on every rank, in the same order: a replicated sum
+    const double t_ref = budget_reference_temperature();
+    for (const auto& c : fed) {
+        const auto& f = m_case.feeders[static_cast<std::size_t>(c.feeder)];
+        const double m = f.particle_mass();
+        if (m_case.heat.enabled)
+            m_budget.fed_enthalpy +=
+                m * budget_heat_capacity(f.material_index) * (f.temperature_k - t_ref);
+        if (!m_case.chemistry.enabled || f.material_index == m_case.chemistry.material)
+            m_budget.fed += m;
+    }
+}
+
+void Simulation::account_gas_step() {
+    // the gas step's budgets are global sums (the same on every rank)
+    const auto& sp = m_gas_report.species;
+    if (sp.dt > 0) {
+        m_budget.tar_out += sp.dt * sp.outflow(0);
+        m_budget.gas_out += sp.dt * sp.outflow(1);
+        m_budget.tar_cracked += sp.dt * sp.cracking;
+        m_budget.tar_received += sp.dt * sp.particle_source[0];
+        m_budget.gas_received += sp.dt * sp.particle_source[1];
+        m_budget.cracking_heat += sp.dt * sp.cracking_heat;
+    }
+    const auto& h = m_gas_report.heat;
+    if (h.dt > 0) m_budget.gas_heat_in += h.dt * h.heat_in();
+}
+
+void Simulation::set_budget_origin() {
+    m_budget_origin_pending = false;
+    const ReactiveBudget now = reactive_budget();
+    m_budget.origin_step = static_cast<double>(m_step);
+    m_budget.origin_time = m_time;
+    m_budget.initial_solid = now.solid;
+    m_budget.initial_tar = now.tar_in_gas;
+    m_budget.initial_gas = now.gas_in_gas;
+    m_budget.initial_particle_enthalpy = now.particle_enthalpy;
+    m_budget.initial_gas_enthalpy = now.gas_enthalpy;
+}
+
+ReactiveBudget Simulation::reactive_budget() {
+    if (m_budget_origin_pending) set_budget_origin();
+    complete_kick();
+    ReactiveBudget b;
+    b.step = m_step;
+    b.time = m_time;
+    const auto cp = material_heat_capacities(m_case);
+    const auto s = tracked_solids(m_p, m_fields, m_case.chemistry.material, cp,
+                                  budget_reference_temperature(), [](std::size_t) { return true; });
+    // one reduction: the solids and enthalpy, and the particles' own reaction counters
+    const auto& r = m_budget_rank;
+    double v[13] = {s[0],
+                    s[1],
+                    s[2],
+                    s[3],
+                    s[4],
+                    r.released_tar,
+                    r.released_gas,
+                    r.solid_loss,
+                    r.char_formed,
+                    r.reaction_heat,
+                    r.convection_heat,
+                    r.conduction_heat,
+                    r.mass_loss_enthalpy};
+    MPI_Allreduce(MPI_IN_PLACE, v, 13, MPI_DOUBLE, MPI_SUM, m_comm);
+    b.solid_cellulose = v[0];
+    b.solid_active = v[1];
+    b.solid_char = v[2];
+    b.solid = v[3];
+    b.particle_enthalpy = v[4];
+    b.released_tar = v[5];
+    b.released_gas = v[6];
+    b.solid_loss = v[7];
+    b.char_formed = v[8];
+    b.reaction_heat = v[9];
+    b.convection_heat = v[10];
+    b.conduction_heat = v[11];
+    b.mass_loss_enthalpy = v[12];
+    if (m_gas) {
+        const auto& solver = m_gas->solver();
+        if (solver.species()) {
+            b.tar_in_gas = solver.species_mass(m_gas->state(), 0);
+            b.gas_in_gas = solver.species_mass(m_gas->state(), 1);
+        }
+        // the transported enthalpy, with the mixture's c_p per cell in a species gas
+        if (m_gas->state().thermal()) b.gas_enthalpy = solver.gas_enthalpy(m_gas->state());
+    }
+    const auto& c = m_budget;
+    b.origin_step = static_cast<std::int64_t>(c.origin_step);
+    b.origin_time = c.origin_time;
+    b.initial_solid = c.initial_solid;
+    b.fed = c.fed;
+    b.exited_cellulose = c.exited_cellulose;
+    b.exited_active = c.exited_active;
+    b.exited_char = c.exited_char;
+    b.exited = c.exited;
+    b.initial_tar_in_gas = c.initial_tar;
+    b.initial_gas_in_gas = c.initial_gas;
+    b.tar_out = c.tar_out;
+    b.gas_out = c.gas_out;
+    b.tar_cracked = c.tar_cracked;
+    b.tar_received = c.tar_received;
+    b.gas_received = c.gas_received;
+    b.cracking_heat = c.cracking_heat;
+    b.initial_particle_enthalpy = c.initial_particle_enthalpy;
+    b.fed_enthalpy = c.fed_enthalpy;
+    b.exited_enthalpy = c.exited_enthalpy;
+    b.initial_gas_enthalpy = c.initial_gas_enthalpy;
+    b.gas_heat_in = c.gas_heat_in;
+    return b;
 }
 
 } // namespace pyrobed::simulation

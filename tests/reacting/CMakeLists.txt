@@ -25,3 +25,17 @@ add_test(NAME cli_resume_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe 
 set_tests_properties(cli_resume_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   FIXTURES_REQUIRED reacting_run
   PASS_REGULAR_EXPRESSION "resume: from .*checkpoint_000000000300.h5.*       400 ")
+
+# The budget of a reactive run with feeding and removal (docs/chemistry.md, "Budget").
+add_executable(test_budget ../support/mpi_main.cpp test_budget.cpp)
+target_include_directories(test_budget PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_budget PRIVATE pyrobed::simulation pyrobed::service pyrobed::checkpoint
+  pyrobed_hdf5 Catch2::Catch2 pyrobed_warnings)
+add_test(NAME budget_unit COMMAND test_budget "[unit]")
+pyrobed_mpi_tests(budget test_budget "[mpi]")
+# budget.csv of the run above after its resume: one line per thermo line, none duplicated
+add_test(NAME cli_budget_reacting COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_budget_csv.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting 0 300 400)
+set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resumed)
+set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
+  PASS_REGULAR_EXPRESSION "budget.csv: steps")
