@@ -3,10 +3,10 @@
 
 usage: tools/plot_pyrolysis.py RUN [--time T] [--out PNG]
 
-Left: the char, tar and gas yields against time, per kg of biomass fed (or, without feeding, per
-kg of the initial biomass), from RUN/budget.csv: char = char in the particles + char that left
-with them; tar and gas = what the gas holds + what left through the outlet (tar cracked to gas
-counts as gas). Right: the depth-averaged tar mass fraction Y_tar at the fluid snapshot nearest
+Left: the char, tar and gas yields and the biomass not yet converted against time, per kg of
+biomass (initial + fed), from RUN/budget.csv (docs/chemistry.md, "Budget"): char = char in the
+particles + char that left with them; tar and gas = what the gas holds + what left through the
+outlet (tar cracked to gas counts as gas). Right: the depth-averaged tar mass fraction Y_tar at the fluid snapshot nearest
 to --time (default: the last), x across, z up, with the biomass particles of the particle
 snapshot at the same step drawn over it, coloured by their conversion 1 - (cellulose + active) /
 initial wood mass. Reads the VTK files itself (tools/plot_snapshots.py): numpy and matplotlib
@@ -54,8 +54,7 @@ def read_budget(run):
     with open(path) as f:
         rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
     head, body = rows[0], rows[1:]
-    return {re.sub(r"\s*\(.*\)$", "", h): np.array([float(r[k]) for r in body])
-            for k, h in enumerate(head)}
+    return {h: np.array([float(r[k]) for r in body]) for k, h in enumerate(head)}
 
 
 def main():
@@ -74,12 +73,17 @@ def main():
     if b is None:
         ax_y.text(0.5, 0.5, "no budget.csv in this run", ha="center", transform=ax_y.transAxes)
     else:
-        t = b["time"]
-        for key, label, colour in (("yield_char", "char", "k"), ("yield_tar", "tar", "tab:orange"),
-                                   ("yield_gas", "gas", "tab:blue")):
-            ax_y.plot(t, b[key], color=colour, label=label)
+        # before anything is fed (and without initial biomass) the yields have no basis
+        has_basis = (b["yield_char_1"] + b["yield_tar_1"] + b["yield_gas_1"]
+                     + b["unconverted_1"]) > 0
+        t = b["time_s"][has_basis]
+        for key, label, colour in (("yield_char_1", "char", "k"),
+                                   ("yield_tar_1", "tar", "tab:orange"),
+                                   ("yield_gas_1", "gas", "tab:blue"),
+                                   ("unconverted_1", "not yet converted", "tab:green")):
+            ax_y.plot(t, b[key][has_basis], color=colour, label=label)
         ax_y.set_xlabel("time (s)")
-        ax_y.set_ylabel("yield (kg per kg of biomass fed)")
+        ax_y.set_ylabel("kg per kg of biomass (initial + fed)")
         ax_y.set_ylim(0, 1)
         ax_y.grid(alpha=0.3)
         ax_y.legend(loc="upper left")
