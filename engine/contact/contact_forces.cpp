@@ -4,6 +4,7 @@
 #include "contact/contact_lanes.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace pyrobed::contact {
@@ -44,18 +45,84 @@ ContactModel ContactModel::build(const std::vector<std::string>& names,
 
 namespace {
 
-/// The pair loop in two flat passes over the whole list (no per-row loops, whose exits the
-/// branch predictor cannot know): pass 1 finds the touching pairs and keeps the history flags;
-/// pass 2 feeds the touching pairs W at a time to the lane law (contact_lanes.hpp), whatever
-/// rows they come from, and scatters the forces lane by lane (two lanes may share a particle).
-/// The last group repeats its last pair in the spare lanes, whose results are dropped.
-/// Uniform = every local particle has the same mass and material (monodisperse single-material
-/// scenes): r_i + r_j, sqrt(m_eff) and the law are loop constants.
-template <bool Uniform>
-void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
-               const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats) {
+/// Loop constants of the particles the force pass treats as identical: r_i + r_j, sqrt(m_eff)
+/// and the law of two particles of one material, radius and mass.
+struct IdenticalPair {
+    double radius = 0, rsum = 0, sqm = 0;
+    lanes::Coefficients law{};
+};
+
+IdenticalPair identical_pair(const ContactModel& model, int material, double radius, double mass) {
+    IdenticalPair c;
+    c.radius = radius;
+    c.rsum = 2 * radius;
+    c.sqm = std::sqrt(0.5 * mass);
+    c.law = lanes::splat(pair_law(model.law(material, material), 0.5 * mass, c.sqm));
+    return c;
+}
+
+/// Pass 1 of the pair loop, one flat pass over the whole list (no per-row loops, whose exits
+/// the branch predictor cannot know): finds the touching pairs and keeps the history flags; a
+/// pair that stopped touching forgets its spring. With `identical` (the bed material of a mixed
+/// scene), the touching pairs of two identical particles go to `same`, the others to `mixed`;
+/// without it all go to `mixed`. Returns the counts {mixed, same}; after its valid entries each
+/// list has W - 1 spares repeating its last pair.
+template <bool Split>
+std::array<std::int32_t, 2>
+find_touching(const particles::ParticleStore& p, const particles::NeighborList& list,
+              PairHistory& shear, const std::uint8_t* identical, std::vector<std::int32_t>& mixed,
+              std::vector<std::int32_t>& same) {
+    constexpr int W = lanes::W;
+    const Vec3* __restrict x = p.x.data();
+    const double* __restrict r = p.radius.data();
+    const std::int32_t* nbr = list.nbr.data();
+    const std::int32_t* home = list.home.data();
+    Vec3* __restrict xi = shear.xi.data();
+    std::uint8_t* __restrict touching = shear.touching.data();
+    const auto np = static_cast<std::int32_t>(list.nbr.size());
+    mixed.resize(static_cast<std::size_t>(np + W));
+    same.resize(Split ? static_cast<std::size_t>(np + W) : 0);
+    std::int32_t nm = 0, ns = 0;
+    for (std::int32_t k = 0; k < np; ++k) {
+        const std::int32_t i = home[k], j = nbr[k];
+        const Vec3 d = x[i] - x[j];
+        const double rsum = r[i] + r[j];
+        const std::uint8_t now = dot(d, d) < rsum * rsum;
+        if constexpr (Split) {
+            const std::uint8_t both = identical[i] & identical[j];
+            mixed[static_cast<std::size_t>(nm)] = k;
+            same[static_cast<std::size_t>(ns)] = k;
+            nm += now & (both ^ 1);
+            ns += now & both;
+        } else {
+            mixed[static_cast<std::size_t>(nm)] = k;
+            nm += now;
+        }
+        if (touching[k] != now) { // rare: a contact begins or ends
+            touching[k] = now;
+            if (!now) xi[k] = Vec3{};
+        }
+    }
+    auto pad = [](std::vector<std::int32_t>& t, std::int32_t n) {
+        for (int l = 1; l < W && n > 0; ++l)
+            t[static_cast<std::size_t>(n - 1 + l)] = t[static_cast<std::size_t>(n) - 1];
+    };
+    pad(mixed, nm);
+    if constexpr (Split) pad(same, ns);
+    return {nm, ns};
+}
+
+/// Pass 2 of the pair loop: feeds the touching pairs `touch` (padded, see find_touching) W at a
+/// time to the lane law (contact_lanes.hpp), whatever rows they come from, and scatters the
+/// forces lane by lane (two lanes may share a particle); the spare lanes' results are dropped.
+/// Identical: every pair is two particles of `same`'s material, radius and mass (loop
+/// constants, no gathers of radius, mass and law).
+template <bool Identical>
+void force_pass(particles::ParticleStore& p, const particles::NeighborList& list,
+                const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats,
+                const std::int32_t* touch, std::int32_t nt, const IdenticalPair& same) {
     using lanes::D;
-    const std::size_t n = p.n_local();
+    if (nt == 0) return;
     const auto n_owned = static_cast<std::int32_t>(p.n_owned());
     const Vec3* __restrict x = p.x.data();
     const Vec3* __restrict v = p.v.data();
@@ -68,49 +135,23 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
     const std::int32_t* nbr = list.nbr.data();
     const std::int32_t* home = list.home.data();
     Vec3* __restrict xi = shear.xi.data();
-    std::uint8_t* __restrict touching = shear.touching.data();
-    const double sqm_uniform = n > 0 ? std::sqrt(0.5 * m[0]) : 0.0;
-    const double rsum_uniform = n > 0 ? 2 * r[0] : 0.0;
-    const lanes::Coefficients law_uniform = lanes::splat(
-        n > 0 ? pair_law(model.law(mat[0], mat[0]), 0.5 * m[0], sqm_uniform) : model.pair[0]);
     constexpr int W = lanes::W;
     const D zero = lanes::splat(0.0);
     const D m_limit_max = lanes::splat(model.m_limit_max);
 
-    const auto np = static_cast<std::int32_t>(list.nbr.size());
-    static thread_local std::vector<std::int32_t> touch; // touching pairs k (+ W - 1 spares)
-    touch.resize(static_cast<std::size_t>(np + W));
-    // pass 1: which pairs touch; a pair that stopped touching forgets its spring
-    std::int32_t nt = 0;
-    for (std::int32_t k = 0; k < np; ++k) {
-        const std::int32_t i = home[k], j = nbr[k];
-        const Vec3 d = x[i] - x[j];
-        const double rsum = Uniform ? rsum_uniform : r[i] + r[j];
-        const std::uint8_t now = dot(d, d) < rsum * rsum;
-        touch[static_cast<std::size_t>(nt)] = k;
-        nt += now;
-        if (touching[k] != now) { // rare: a contact begins or ends
-            touching[k] = now;
-            if (!now) xi[k] = Vec3{};
-        }
-    }
-    if (nt == 0) return;
-    for (int l = 1; l < W; ++l)
-        touch[static_cast<std::size_t>(nt - 1 + l)] = touch[static_cast<std::size_t>(nt) - 1];
-
     std::int64_t halves = 0;
     D max_ratio = zero, max_k = zero;
     for (std::int32_t q = 0; q < nt; q += W) {
-        const std::int32_t* kq = &touch[static_cast<std::size_t>(q)];
+        const std::int32_t* kq = touch + q; // nt valid entries, then W - 1 spares
         std::int32_t iq[W], jq[W];
         for (int l = 0; l < W; ++l) iq[l] = home[kq[l]], jq[l] = nbr[kq[l]];
         const lanes::V3 d = lanes::gather(x, iq) - lanes::gather(x, jq);
         const D d2 = lanes::dot(d, d);
-        const D ri = Uniform ? lanes::splat(r[0]) : lanes::gather(r, iq);
-        const D rj = Uniform ? ri : lanes::gather(r, jq);
-        D rsum = lanes::splat(rsum_uniform), sqm = lanes::splat(sqm_uniform);
-        lanes::Coefficients c = law_uniform;
-        if constexpr (!Uniform) {
+        const D ri = Identical ? lanes::splat(same.radius) : lanes::gather(r, iq);
+        const D rj = Identical ? ri : lanes::gather(r, jq);
+        D rsum = lanes::splat(same.rsum), sqm = lanes::splat(same.sqm);
+        lanes::Coefficients c = same.law;
+        if constexpr (!Identical) {
             const D mi = lanes::gather(m, iq), mj = lanes::gather(m, jq);
             rsum = ri + rj;
             const D meff = mi * mj / (mi + mj);
@@ -129,7 +170,7 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
         const lanes::Result res =
             lanes::spring_dashpot(c, d, d2, dist, overlap, vr, wr, sqm, dt, s);
         const int n_valid = std::min<std::int32_t>(W, nt - q);
-        const D rmin = Uniform ? ri : lanes::select(rj < ri, rj, ri);
+        const D rmin = Identical ? ri : lanes::select(rj < ri, rj, ri);
         const D ratio = overlap / (2.0 * rmin);
         const lanes::Mask better = ratio > max_ratio; // spare lanes repeat a valid pair
         max_ratio = lanes::select(better, ratio, max_ratio);
@@ -160,12 +201,29 @@ void pair_loop(particles::ParticleStore& p, const particles::NeighborList& list,
 
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
                      const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats,
-                     bool uniform) {
-    // dispatch once per loop, not per pair
-    if (uniform)
-        pair_loop<true>(p, list, model, shear, dt, stats);
-    else
-        pair_loop<false>(p, list, model, shear, dt, stats);
+                     bool uniform, const IdenticalParticles& bed) {
+    // the variant is chosen once per loop, not per pair
+    static thread_local std::vector<std::int32_t> mixed, same;
+    const std::size_t n = p.n_local();
+    if (uniform || n == 0 || !bed.active()) {
+        const auto nt = find_touching<false>(p, list, shear, nullptr, mixed, same);
+        if (uniform && n > 0)
+            force_pass<true>(p, list, model, shear, dt, stats, mixed.data(), nt[0],
+                             identical_pair(model, p.material[0], p.radius[0], p.mass[0]));
+        else
+            force_pass<false>(p, list, model, shear, dt, stats, mixed.data(), nt[0], {});
+        return;
+    }
+    // a mixed scene: the pairs of two bed particles with loop constants, the rest gathered
+    static thread_local std::vector<std::uint8_t> identical;
+    identical.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        identical[i] =
+            p.material[i] == bed.material && p.radius[i] == bed.radius && p.mass[i] == bed.mass;
+    const auto nt = find_touching<true>(p, list, shear, identical.data(), mixed, same);
+    force_pass<true>(p, list, model, shear, dt, stats, same.data(), nt[1],
+                     identical_pair(model, bed.material, bed.radius, bed.mass));
+    force_pass<false>(p, list, model, shear, dt, stats, mixed.data(), nt[0], {});
 }
 
 namespace {

@@ -53,12 +53,24 @@ struct ContactStats {
     Vec3 max_overlap_x{};
 };
 
+/// The particles of one material, radius and mass in a mixed scene (the bed material: sand
+/// among the biomass): their pairs take the pair loop's fast path, with r_i + r_j, m_eff and the
+/// law as loop constants. material < 0: none. Choose it the same on every rank (both ranks of a
+/// cross-rank pair must take the same path to agree bitwise) and only where its law needs no
+/// collision-time limit (0.5 mass ≥ ContactModel::m_limit_max).
+struct IdenticalParticles {
+    int material = -1;
+    double radius = 0, mass = 0;
+    bool active() const { return material >= 0; }
+};
+
 /// Pair forces and torques on all local particles (ghost entries are scratch). shear is aligned
 /// with list.nbr. Forces and torques are accumulated (zero them first). uniform: every local
-/// particle has the same material, radius and mass (particles::uniform_particles).
+/// particle has the same material, radius and mass (particles::uniform_particles); otherwise
+/// the pairs of two `bed` particles take the fast path, the others the general one.
 void add_pair_forces(particles::ParticleStore& p, const particles::NeighborList& list,
                      const ContactModel& model, PairHistory& shear, double dt, ContactStats& stats,
-                     bool uniform);
+                     bool uniform, const IdenticalParticles& bed = {});
 
 /// Wall forces on owned particles listed in wc.
 void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls,

@@ -405,7 +405,8 @@ void Simulation::pair_forces() {
     std::fill(m_p.force.begin() + ghosts, m_p.force.end(), Vec3{});
     std::fill(m_p.torque.begin() + ghosts, m_p.torque.end(), Vec3{});
     m_stats = {};
-    contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats, m_uniform);
+    contact::add_pair_forces(m_p, m_list, m_model, m_shear, m_dt, m_stats, m_uniform,
+                             m_bed_particles);
 }
 
 void Simulation::wall_forces() {
@@ -567,6 +568,43 @@ void Simulation::build_lists(const contact::HistoryTable& table) {
     int uniform = !m_fields.chemistry && particles::uniform_particles(m_p) ? 1 : 0;
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &uniform, 1, MPI_INT, MPI_LAND, m_comm);
     m_uniform = uniform != 0;
+    m_bed_particles = m_uniform ? contact::IdenticalParticles{} : find_bed_particles();
+}
+
+contact::IdenticalParticles Simulation::find_bed_particles() const {
+    // the material with the most particles among those whose particles all share one radius and
+    // mass, over all ranks (owned particles: every ghost is some rank's owned particle); the
+    // reactive material changes radius and mass between list builds and never qualifies
+    const int nm = m_model.n_materials;
+    std::vector<double> count(static_cast<std::size_t>(nm), 0.0);
+    std::vector<double> lo(static_cast<std::size_t>(2 * nm), HUGE_VAL);
+    std::vector<double> hi(static_cast<std::size_t>(2 * nm), -HUGE_VAL);
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) {
+        const auto a = static_cast<std::size_t>(m_p.material[i]);
+        count[a] += 1;
+        lo[2 * a] = std::min(lo[2 * a], m_p.radius[i]);
+        hi[2 * a] = std::max(hi[2 * a], m_p.radius[i]);
+        lo[2 * a + 1] = std::min(lo[2 * a + 1], m_p.mass[i]);
+        hi[2 * a + 1] = std::max(hi[2 * a + 1], m_p.mass[i]);
+    }
+    if (m_size > 1) {
+        MPI_Allreduce(MPI_IN_PLACE, count.data(), nm, MPI_DOUBLE, MPI_SUM, m_comm);
+        MPI_Allreduce(MPI_IN_PLACE, lo.data(), 2 * nm, MPI_DOUBLE, MPI_MIN, m_comm);
+        MPI_Allreduce(MPI_IN_PLACE, hi.data(), 2 * nm, MPI_DOUBLE, MPI_MAX, m_comm);
+    }
+    contact::IdenticalParticles bed;
+    double best = 0;
+    for (int a = 0; a < nm; ++a) {
+        const auto u = static_cast<std::size_t>(a);
+        const bool reactive = m_fields.chemistry && a == m_reaction.material;
+        const bool identical = lo[2 * u] == hi[2 * u] && lo[2 * u + 1] == hi[2 * u + 1];
+        // the fast path has no collision-time limit: only a law that needs none
+        if (reactive || !identical || count[u] <= best || 0.5 * lo[2 * u + 1] < m_model.m_limit_max)
+            continue;
+        best = count[u];
+        bed = {a, lo[2 * u], lo[2 * u + 1]};
+    }
+    return bed;
 }
 
 // ---------------------------------------------------------------- checkpoints

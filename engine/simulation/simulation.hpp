@@ -349,6 +349,9 @@ private:
     void account_gas_step();
     /// c_p of material m (0 without heat transfer) and T_ref of the enthalpies.
     double budget_heat_capacity(int material) const;
+    /// The pair loop's fast-path particles of a mixed scene, chosen at every list build (the
+    /// same on every rank: collective).
+    contact::IdenticalParticles find_bed_particles() const;
     double budget_reference_temperature() const;
     /// Σ m c_p (T_p − T_ref) of this rank's owned particles of `material` (-1: all).
     double local_particle_enthalpy(int material) const;
@@ -393,6 +396,7 @@ private:
     mutable bool m_kick_pending = false; // see complete_kick()
     int m_request_local = 0, m_request_global = 0;
     bool m_uniform = false; // all particles share material, radius, mass (fast paths)
+    contact::IdenticalParticles m_bed_particles; // a mixed scene's bed material (pair fast path)
     double m_overlap_warned = 0;
     std::vector<double> m_tc_warned; // per collision_times() entry: t_c/dt last warned about
 

@@ -105,14 +105,22 @@ double max_norm(const std::vector<Vec3>& a) {
     return m;
 }
 
-void check_against_reference(bool two_sizes, unsigned seed) {
+/// The bed fast path of a mixed scene: material 0's radius and mass (make_cluster).
+contact::IdenticalParticles bed_of(const Cluster& c) {
+    for (std::size_t i = 0; i < c.p.n_local(); ++i)
+        if (c.p.material[i] == 0) return {0, c.p.radius[i], c.p.mass[i]};
+    return {};
+}
+
+void check_against_reference(bool two_sizes, unsigned seed, bool bed_fast_path = false) {
     Cluster c;
     make_cluster(c, two_sizes, 400, 60, seed);
     const double dt = 1e-6;
     const Reference ref = scalar_reference(c, dt);
     REQUIRE(ref.contacts > 300); // a dense cluster: every row length, odd and even, occurs
     contact::ContactStats stats;
-    contact::add_pair_forces(c.p, c.list, c.model, c.shear, dt, stats, !two_sizes);
+    contact::add_pair_forces(c.p, c.list, c.model, c.shear, dt, stats, !two_sizes,
+                             bed_fast_path ? bed_of(c) : contact::IdenticalParticles{});
 
     // The two differ only by round-off: the lane kernel rotates the spring with d instead of n,
     // takes sqrt(q) near 1 by its series (within 1 ulp) and sums a row's forces in two lanes.
@@ -144,6 +152,46 @@ TEST_CASE("pair loop: equals the scalar law pair by pair, monodisperse", "[unit]
 
 TEST_CASE("pair loop: equals the scalar law pair by pair, two materials and sizes", "[unit]") {
     check_against_reference(true, 9);
+}
+
+TEST_CASE("pair loop: equals the scalar law pair by pair, two materials, bed fast path", "[unit]") {
+    check_against_reference(true, 9, true);
+    check_against_reference(true, 10, true);
+}
+
+TEST_CASE("pair loop: the bed fast path takes exactly the pairs of two bed particles", "[unit]") {
+    // A bed that matches no particle (material 0 with another mass) leaves every pair on the
+    // general path: bitwise the loop without a bed. The true bed moves the a-a pairs to the fast
+    // path, which sums them in another order and takes m_eff as m/2 (not m m/(m + m)): some
+    // force differs in its last bits, so the dispatch is seen to happen.
+    auto forces = [](const contact::IdenticalParticles& bed, bool use_bed) {
+        Cluster c;
+        make_cluster(c, true, 400, 60, 11);
+        contact::ContactStats stats;
+        contact::add_pair_forces(c.p, c.list, c.model, c.shear, 1e-6, stats, false,
+                                 use_bed ? bed : contact::IdenticalParticles{});
+        return std::make_pair(c.p.force, stats.contacts);
+    };
+    Cluster probe;
+    make_cluster(probe, true, 400, 60, 11);
+    contact::IdenticalParticles bed = bed_of(probe);
+    REQUIRE(bed.active());
+    const auto general = forces(bed, false);
+    contact::IdenticalParticles no_match = bed;
+    no_match.mass *= 1.0 + 1e-15;
+    const auto unmatched = forces(no_match, true);
+    const auto fast = forces(bed, true);
+    REQUIRE(general.first.size() == fast.first.size());
+    int differ = 0;
+    for (std::size_t i = 0; i < general.first.size(); ++i) {
+        CHECK(unmatched.first[i].x == general.first[i].x);
+        CHECK(unmatched.first[i].y == general.first[i].y);
+        CHECK(unmatched.first[i].z == general.first[i].z);
+        differ += fast.first[i].x != general.first[i].x || fast.first[i].y != general.first[i].y ||
+                  fast.first[i].z != general.first[i].z;
+    }
+    CHECK(differ > 0);
+    CHECK(fast.second == general.second); // the same contacts, counted once
 }
 
 TEST_CASE("lane kernel: (j, i) is the exact negation of (i, j), in either lane", "[unit]") {
