@@ -18,6 +18,7 @@ add_library(pyrobed_insitu
   analysis_server.cpp
   gas_tasks.cpp
   exit_tasks.cpp
+  pyrolysis_tasks.cpp
   record.cpp
   record_sender.cpp
   result_file.cpp

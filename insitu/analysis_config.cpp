@@ -59,8 +59,11 @@ void validate(const AnalysisConfig& c) {
             for (const auto& n : missing) fields += (fields.empty() ? "" : ", ") + n;
             bad("tasks", "\"" + t + "\"",
                 "needs the particle field(s) " + fields +
-                    " in the particle records, which this scene does not have (heat transfer: "
-                    "[heat] model = \"particles\")");
+                    " in the particle records, which this scene does not have (" +
+                    (t == "residence_profile"
+                         ? std::string("reacting particles: [chemistry] model = \"pyrolysis\"")
+                         : std::string("heat transfer: [heat] model = \"particles\"")) +
+                    ")");
         }
     if (c.gas.enabled)
         for (std::size_t a = 0; a < 3; ++a) {
@@ -86,6 +89,12 @@ void validate(const AnalysisConfig& c) {
         bad("speed_max", c.speed_max, "allowed (0, inf) m/s");
     in_range<std::int64_t>("vtk_every", c.vtk_every, 0, big, "[0, 2^40] (0 = never)");
     in_range("max_in_flight", c.max_in_flight, 1, 1024, "[1, 1024]");
+    in_range("age_bins", c.age_bins, 1, 1000000, "[1, 1e6]");
+    if (!(c.age_max_s > 0.0) || !std::isfinite(c.age_max_s))
+        bad("age_max_s", c.age_max_s, "allowed (0, inf) s");
+    in_range("rtd_bins", c.rtd_bins, 1, 1000000, "[1, 1e6]");
+    if (!(c.rtd_max_s > 0.0) || !std::isfinite(c.rtd_max_s))
+        bad("rtd_max_s", c.rtd_max_s, "allowed (0, inf) s");
 }
 
 std::string fingerprint(const AnalysisConfig& c) {
@@ -103,6 +112,13 @@ std::string fingerprint(const AnalysisConfig& c) {
            << " gas_hi=" << c.gas.hi[0] << "," << c.gas.hi[1] << "," << c.gas.hi[2]
            << " bed_surface_solid_fraction=" << c.bed_surface_solid_fraction;
     }
+    // only with the tasks that read them (a state saved without these tasks keeps its print)
+    auto has = [&](const char* t) {
+        return std::find(c.tasks.begin(), c.tasks.end(), t) != c.tasks.end();
+    };
+    if (has("residence_profile")) os << " age_bins=" << c.age_bins << " age_max_s=" << c.age_max_s;
+    if (has("residence_time_distribution"))
+        os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
     return os.str();
 }
 
@@ -112,7 +128,11 @@ std::vector<std::string> default_tasks(const AnalysisConfig& c) {
         for (auto& g : gas_task_names()) t.push_back(g);
     for (auto& h : thermal_task_names())
         if (missing_sample_fields(h).empty()) t.push_back(h);
-    if (exit_kind_enabled()) t.push_back("exits"); // scenes with feeders or removal
+    if (missing_sample_fields("residence_profile").empty()) t.push_back("residence_profile");
+    if (exit_kind_enabled()) { // scenes with feeders or removal
+        t.push_back("exits");
+        t.push_back("residence_time_distribution");
+    }
     return t;
 }
 

@@ -18,7 +18,8 @@ struct AnalysisConfig {
     /// height_profile, speed_histogram; with a gas phase also bed_pressure_drop, bed_height,
     /// gas_fraction_field (they consume gas_sample records); when the particle_sample records
     /// carry the thermal fields (configure_particle_kinds()) also temperature_profile and
-    /// heat_rates.
+    /// heat_rates; when they carry the chemistry fields residence_profile; in scenes with
+    /// feeders or removal exits and residence_time_distribution.
     std::vector<std::string> tasks = {"particle_count", "height_profile", "speed_histogram"};
 
     // particle_count: materials 0 .. material_count-1; other ids are counted as "other".
@@ -44,6 +45,14 @@ struct AnalysisConfig {
     } gas;
     // bed_height: the bed surface is where the layer-mean solid fraction falls below this.
     double bed_surface_solid_fraction = 0.1;
+
+    // residence_profile (reacting particles): age_bins bins of the age t - birth_time on
+    // [0, age_max_s) s, plus an overflow bin.
+    int age_bins = 40;
+    double age_max_s = 4.0;
+    // residence_time_distribution (exit events): rtd_bins bins on [0, rtd_max_s) s + overflow.
+    int rtd_bins = 50;
+    double rtd_max_s = 10.0;
 
     /// particle_snapshot records (for VTK) every vtk_every steps; 0 = never.
     std::int64_t vtk_every = 0;

@@ -9,6 +9,7 @@
 #include "base/error.hpp"
 #include "insitu/exit_tasks.hpp"
 #include "insitu/gas_tasks.hpp"
+#include "insitu/pyrolysis_tasks.hpp"
 #include "insitu/task_output.hpp"
 #include "insitu/thermal_tasks.hpp"
 
@@ -341,6 +342,8 @@ const std::vector<Entry>& registry() {
         {"temperature_profile", make_temperature_profile},
         {"heat_rates", make_heat_rates},
         {"exits", make_exits_task},
+        {"residence_profile", make_residence_profile},
+        {"residence_time_distribution", make_residence_time_distribution},
     };
     return r;
 }
@@ -366,6 +369,7 @@ std::vector<std::string> missing_sample_fields(const std::string& task) {
     if (task == "temperature_profile") needed = {temperature_column};
     if (task == "heat_rates")
         needed = {heat_convection_column, heat_contact_column, heat_pfp_column};
+    if (task == "residence_profile") needed = residence_profile_columns();
     std::vector<std::string> missing;
     const RecordKind& kind = record_kind(KindId::particle_sample);
     for (const auto& f : needed)

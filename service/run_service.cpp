@@ -76,6 +76,10 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
         a.gas.hi = {c.domain.hi_m.x, c.domain.hi_m.y, c.domain.hi_m.z};
         a.bed_surface_solid_fraction = an.bed_surface_solid_fraction;
     }
+    a.age_bins = an.age_bins;
+    a.age_max_s = an.age_max_s;
+    a.rtd_bins = an.rtd_bins;
+    a.rtd_max_s = an.rtd_max_s;
     a.tasks = insitu::default_tasks(a);
     return a;
 }

@@ -63,6 +63,10 @@ struct AnalysisParams {
     double speed_max_m_s = 1.0;              // histogram range (overflow counted apart)
     int max_in_flight = 4;                   // record batches in flight per simulation rank
     double bed_surface_solid_fraction = 0.1; // bed_height task (gas scenes)
+    int age_bins = 40;                       // residence_profile: ages on [0, age_max_s)
+    double age_max_s = 4.0;
+    int rtd_bins = 50; // residence_time_distribution: residence at exit on [0, rtd_max_s)
+    double rtd_max_s = 10.0;
 };
 
 /// [gas]: the gas phase and its coupling (absent: model none).

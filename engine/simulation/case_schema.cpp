@@ -536,6 +536,22 @@ config::Schema build_schema() {
                          "bed_height task (gas scenes): the bed surface is where the layer-mean "
                          "solid fraction falls below this")
                .with_default("0.1"));
+    an.add(Key::integer("age_bins", "[1, 100000]",
+                        "residence_profile task (reacting particles): bins of the age t - "
+                        "birth_time on [0, age_max_s)")
+               .with_default("40"));
+    an.add(Key::floating("age_max_s", "s", "(0, inf)",
+                         "residence_profile task: upper end of the age bins (older particles in "
+                         "an overflow bin)")
+               .with_default("4.0"));
+    an.add(Key::integer("rtd_bins", "[1, 100000]",
+                        "residence_time_distribution task (scenes with feeders or removal): "
+                        "bins of the residence time at exit on [0, rtd_max_s)")
+               .with_default("50"));
+    an.add(Key::floating("rtd_max_s", "s", "(0, inf)",
+                         "residence_time_distribution task: upper end of the bins (longer "
+                         "residence in an overflow bin)")
+               .with_default("10.0"));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -881,6 +897,10 @@ private:
         a.speed_max_m_s = config::get_float(an, "speed_max_m_s");
         a.max_in_flight = static_cast<int>(config::get_int(an, "max_in_flight"));
         a.bed_surface_solid_fraction = config::get_float(an, "bed_surface_solid_fraction");
+        a.age_bins = static_cast<int>(config::get_int(an, "age_bins"));
+        a.age_max_s = config::get_float(an, "age_max_s");
+        a.rtd_bins = static_cast<int>(config::get_int(an, "rtd_bins"));
+        a.rtd_max_s = config::get_float(an, "rtd_max_s");
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +
