@@ -33,9 +33,10 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_pyrolysis import particle_array, read_budget, snapshots  # noqa: E402
 
-# Hu et al. 2019, Table 4 (U0/Umf = 2.6): char, tar, gas yields and the mean residence time (s)
-PAPER = {1: (0.0227, 0.8147, 0.1627, 2.28), 2: (0.0229, 0.8139, 0.1632, 2.54),
-         3: (0.0231, 0.8133, 0.1636, 2.74), 4: (0.0233, 0.8129, 0.1638, 3.20)}
+# Hu et al. 2019 (PHYSICS.md §4): char, tar, gas yields (Table 4), the mean residence time (s,
+# Fig. 6) and the mean dense-bed residence (s, Table 5) per shrinkage pattern
+PAPER = {1: (0.0227, 0.8147, 0.1627, 2.28, 1.472), 2: (0.0233, 0.8125, 0.1643, 2.32, 1.243),
+         3: (0.0231, 0.8112, 0.1657, 2.32, 1.269), 4: (0.0233, 0.8129, 0.1638, 3.20, 1.174)}
 
 
 def exits(run, material):
@@ -154,7 +155,7 @@ def main():
                   f"{s['age_x99_s']:.3f} s ({s['samples']} particle samples); d/d0 there "
                   f"{s['d_over_d0_converted']:.4f}")
         if pat in PAPER:
-            c, t, g, rt = PAPER[pat]
+            c, t, g, rt, _ = PAPER[pat]
             print(f"  paper, pattern {pat}: char {c:.4f}  tar {t:.4f}  gas {g:.4f}, mean residence "
                   f"{rt:.2f} s, pyrolysis complete in about 1 s")
     if a.json:
