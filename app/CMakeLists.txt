@@ -1,5 +1,6 @@
 add_executable(pyrobed main.cpp)
 target_include_directories(pyrobed PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(pyrobed PRIVATE PYROBED_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(pyrobed PRIVATE PYROBED_VERSION="${PROJECT_VERSION}"
+  PYROBED_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 target_link_libraries(pyrobed PRIVATE pyrobed::service pyrobed::checkpoint pyrobed::monitor
   CLI11::CLI11 pyrobed_warnings)

@@ -24,11 +24,15 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+
+#include <spawn.h>
+#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 using namespace pyrobed;
@@ -280,6 +284,33 @@ int cmd_check(const std::string& case_path, int ranks, const std::vector<std::st
 
 } // namespace
 
+/// `pyrobed report RUN`: tools/report.py through /usr/bin/python3 (the Debian interpreter with
+/// h5py and matplotlib; PYROBED_PYTHON overrides it, PYROBED_TOOLS_DIR the script's directory).
+int cmd_report(const std::string& run_dir, const std::string& out_dir, int pattern) {
+    if (comm_rank(MPI_COMM_WORLD) != 0) return app::exit_ok;
+    const char* py_env = std::getenv("PYROBED_PYTHON");
+    const char* tools_env = std::getenv("PYROBED_TOOLS_DIR");
+    const std::string python = py_env ? py_env : "/usr/bin/python3";
+    const std::string script =
+        std::string(tools_env ? tools_env : PYROBED_TOOLS_DIR) + "/report.py";
+    if (!std::filesystem::exists(script))
+        throw InputError("pyrobed report: " + script +
+                         " not found (set PYROBED_TOOLS_DIR to the repository's tools/)");
+    std::vector<std::string> args{python, script, run_dir};
+    if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
+    if (pattern > 0) args.insert(args.end(), {"--pattern", std::to_string(pattern)});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+        throw InputError("pyrobed report: cannot start " + python +
+                         " (install python3-h5py python3-matplotlib, or set PYROBED_PYTHON)");
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? app::exit_ok : app::exit_input_error;
+}
+
 int main(int argc, char** argv) {
     MpiSession mpi(&argc, &argv);
     CLI::App cli{"pyrobed: CFD-DEM for reactive dense gas-solid flows.\n"
@@ -358,6 +389,19 @@ int main(int argc, char** argv) {
 
     auto* schema = cli.add_subcommand("schema", "print the case-file reference (Markdown)");
 
+    int report_pattern = 0;
+    auto* report = cli.add_subcommand(
+        "report", "the paper's figures and tables of a reactive run as PNG and CSV, with the "
+                  "paper's values beside (RUN/report/; works on a run that is still going)");
+    report->add_option("run_dir", out_dir, "run directory")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    report->add_option("--out", target, "output directory (default RUN/report)");
+    report
+        ->add_option("--pattern", report_pattern,
+                     "the paper's shrinkage pattern to compare with (default: the case's)")
+        ->check(CLI::Range(1, 4));
+
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -383,6 +427,7 @@ int main(int argc, char** argv) {
         if (*export_vtk) return cmd_export_vtk(target, out_dir);
         if (*monitor_cmd) return root ? monitor::run_monitor(out_dir, once, refresh, std::cout) : 0;
         if (*check) return cmd_check(case_path, ranks, overrides);
+        if (*report) return cmd_report(out_dir, target, report_pattern);
         if (*schema) {
             if (root) std::cout << simulation::case_reference_markdown();
             return app::exit_ok;

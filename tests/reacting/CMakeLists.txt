@@ -39,3 +39,17 @@ add_test(NAME cli_budget_reacting COMMAND /usr/bin/python3
 set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resumed)
 set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
   PASS_REGULAR_EXPRESSION "budget.csv: steps")
+
+# `pyrobed report` (tools/report.py) on a short run of the reactive demo: 40 ms, cellulose fed
+# from 20 ms (docs/report.md)
+add_test(NAME cli_run_demo_report COMMAND $<TARGET_FILE:pyrobed> run
+  ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml --overwrite --set time.steps=40000
+  --set output.vtk_every=0 --set analysis.age_max_s=0.04
+  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report)
+set_tests_properties(cli_run_demo_report PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_SETUP demo_report_run TIMEOUT 300)
+add_test(NAME cli_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py
+  $<TARGET_FILE:pyrobed> ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report
+  ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
+set_tests_properties(cli_report PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_REQUIRED demo_report_run PASS_REGULAR_EXPRESSION "report: .* cold run refused")

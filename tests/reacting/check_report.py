@@ -1,0 +1,64 @@
+#!/usr/bin/python3
+"""`pyrobed report` on a short run of the reactive demo (tests/reacting/CMakeLists.txt).
+
+usage: check_report.py PYROBED RUN COLD_CASE
+
+Runs `pyrobed report RUN --out RUN/report_test` and checks: every figure the run's tasks allow
+is written as PNG and CSV; table4.csv's yields per kg converted equal budget.csv's last line
+recomputed here (yield / (1 - unconverted), 1e-12 relative: one division each); its conversion
+and heat shares lie in [0, 1] and add to 1; fig08's CSV has every budget line. Then a run
+directory whose case has no chemistry: exit code 2 and a message that says why.
+"""
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+pyrobed, run, cold_case = sys.argv[1:4]
+out = os.path.join(run, "report_test")
+shutil.rmtree(out, ignore_errors=True)
+r = subprocess.run([pyrobed, "report", run, "--out", out], capture_output=True, text=True)
+print(r.stdout, r.stderr)
+assert r.returncode == 0, r.returncode
+expected = ["table4.csv", "report.md"] + [f"{n}.{e}" for n in (
+    "fig04_diameter", "fig08_yields", "fig10_temperature_conversion", "fig11_heating",
+    "fig12_rates") for e in ("png", "csv")]
+for name in expected:
+    path = os.path.join(out, name)
+    assert os.path.exists(path) and os.path.getsize(path) > 100, f"missing or empty: {name}"
+# the age profiles: the run's 20 ms of feeding in 1 ms bins (analysis.age_max_s = 0.04)
+with open(os.path.join(out, "fig10_temperature_conversion.csv")) as f:
+    prof = list(csv.DictReader(f))
+assert len(prof) >= 10, len(prof)
+# (1 - (cellulose + active) / m0: round-off below 0 before any char forms)
+assert all(-1e-14 <= float(p["conversion_1"]) <= 1 for p in prof)
+assert float(prof[-1]["temperature_k"]) > float(prof[0]["temperature_k"])  # the fed grains heat
+
+with open(os.path.join(run, "budget.csv")) as f:
+    rows = list(csv.DictReader(f))
+last = rows[-1]
+table = {r["quantity"]: float(r["run"]) for r in csv.DictReader(open(os.path.join(out, "table4.csv")))}
+conv = 1.0 - float(last["unconverted_1"])
+assert 0 < conv < 1, conv
+checked = 0
+for k in ("char", "tar", "gas"):
+    want = float(last[f"yield_{k}_1"]) / conv
+    got = table[f"yield_{k}"]
+    assert abs(got - want) <= 1e-12 * abs(want), (k, got, want)
+    checked += 1
+assert checked == 3
+s = table["share_convection"] + table["share_conduction"]
+assert 0 <= table["share_convection"] <= 1 and abs(s - 1) < 1e-12, s
+with open(os.path.join(out, "fig08_yields.csv")) as f:
+    n = sum(1 for _ in f) - 1
+assert n == len(rows), (n, len(rows))
+
+with tempfile.TemporaryDirectory() as d:
+    shutil.copy(cold_case, os.path.join(d, "case.toml"))
+    r = subprocess.run([pyrobed, "report", d], capture_output=True, text=True)
+    assert r.returncode == 2, r.returncode
+    assert "no reacting material" in r.stderr + r.stdout, r.stderr
+print(f"report: {len(expected)} files, yields agree with budget.csv, cold run refused")

@@ -1,0 +1,268 @@
+#!/usr/bin/python3
+"""The paper's figures and tables of a reactive run (`pyrobed report RUN`; docs/report.md).
+
+usage: tools/report.py RUN [--out DIR] [--pattern N]
+
+Reads RUN/analysis/analysis.h5 (rewritten atomically at every window close, so a run that is
+still going gives its last complete state), RUN/budget.csv and RUN/case.toml, and writes into
+DIR (default RUN/report/) a PNG and a CSV per figure and table, and report.md listing them with
+the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
+
+- table4.csv: char, tar and gas yields per kg converted and per kg fed (budget.csv), the mean
+  residence time at exit (residence_time_distribution), the conduction and convection shares of
+  the heat the biomass received (heat_rates), the age at which the mean conversion reaches 99 %
+  (residence_profile).
+- fig04_diameter: d/d0 and d against age (residence_profile totals).
+- fig06_rtd: the residence-time PDF at exit of the biomass, with its mean.
+- fig08_yields: yields against time (budget.csv).
+- fig10_temperature_conversion: T_p and conversion against age.
+- fig11_heating: heat rates by mechanism (convection, contact, particle-fluid-particle) against age.
+- fig12_rates: the rates of the primary reaction, tar and char+gas formation against age.
+The paper's figures 5, 7, 9, 13 and Table 5 need tasks this build does not have; report.md says
+so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+import tomllib
+
+import numpy as np
+
+# PHYSICS.md §4: char, tar, gas (Table 4), mean residence s (Fig. 6), dense-bed residence s
+# (Table 5) per shrinkage pattern; conversion complete at about 1 s; heat 33 % conduction
+PAPER = {1: (0.0227, 0.8147, 0.1627, 2.28, 1.472), 2: (0.0233, 0.8125, 0.1643, 2.32, 1.243),
+         3: (0.0231, 0.8112, 0.1657, 2.32, 1.269), 4: (0.0233, 0.8129, 0.1638, 3.20, 1.174)}
+PAPER_PYROLYSIS_S = 1.0
+PAPER_CONDUCTION_SHARE = 0.33
+
+
+def fail(msg):
+    raise SystemExit(f"pyrobed report: {msg}")
+
+
+def read_case(run):
+    path = os.path.join(run, "case.toml")
+    if not os.path.exists(path):
+        fail(f"{path}: no such file (is {run} a run directory?)")
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def biomass_index(case):
+    names = [m["name"] for m in case.get("materials", [])]
+    ch = case.get("chemistry", {})
+    name = ch.get("reactive_material")
+    if ch.get("model", "none") == "none" or name not in names:
+        fail("the run has no reacting material ([chemistry] model = \"pyrolysis\"); "
+             "the report draws the pyrolysis statistics")
+    return names.index(name), name
+
+
+def shrinkage_pattern(case):
+    p = case.get("chemistry", {}).get("shrinkage", {}).get("pattern")
+    return int(p) if p is not None else None
+
+
+def read_budget(run):
+    path = os.path.join(run, "budget.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        rows = list(csv.reader(line for line in f if not line.startswith("#")))
+    head, body = rows[0], rows[1:]
+    return {h: np.array([float(r[k]) for r in body]) for k, h in enumerate(head)}
+
+
+def write_csv(path, header, columns):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for row in zip(*columns):
+            w.writerow([repr(float(v)) if isinstance(v, (float, np.floating)) else v for v in row])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("run")
+    ap.add_argument("--out", help="output directory (default RUN/report)")
+    ap.add_argument("--pattern", type=int, choices=[1, 2, 3, 4],
+                    help="the paper's shrinkage pattern to compare with (default: the case's "
+                         "chemistry.shrinkage.pattern)")
+    a = ap.parse_args()
+    try:
+        import h5py
+        import matplotlib
+    except ImportError as e:
+        fail(f"{e}; install python3-h5py python3-matplotlib (Debian) and run /usr/bin/python3")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    run = a.run
+    case = read_case(run)
+    mat, mat_name = biomass_index(case)
+    pattern = a.pattern or shrinkage_pattern(case)
+    paper = PAPER.get(pattern)
+    h5path = os.path.join(run, "analysis", "analysis.h5")
+    if not os.path.exists(h5path):
+        fail(f"{h5path}: no such file (the run has not closed an analysis window yet)")
+    out = a.out or os.path.join(run, "report")
+    os.makedirs(out, exist_ok=True)
+    budget = read_budget(run)
+    lines = [f"# Report of `{run}`", ""]
+    made = []
+
+    with h5py.File(h5path, "r") as f:
+        rp = f["residence_profile"] if "residence_profile" in f else None
+        rtd = f["residence_time_distribution"] if "residence_time_distribution" in f else None
+        hr = f["heat_rates"] if "heat_rates" in f else None
+        t4 = {}
+        # yields
+        if budget is not None and len(budget["time_s"]):
+            conv = 1.0 - budget["unconverted_1"][-1]
+            t4["time_s"] = budget["time_s"][-1]
+            for k in ("char", "tar", "gas"):
+                t4[f"yield_{k}_fed"] = budget[f"yield_{k}_1"][-1]
+                t4[f"yield_{k}"] = budget[f"yield_{k}_1"][-1] / conv if conv > 0 else math.nan
+            t4["unconverted_fed"] = budget["unconverted_1"][-1]
+        if rtd is not None:
+            t4["exited"] = int(rtd["total_exited"][mat])
+            t4["mean_residence_s"] = float(rtd["total_mean"][mat])
+        if hr is not None:
+            q = {k: float(np.sum(hr[f"sum_{k}"][:, mat])) for k in ("convection", "contact", "pfp")}
+            total = sum(q.values())
+            t4["share_convection"] = q["convection"] / total if total else math.nan
+            t4["share_conduction"] = (q["contact"] + q["pfp"]) / total if total else math.nan
+        age = conv_age = None
+        if rp is not None:
+            n = rp["total_count"][:-1]
+            ok = n > 0
+            age = rp["age_center"][:-1][ok]
+            x = rp["total_mean_conversion"][:-1][ok]
+            i = np.nonzero(x >= 0.99)[0]
+            conv_age = float(age[i[0]]) if i.size else math.nan
+            t4["age_converted_99_s"] = conv_age
+        keys = sorted(t4)
+        paper_of = {}
+        if paper:
+            paper_of = {"yield_char": paper[0], "yield_tar": paper[1], "yield_gas": paper[2],
+                        "mean_residence_s": paper[3], "age_converted_99_s": PAPER_PYROLYSIS_S,
+                        "share_conduction": PAPER_CONDUCTION_SHARE,
+                        "share_convection": 1 - PAPER_CONDUCTION_SHARE}
+        write_csv(os.path.join(out, "table4.csv"), ["quantity", "run", "paper"],
+                  [keys, [t4[k] for k in keys], [paper_of.get(k, math.nan) for k in keys]])
+        made.append("table4.csv")
+        lines += [f"Biomass: material {mat} (`{mat_name}`); paper comparison: "
+                  + (f"shrinkage pattern {pattern}" if paper else "none (no preset pattern)"), "",
+                  "| quantity | run | paper |", "|---|---|---|"]
+        for k in keys:
+            p = paper_of.get(k)
+            lines.append(f"| {k} | {t4[k]:.4g} | {'' if p is None else f'{p:.4g}'} |")
+        lines.append("")
+
+        def figure(name, title, draw, header, columns):
+            fig, ax = plt.subplots(figsize=(6, 4.2))
+            draw(ax)
+            ax.set_title(title)
+            ax.grid(alpha=0.3)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=8)
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, name + ".png"), dpi=110)
+            plt.close(fig)
+            write_csv(os.path.join(out, name + ".csv"), header, columns)
+            made.append(name + ".png")
+            lines.append(f"- `{name}.png`, `{name}.csv`: {title}")
+
+        if rp is not None and age is not None and age.size:
+            ok = rp["total_count"][:-1] > 0
+            tm = {k: rp[f"total_mean_{k}"][:-1][ok] for k in (
+                "diameter", "d_over_d0", "conversion", "temperature", "rate_primary", "rate_tar",
+                "rate_char_gas", "heat_convection", "heat_contact", "heat_pfp")}
+            cnt = rp["total_count"][:-1][ok]
+
+            def f4(ax):
+                ax.plot(age, tm["d_over_d0"], label="d/d0")
+                ax.set_xlabel("residence time (age since fed), s")
+                ax.set_ylabel("d/d0")
+            figure("fig04_diameter", "Fig. 4: diameter against residence time", f4,
+                   ["age_s", "samples", "d_over_d0", "diameter_m"],
+                   [age, cnt, tm["d_over_d0"], tm["diameter"]])
+
+            def f10(ax):
+                ax.plot(age, tm["temperature"], label="T_p (K)")
+                ax.set_xlabel("residence time, s")
+                ax.set_ylabel("T_p (K)")
+                ax2 = ax.twinx()
+                ax2.plot(age, tm["conversion"], "C1", label="conversion")
+                ax2.set_ylabel("conversion")
+                if paper:
+                    ax2.axvline(PAPER_PYROLYSIS_S, color="k", ls=":", label="paper: complete ≈ 1 s")
+                ax2.legend(fontsize=8, loc="center right")
+            figure("fig10_temperature_conversion", "Fig. 10: temperature and conversion", f10,
+                   ["age_s", "samples", "temperature_k", "conversion_1"],
+                   [age, cnt, tm["temperature"], tm["conversion"]])
+
+            def f11(ax):
+                for k, lab in (("heat_convection", "convection"), ("heat_contact", "contact"),
+                               ("heat_pfp", "particle-fluid-particle")):
+                    ax.plot(age, tm[k], label=lab)
+                ax.set_xlabel("residence time, s")
+                ax.set_ylabel("heat rate per particle (W)")
+            figure("fig11_heating", "Fig. 11: heat rates by mechanism", f11,
+                   ["age_s", "samples", "convection_w", "contact_w", "pfp_w"],
+                   [age, cnt, tm["heat_convection"], tm["heat_contact"], tm["heat_pfp"]])
+
+            def f12(ax):
+                for k, lab in (("rate_primary", "k1: cellulose → active"),
+                               ("rate_tar", "k2: active → tar"),
+                               ("rate_char_gas", "k3: active → char + gas")):
+                    ax.plot(age, tm[k], label=lab)
+                ax.set_xlabel("residence time, s")
+                ax.set_ylabel("rate per particle (kg/s)")
+            figure("fig12_rates", "Fig. 12: reaction rates against residence time", f12,
+                   ["age_s", "samples", "rate_primary_kg_s", "rate_tar_kg_s", "rate_char_gas_kg_s"],
+                   [age, cnt, tm["rate_primary"], tm["rate_tar"], tm["rate_char_gas"]])
+        if rtd is not None and int(rtd["total_exited"][mat]) > 0:
+            nb, hi = int(rtd.attrs["rtd_bins"]), float(rtd.attrs["rtd_max"])
+            centre = (np.arange(nb) + 0.5) * hi / nb
+            pdf = rtd["total_pdf"][mat]
+            mean = float(rtd["total_mean"][mat])
+
+            def f6(ax):
+                ax.bar(centre, pdf, width=hi / nb, alpha=0.7, label=f"run (mean {mean:.2f} s)")
+                ax.axvline(mean, color="C0")
+                if paper:
+                    ax.axvline(paper[3], color="k", ls=":", label=f"paper mean {paper[3]} s")
+                ax.set_xlabel("residence time at exit, s")
+                ax.set_ylabel("PDF (1/s)")
+            figure("fig06_rtd", "Fig. 6: residence-time distribution at exit", f6,
+                   ["rt_center_s", "pdf_1_s", "count"], [centre, pdf, rtd["total_count"][mat][:-1]])
+        if budget is not None and len(budget["time_s"]) > 1:
+            def f8(ax):
+                for k in ("char", "tar", "gas"):
+                    ax.plot(budget["time_s"], budget[f"yield_{k}_1"], label=k)
+                ax.plot(budget["time_s"], budget["unconverted_1"], "k--", label="not yet converted")
+                if paper:
+                    for v, c in zip(paper[:3], ("C0", "C1", "C2")):
+                        ax.axhline(v, color=c, ls=":", lw=0.8)
+                ax.set_xlabel("time, s")
+                ax.set_ylabel("per kg of biomass fed")
+            figure("fig08_yields", "Fig. 8: product yields against time (paper: dotted)", f8,
+                   ["time_s", "char_1", "tar_1", "gas_1", "unconverted_1"],
+                   [budget["time_s"], budget["yield_char_1"], budget["yield_tar_1"],
+                    budget["yield_gas_1"], budget["unconverted_1"]])
+    lines += ["", "Not drawn by this build (their tasks do not exist yet): Fig. 5 (velocity and "
+              "drag against height), Fig. 7 (residence against feed and exit position), Fig. 9 "
+              "(time-averaged tar and cracking fields), Fig. 13 (biomass concentration and k2 "
+              "against height), Table 5 (dense-bed residence)."]
+    with open(os.path.join(out, "report.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"wrote {len(made)} files and report.md into {out}")
+    for m in made:
+        print("  " + m)
+
+
+if __name__ == "__main__":
+    main()
