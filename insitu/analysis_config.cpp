@@ -124,11 +124,17 @@ std::string fingerprint(const AnalysisConfig& c) {
 
 std::vector<std::string> default_tasks(const AnalysisConfig& c) {
     std::vector<std::string> t = {"particle_count", "height_profile", "speed_histogram"};
+    // reacting particles: their records carry the chemistry fields, and a gas has the species
+    const bool reacting = missing_sample_fields("residence_profile").empty();
     if (c.gas.enabled)
-        for (auto& g : gas_task_names()) t.push_back(g);
+        for (auto& g : gas_task_names())
+            if (g != "tar_field" || reacting) t.push_back(g);
     for (auto& h : thermal_task_names())
         if (missing_sample_fields(h).empty()) t.push_back(h);
-    if (missing_sample_fields("residence_profile").empty()) t.push_back("residence_profile");
+    if (reacting) {
+        t.push_back("residence_profile");
+        t.push_back("material_height_profile");
+    }
     if (exit_kind_enabled()) { // scenes with feeders or removal
         t.push_back("exits");
         t.push_back("residence_time_distribution");

@@ -1,5 +1,7 @@
 #include "insitu/gas_tasks.hpp"
 
+#include <array>
+
 #include <cmath>
 
 #include "insitu/task_output.hpp"
@@ -361,7 +363,130 @@ private:
     Grid m_grid;
 };
 
+// (Fig. 9) The time-averaged tar mass fraction and tar-cracking rate of every cell over each
+// window (scenes with gas species) and over all windows. Accumulator: per cell [Σ Y_tar,
+// Σ cracking] (Y_tar F = 64; the rate kg/m³/s F = 64: resolution 5.4e-20, a sample < 2^62).
+class TarField final : public WindowTask {
+public:
+    explicit TarField(const AnalysisConfig& c)
+        : m_grid(c) {}
+
+    std::string name() const override { return "tar_field"; }
+    KindId consumes() const override { return KindId::gas_sample; }
+    std::size_t accumulator_size() const override {
+        return 2 * static_cast<std::size_t>(m_grid.cells());
+    }
+
+    void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
+        auto cell = b.column<std::int64_t>(gas_sample_field::cell);
+        auto y = b.column<double>(gas_sample_field::Y_tar);
+        auto r = b.column<double>(gas_sample_field::tar_cracking);
+        for (std::size_t q = 0; q < b.size(); ++q) {
+            m_grid.check(cell[q]);
+            const auto c = static_cast<std::size_t>(cell[q]);
+            acc[2 * c] += quantize(y[q], fraction_bits);
+            acc[2 * c + 1] += quantize(r[q], rate_bits);
+        }
+    }
+
+    /// Per cell the time averages [Y_tar, cracking] of accumulator a over n samples.
+    static std::array<std::vector<double>, 2> mean(std::span<const Exact> a, std::size_t n) {
+        std::array<std::vector<double>, 2> m;
+        for (std::size_t c = 0; 2 * c < a.size(); ++c) {
+            const auto d = static_cast<double>(n);
+            m[0].push_back(n > 0 ? dequantize(a[2 * c], fraction_bits) / d : nan);
+            m[1].push_back(n > 0 ? dequantize(a[2 * c + 1], rate_bits) / d : nan);
+        }
+        return m;
+    }
+
+    ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
+        ResultGroup g{name(),
+                      {{"layout", std::string("[window, k, j, i]: cell (i, j, k), x = x_center[i], "
+                                              "y = y_center[j], z = z_center[k]; total_*: over "
+                                              "all windows' samples")}},
+                      {}};
+        g.datasets.push_back(reals("x_center", {u(0)}, m_grid.centres(0), "m"));
+        g.datasets.push_back(reals("y_center", {u(1)}, m_grid.centres(1), "m"));
+        g.datasets.push_back(reals("z_center", {u(2)}, m_grid.centres(2), "m"));
+        add_window_datasets(g, windows);
+        std::vector<double> y, r;
+        std::vector<Exact> total(accumulator_size(), 0);
+        std::size_t samples = 0;
+        for (const Window& w : windows) {
+            const auto m = mean(w.acc[task], w.samples.size());
+            y.insert(y.end(), m[0].begin(), m[0].end());
+            r.insert(r.end(), m[1].begin(), m[1].end());
+            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
+            samples += w.samples.size();
+        }
+        const std::vector<std::uint64_t> dims{windows.size(), u(2), u(1), u(0)};
+        g.datasets.push_back(reals("y_tar_mean", dims, y));
+        g.datasets.push_back(reals("tar_cracking_mean", dims, r, "kg/m^3/s"));
+        const auto t = mean(total, samples);
+        g.datasets.push_back(reals("total_y_tar_mean", {u(2), u(1), u(0)}, t[0]));
+        g.datasets.push_back(
+            reals("total_tar_cracking_mean", {u(2), u(1), u(0)}, t[1], "kg/m^3/s"));
+        return g;
+    }
+
+    /// The y-averaged x-z maps over all windows (per window: analysis.h5).
+    std::string csv(std::span<const Window> windows, std::size_t task) const override {
+        std::string out = "i,k,x_center,z_center,y_tar_mean_y_averaged,"
+                          "tar_cracking_mean_y_averaged_kg_m3_s\n";
+        std::vector<Exact> total(accumulator_size(), 0);
+        std::size_t samples = 0;
+        for (const Window& w : windows) {
+            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
+            samples += w.samples.size();
+        }
+        const auto m = mean(total, samples);
+        for (int k = 0; k < m_grid.n[2]; ++k)
+            for (int i = 0; i < m_grid.n[0]; ++i) {
+                double sy = 0, sr = 0;
+                for (int j = 0; j < m_grid.n[1]; ++j) {
+                    sy += m[0][index(i, j, k)];
+                    sr += m[1][index(i, j, k)];
+                }
+                out += std::to_string(i) + "," + std::to_string(k) + "," +
+                       fmt(m_grid.centre(0, i)) + "," + fmt(m_grid.centre(2, k)) + "," +
+                       fmt(sy / m_grid.n[1]) + "," + fmt(sr / m_grid.n[1]) + "\n";
+            }
+        return out;
+    }
+
+    TaskSummary summary(std::span<const Window> windows, std::size_t task) const override {
+        TaskSummary s{name(), {}, "z [m]", "layer-mean time-averaged Y_tar", {}, {}};
+        if (windows.empty() || windows.back().samples.empty()) return s;
+        const auto m = mean(windows.back().acc[task], windows.back().samples.size());
+        double top = 0;
+        for (int k = 0; k < m_grid.n[2]; ++k) {
+            double sum = 0;
+            for (int j = 0; j < m_grid.n[1]; ++j)
+                for (int i = 0; i < m_grid.n[0]; ++i) sum += m[0][index(i, j, k)];
+            s.plot_x.push_back(m_grid.centre(2, k));
+            s.plot_y.push_back(sum / static_cast<double>(m_grid.layer_size()));
+            top = s.plot_y.back();
+        }
+        s.scalars.emplace_back("Y_tar at the top", fmt_short(top));
+        return s;
+    }
+
+private:
+    static constexpr int rate_bits = 64;
+    std::uint64_t u(std::size_t a) const { return static_cast<std::uint64_t>(m_grid.n[a]); }
+    std::size_t index(int i, int j, int k) const {
+        return static_cast<std::size_t>(i + m_grid.n[0] *
+                                                (j + static_cast<std::int64_t>(m_grid.n[1]) * k));
+    }
+    Grid m_grid;
+};
+
 } // namespace
+
+std::unique_ptr<WindowTask> make_tar_field(const AnalysisConfig& c) {
+    return std::make_unique<TarField>(c);
+}
 
 std::unique_ptr<WindowTask> make_bed_pressure_drop(const AnalysisConfig& c) {
     return std::make_unique<BedPressureDrop>(c);

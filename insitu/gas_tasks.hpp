@@ -20,5 +20,7 @@ inline constexpr int fraction_bits = 64;
 std::unique_ptr<WindowTask> make_bed_pressure_drop(const AnalysisConfig& c);
 std::unique_ptr<WindowTask> make_bed_height(const AnalysisConfig& c);
 std::unique_ptr<WindowTask> make_gas_fraction_field(const AnalysisConfig& c);
+/// tar_field: time-averaged Y_tar and tar-cracking rate per cell (scenes with gas species).
+std::unique_ptr<WindowTask> make_tar_field(const AnalysisConfig& c);
 
 } // namespace pyrobed::insitu

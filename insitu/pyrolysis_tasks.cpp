@@ -1,6 +1,7 @@
 #include "insitu/pyrolysis_tasks.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "insitu/task_output.hpp"
 
@@ -336,7 +337,157 @@ private:
     double m_max;
 };
 
+// Accumulator of material_height_profile: per material slot (0..M-1, then "other") and height
+// bin [count, Σ π d³/6 (F = 96), Σ v_z (F = 64), Σ rate_primary, Σ rate_tar, Σ rate_char_gas
+// (F = 96; 0 without chemistry)]; one set per window.
+class MaterialHeightProfile final : public WindowTask {
+public:
+    explicit MaterialHeightProfile(const AnalysisConfig& c)
+        : m_materials(c.material_count)
+        , m_bins(c.height_bins)
+        , m_z_min(c.z_min)
+        , m_z_max(c.z_max)
+        , m_area(c.cross_section_area) {}
+
+    std::string name() const override { return "material_height_profile"; }
+    KindId consumes() const override { return KindId::particle_sample; }
+    std::size_t accumulator_size() const override { return cells() * stride; }
+
+    void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
+        const auto mat = b.column<std::int32_t>(sample_field::material);
+        const auto d = b.column<double>(sample_field::diameter);
+        const auto x = b.column<double>(sample_field::x);
+        const auto v = b.column<double>(sample_field::v);
+        const char* rate_names[3] = {"rate_primary", "rate_tar", "rate_char_gas"};
+        std::span<const double> rates[3];
+        const bool reacting = b.kind().find("rate_tar") >= 0;
+        if (reacting)
+            for (int q = 0; q < 3; ++q) rates[q] = b.column<double>(rate_names[q]);
+        for (std::size_t i = 0; i < b.size(); ++i) {
+            const int k = height_bin(x[3 * i + 2], m_z_min, m_z_max, m_bins);
+            if (k < 0) continue;
+            const std::int32_t m = mat[i];
+            const std::size_t slot =
+                m >= 0 && m < m_materials ? static_cast<std::size_t>(m) : slots() - 1;
+            Exact* a =
+                &acc[(slot * static_cast<std::size_t>(m_bins) + static_cast<std::size_t>(k)) *
+                     stride];
+            a[0] += 1;
+            a[1] += quantize(std::numbers::pi / 6.0 * d[i] * d[i] * d[i], volume_bits);
+            a[2] += quantize(v[3 * i + 2], velocity_bits);
+            if (reacting)
+                for (int q = 0; q < 3; ++q) a[3 + q] += quantize(rates[q][i], rate_bits);
+        }
+    }
+
+    ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
+        ResultGroup g{name(),
+                      {{"z_min", m_z_min},
+                       {"z_max", m_z_max},
+                       {"cross_section_area", m_area},
+                       {"material_count", std::int64_t{m_materials}},
+                       {"columns", std::string("[w, m, k]: window, material m < material_count "
+                                               "then other, height bin k; total_*: over all "
+                                               "windows")}},
+                      {}};
+        add_window_datasets(g, windows);
+        std::vector<double> z;
+        for (int k = 0; k < m_bins; ++k) z.push_back(m_z_min + (k + 0.5) * dz());
+        g.datasets.push_back(reals("z_center", {static_cast<std::uint64_t>(m_bins)}, z, "m"));
+        std::vector<Exact> total(accumulator_size(), 0);
+        std::size_t total_samples = 0;
+        for (const Window& w : windows) {
+            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
+            total_samples += w.samples.size();
+        }
+        auto add = [&](const std::string& prefix, std::vector<std::uint64_t> dims,
+                       const std::vector<std::span<const Exact>>& accs,
+                       const std::vector<std::size_t>& samples) {
+            std::vector<std::int64_t> count;
+            std::vector<double> frac, vz, r[3];
+            for (std::size_t w = 0; w < accs.size(); ++w)
+                for (std::size_t c = 0; c < cells(); ++c) {
+                    const Exact* a = &accs[w][c * stride];
+                    const std::int64_t n = to_i64(a[0]);
+                    // per sample step and unit volume of the bin
+                    const double per = samples[w] > 0
+                                           ? 1.0 / (static_cast<double>(samples[w]) * m_area * dz())
+                                           : nan;
+                    count.push_back(n);
+                    frac.push_back(dequantize(a[1], volume_bits) * per);
+                    vz.push_back(n > 0 ? dequantize(a[2], velocity_bits) / static_cast<double>(n)
+                                       : nan);
+                    for (int q = 0; q < 3; ++q)
+                        r[q].push_back(dequantize(a[3 + q], rate_bits) * per);
+                }
+            g.datasets.push_back(ints(prefix + "count", dims, count));
+            g.datasets.push_back(reals(prefix + "solid_fraction", dims, frac));
+            g.datasets.push_back(reals(prefix + "mean_vz", dims, vz, "m/s"));
+            g.datasets.push_back(reals(prefix + "rate_primary", dims, r[0], "kg/m^3/s"));
+            g.datasets.push_back(reals(prefix + "rate_tar", dims, r[1], "kg/m^3/s"));
+            g.datasets.push_back(reals(prefix + "rate_char_gas", dims, r[2], "kg/m^3/s"));
+        };
+        std::vector<std::span<const Exact>> accs;
+        std::vector<std::size_t> samples;
+        for (const Window& w : windows) {
+            accs.emplace_back(w.acc[task]);
+            samples.push_back(w.samples.size());
+        }
+        const auto nb = static_cast<std::uint64_t>(m_bins);
+        add("", {windows.size(), slots(), nb}, accs, samples);
+        add("total_", {slots(), nb}, {std::span<const Exact>(total)}, {total_samples});
+        return g;
+    }
+
+    /// The profiles over all windows (per window: analysis.h5).
+    std::string csv(std::span<const Window> windows, std::size_t task) const override {
+        std::string out = "material,bin,z_center_m,count,solid_fraction_1,mean_vz_m_s,"
+                          "rate_primary_kg_m3_s,rate_tar_kg_m3_s,rate_char_gas_kg_m3_s\n";
+        std::vector<Exact> total(accumulator_size(), 0);
+        std::size_t n_samples = 0;
+        for (const Window& w : windows) {
+            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
+            n_samples += w.samples.size();
+        }
+        const double per =
+            n_samples > 0 ? 1.0 / (static_cast<double>(n_samples) * m_area * dz()) : nan;
+        for (std::size_t m = 0; m < slots(); ++m)
+            for (int k = 0; k < m_bins; ++k) {
+                const Exact* a =
+                    &total[(m * static_cast<std::size_t>(m_bins) + static_cast<std::size_t>(k)) *
+                           stride];
+                const std::int64_t n = to_i64(a[0]);
+                out += (m + 1 == slots() ? std::string("other") : std::to_string(m)) + "," +
+                       std::to_string(k) + "," + fmt(m_z_min + (k + 0.5) * dz()) + "," +
+                       std::to_string(n) + "," + fmt(dequantize(a[1], volume_bits) * per) + "," +
+                       fmt(n > 0 ? dequantize(a[2], velocity_bits) / static_cast<double>(n) : nan);
+                for (int q = 0; q < 3; ++q) out += "," + fmt(dequantize(a[3 + q], rate_bits) * per);
+                out += "\n";
+            }
+        return out;
+    }
+
+    TaskSummary summary(std::span<const Window>, std::size_t) const override {
+        TaskSummary s;
+        s.name = name();
+        return s;
+    }
+
+private:
+    static constexpr std::size_t stride = 6;
+    static constexpr int volume_bits = 96, velocity_bits = 64, rate_bits = 96;
+    std::size_t slots() const { return static_cast<std::size_t>(m_materials) + 1; }
+    std::size_t cells() const { return slots() * static_cast<std::size_t>(m_bins); }
+    double dz() const { return (m_z_max - m_z_min) / m_bins; }
+    int m_materials, m_bins;
+    double m_z_min, m_z_max, m_area;
+};
+
 } // namespace
+
+std::unique_ptr<WindowTask> make_material_height_profile(const AnalysisConfig& c) {
+    return std::make_unique<MaterialHeightProfile>(c);
+}
 
 std::unique_ptr<WindowTask> make_residence_profile(const AnalysisConfig& c) {
     return std::make_unique<ResidenceProfile>(c);

@@ -344,6 +344,8 @@ const std::vector<Entry>& registry() {
         {"exits", make_exits_task},
         {"residence_profile", make_residence_profile},
         {"residence_time_distribution", make_residence_time_distribution},
+        {"material_height_profile", make_material_height_profile},
+        {"tar_field", make_tar_field},
     };
     return r;
 }
@@ -357,7 +359,7 @@ std::vector<std::string> window_task_names() {
 }
 
 std::vector<std::string> gas_task_names() {
-    return {"bed_pressure_drop", "bed_height", "gas_fraction_field"};
+    return {"bed_pressure_drop", "bed_height", "gas_fraction_field", "tar_field"};
 }
 
 std::vector<std::string> thermal_task_names() {

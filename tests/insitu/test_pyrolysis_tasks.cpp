@@ -44,7 +44,7 @@ struct KindsFor {
 
 /// One recorded particle: sand (m0 = 0) or cellulose with random state.
 struct Grain {
-    double birth, d, d0, m0, cellulose, active, temperature;
+    double birth, d, d0, m0, cellulose, active, temperature, z, vz;
     double
         rates[7]; // rate_primary, rate_tar, rate_char_gas, reaction_heat, q_conv, q_contact, q_pfp
 };
@@ -63,6 +63,8 @@ std::vector<Grain> random_grains(std::mt19937_64& rng, double t, int n) {
         x.cellulose = reacting ? x.m0 * u(rng) * 0.5 : 0.0;
         x.active = reacting ? x.m0 * u(rng) * 0.3 : 0.0;
         x.temperature = 300 + 500 * u(rng);
+        x.z = 1.2 * u(rng) - 0.1; // some below and above the bins [0, 1)
+        x.vz = u(rng) - 0.5;
         for (double& r : x.rates) r = (u(rng) - 0.3) * 1e-4;
         x.rates[0] *= 1e-4, x.rates[1] *= 1e-4, x.rates[2] *= 1e-4; // kg/s
         g.push_back(x);
@@ -80,6 +82,8 @@ RecordBatch sample_batch(std::int64_t step, double time, int source, const std::
             1000 * static_cast<std::uint64_t>(source) + i;
         b.column<std::int32_t>(sample_field::material)[i] = g[i].m0 > 0 ? 1 : 0;
         b.column<double>(sample_field::diameter)[i] = g[i].d;
+        b.column<double>(sample_field::x)[3 * i + 2] = g[i].z;
+        b.column<double>(sample_field::v)[3 * i + 2] = g[i].vz;
         b.column<double>("birth_time")[i] = g[i].birth;
         b.column<double>("initial_wood_mass")[i] = g[i].m0;
         b.column<double>("initial_diameter")[i] = g[i].d0;
@@ -301,4 +305,114 @@ TEST_CASE("pyrolysis tasks are offered when the records carry their fields", "[u
     c.age_max_s = 4.0;
     c.rtd_bins = 0;
     CHECK_THROWS_WITH(validate(c), Catch::Contains("rtd_bins"));
+}
+
+TEST_CASE("material_height_profile: solid fraction, v_z and rates per height against brute force",
+          "[unit]") {
+    KindsFor kinds(reacting_columns());
+    AnalysisConfig c;
+    c.sample_every = 10;
+    c.window_steps = 20;
+    c.material_count = 2;
+    c.height_bins = 5;
+    c.z_min = 0.0;
+    c.z_max = 1.0;
+    c.cross_section_area = 0.01;
+    c.tasks = {"material_height_profile"};
+    AnalysisEngine engine(c, MPI_COMM_SELF, 1, 0, 1, {});
+    std::mt19937_64 rng(3);
+    const int slots = 3, bins = 5, n_steps = 4;
+    std::vector<double> vol(slots * bins), vz(slots * bins), rate_tar(slots * bins);
+    std::vector<std::int64_t> count(slots * bins);
+    double vol_scale = 0, rate_scale = 0;
+    for (int s = 0; s < n_steps; ++s) {
+        const auto g = random_grains(rng, 0.1, 50);
+        engine.consume(sample_batch(10 * s, 0.1 + 1e-3 * s, 0, g));
+        for (const Grain& x : g) {
+            if (!(x.z >= 0.0 && x.z < 1.0)) continue;
+            const int k = std::min(static_cast<int>(x.z * bins), bins - 1);
+            const int m = x.m0 > 0 ? 1 : 0;
+            const double v = M_PI / 6 * x.d * x.d * x.d;
+            count[m * bins + k] += 1;
+            vol[m * bins + k] += v;
+            vz[m * bins + k] += x.vz;
+            rate_tar[m * bins + k] += x.rates[1];
+            vol_scale = std::max(vol_scale, v);
+            rate_scale = std::max(rate_scale, std::fabs(x.rates[1]));
+        }
+    }
+    engine.finish();
+    const ResultFile f = engine.result_file();
+    const auto n = data_of<std::int64_t>(f, "material_height_profile", "total_count");
+    const auto frac = data_of<double>(f, "material_height_profile", "total_solid_fraction");
+    const auto mvz = data_of<double>(f, "material_height_profile", "total_mean_vz");
+    const auto rt = data_of<double>(f, "material_height_profile", "total_rate_tar");
+    REQUIRE(n.size() == static_cast<std::size_t>(slots * bins));
+    const double per = 1.0 / (n_steps * c.cross_section_area * 0.2); // per sample and m³
+    int checked = 0;
+    for (int i = 0; i < slots * bins; ++i) {
+        INFO("slot/bin " << i);
+        CHECK(n[i] == count[i]);
+        // quantized sums (2^-97 m³, 2^-65 m/s, 2^-97 kg/s per sample) against double sums of
+        // < 100 terms: 1e-13 of the largest sample (times the same factor) bounds both
+        CHECK(std::fabs(frac[i] - vol[i] * per) <= 1e-13 * vol_scale * per);
+        CHECK(std::fabs(rt[i] - rate_tar[i] * per) <= 1e-13 * rate_scale * per);
+        if (count[i] > 0) {
+            CHECK(std::fabs(mvz[i] - vz[i] / static_cast<double>(count[i])) <= 1e-14);
+            ++checked;
+        } else {
+            CHECK(std::isnan(mvz[i]));
+        }
+    }
+    CHECK(checked >= 8);         // both materials, most bins
+    CHECK(count[2 * bins] == 0); // no "other" material
+}
+
+TEST_CASE("tar_field: time-averaged Y_tar and cracking per cell against brute force", "[unit]") {
+    KindsFor kinds(reacting_columns());
+    AnalysisConfig c;
+    c.sample_every = 10;
+    c.window_steps = 20;
+    c.gas.enabled = true;
+    c.gas.cells = {3, 2, 4};
+    c.tasks = {"tar_field"};
+    AnalysisEngine engine(c, MPI_COMM_SELF, 2, 0, 1, {});
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int cells = 24, n_steps = 6;
+    std::vector<double> sy(cells), sr(cells);
+    for (int s = 0; s < n_steps; ++s) {
+        // two sources own the cells 0-9 and 10-23, delivered in either order
+        std::vector<RecordBatch> parts;
+        for (int src = 0; src < 2; ++src) {
+            const int lo = src == 0 ? 0 : 10, hi = src == 0 ? 10 : cells;
+            RecordBatch g(KindId::gas_sample, 10 * s, 1e-3 * s, src,
+                          static_cast<std::size_t>(hi - lo));
+            for (int q = lo; q < hi; ++q) {
+                const auto r = static_cast<std::size_t>(q - lo);
+                const double y = 0.1 * u(rng), k = 5.0 * u(rng);
+                g.column<std::int64_t>(gas_sample_field::cell)[r] = q;
+                g.column<double>(gas_sample_field::Y_tar)[r] = y;
+                g.column<double>(gas_sample_field::tar_cracking)[r] = k;
+                sy[q] += y;
+                sr[q] += k;
+            }
+            parts.push_back(std::move(g));
+        }
+        for (int src = 0; src < 2; ++src) // every source also sends its (empty) particle sample
+            engine.consume(RecordBatch(KindId::particle_sample, 10 * s, 1e-3 * s, src, 0));
+        engine.consume(parts[(s + 1) % 2]);
+        engine.consume(parts[s % 2]);
+    }
+    engine.finish();
+    const ResultFile f = engine.result_file();
+    const auto y = data_of<double>(f, "tar_field", "total_y_tar_mean");
+    const auto k = data_of<double>(f, "tar_field", "total_tar_cracking_mean");
+    REQUIRE(y.size() == static_cast<std::size_t>(cells));
+    for (int q = 0; q < cells; ++q) {
+        INFO("cell " << q);
+        CHECK(std::fabs(y[q] - sy[q] / n_steps) <= 1e-16); // 2^-65 quantization, 6 samples
+        CHECK(std::fabs(k[q] - sr[q] / n_steps) <= 1e-14);
+    }
+    CHECK(data_of<double>(f, "tar_field", "y_tar_mean").size() == 3u * cells);
 }
