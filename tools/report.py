@@ -18,7 +18,10 @@ the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
 - fig10_temperature_conversion: T_p and conversion against age.
 - fig11_heating: heat rates by mechanism (convection, contact, particle-fluid-particle) against age.
 - fig12_rates: the rates of the primary reaction, tar and char+gas formation against age.
-The paper's figures 5, 7, 9, 13 and Table 5 need tasks this build does not have; report.md says
+- fig05_velocity: mean vertical velocity against height per material (material_height_profile).
+- fig09_tar_field, fig09_tar_cracking: depth-averaged time-averaged Y_tar and cracking rate.
+- fig13_biomass_height: biomass solid fraction and k2 (tar) rate against height.
+The drag half of Fig. 5, Fig. 7 and Table 5 need tasks this build does not have; report.md says
 so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
 """
 import argparse
@@ -239,6 +242,62 @@ def main():
                 ax.set_ylabel("PDF (1/s)")
             figure("fig06_rtd", "Fig. 6: residence-time distribution at exit", f6,
                    ["rt_center_s", "pdf_1_s", "count"], [centre, pdf, rtd["total_count"][mat][:-1]])
+        mhp = f["material_height_profile"] if "material_height_profile" in f else None
+        if mhp is not None:
+            z = mhp["z_center"][:]
+            names = [m["name"] for m in case.get("materials", [])]
+
+            def f5(ax):
+                for m, nm in enumerate(names):
+                    ok = mhp["total_count"][m] > 0
+                    ax.plot(mhp["total_mean_vz"][m][ok], z[ok], label=nm)
+                ax.axvline(0, color="k", lw=0.5)
+                ax.set_xlabel("mean vertical velocity (m/s)")
+                ax.set_ylabel("height (m)")
+            cols = [z]
+            for m in range(len(names)):
+                cols.append(mhp["total_mean_vz"][m])
+            figure("fig05_velocity", "Fig. 5: vertical velocity against height per material", f5,
+                   ["z_m"] + [f"vz_{nm}_m_s" for nm in names], cols)
+
+            def f13(ax):
+                ax.plot(mhp["total_solid_fraction"][mat], z, label=f"{mat_name} solid fraction")
+                ax.set_xlabel("biomass solid fraction")
+                ax.set_ylabel("height (m)")
+                ax2 = ax.twiny()
+                ax2.plot(mhp["total_rate_tar"][mat], z, "C1", label="k2 rate (kg/m³/s)")
+                ax2.set_xlabel("k2 rate: active → tar (kg/m³/s)")
+                ax2.legend(fontsize=8, loc="lower right")
+            figure("fig13_biomass_height", "Fig. 13: biomass concentration and k2 rate", f13,
+                   ["z_m", "solid_fraction_1", "rate_tar_kg_m3_s", "rate_primary_kg_m3_s"],
+                   [z, mhp["total_solid_fraction"][mat], mhp["total_rate_tar"][mat],
+                    mhp["total_rate_primary"][mat]])
+        tf = f["tar_field"] if "tar_field" in f else None
+        if tf is not None and tf["total_y_tar_mean"].size:
+            xc, zc = tf["x_center"][:], tf["z_center"][:]
+            y = np.nanmean(tf["total_y_tar_mean"][:], axis=1)  # [k, i], depth-averaged
+            r = np.nanmean(tf["total_tar_cracking_mean"][:], axis=1)
+
+            def f9(ax):
+                im = ax.pcolormesh(xc, zc, y, shading="nearest", cmap="viridis")
+                plt.colorbar(im, ax=ax, label="time-averaged Y_tar")
+                ax.set_xlabel("x (m)")
+                ax.set_ylabel("z (m)")
+                ax.set_aspect("equal")
+            kk, ii = np.meshgrid(range(len(zc)), range(len(xc)), indexing="ij")
+            figure("fig09_tar_field", "Fig. 9: time-averaged tar mass fraction", f9,
+                   ["x_m", "z_m", "y_tar_1", "tar_cracking_kg_m3_s"],
+                   [xc[ii.ravel()], zc[kk.ravel()], y.ravel(), r.ravel()])
+
+            def f9b(ax):
+                im = ax.pcolormesh(xc, zc, r, shading="nearest", cmap="magma")
+                plt.colorbar(im, ax=ax, label="tar cracking (kg/m³/s)")
+                ax.set_xlabel("x (m)")
+                ax.set_ylabel("z (m)")
+                ax.set_aspect("equal")
+            figure("fig09_tar_cracking", "Fig. 9: time-averaged tar-cracking rate", f9b,
+                   ["x_m", "z_m", "tar_cracking_kg_m3_s"],
+                   [xc[ii.ravel()], zc[kk.ravel()], r.ravel()])
         if budget is not None and len(budget["time_s"]) > 1:
             def f8(ax):
                 for k in ("char", "tar", "gas"):
@@ -253,10 +312,9 @@ def main():
                    ["time_s", "char_1", "tar_1", "gas_1", "unconverted_1"],
                    [budget["time_s"], budget["yield_char_1"], budget["yield_tar_1"],
                     budget["yield_gas_1"], budget["unconverted_1"]])
-    lines += ["", "Not drawn by this build (their tasks do not exist yet): Fig. 5 (velocity and "
-              "drag against height), Fig. 7 (residence against feed and exit position), Fig. 9 "
-              "(time-averaged tar and cracking fields), Fig. 13 (biomass concentration and k2 "
-              "against height), Table 5 (dense-bed residence)."]
+    lines += ["", "Not drawn by this build (their tasks do not exist yet): the drag half of "
+              "Fig. 5, Fig. 7 (residence against feed and exit position), Table 5 (dense-bed "
+              "residence)."]
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {len(made)} files and report.md into {out}")
