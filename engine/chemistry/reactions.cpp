@@ -1,6 +1,7 @@
 #include "chemistry/reactions.hpp"
 
 #include "base/error.hpp"
+#include "thermal/heat_laws.hpp"
 
 #include <string>
 
@@ -11,7 +12,7 @@ ReactionTotals react(particles::ParticleStore& p, const ParticleFields& f,
     ReactionTotals tot;
     const auto v = f.view(p);
     const double inv_dt = dt > 0.0 ? 1.0 / dt : 0.0;
-    const double inv_cp = 1.0 / params.heat_capacity;
+    const double cp_wood = params.heat_capacity, cp_char = params.char_heat_capacity;
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
         if (p.material[i] != params.material) continue;
         const Masses before{v.cellulose[i], v.active[i], v.char_mass[i]};
@@ -33,9 +34,15 @@ ReactionTotals react(particles::ParticleStore& p, const ParticleFields& f,
         const double m_old = p.mass[i];
         const double m = r.masses.cellulose + r.masses.active + r.masses.char_mass;
         p.mass[i] = m;
-        // Q / (m c_p) with the mass at the end of the step (the heat is the step's, the capacity
+        // Q / C' with the capacity at the end of the step (the heat is the step's, the capacity
         // the one the particle has when the next heat step sees it)
-        temperature[i] += r.reaction_heat_j * inv_cp / m;
+        const double c_before = thermal::composition_heat_capacity(
+            before.cellulose, before.active, before.char_mass, cp_wood, cp_char);
+        const double c_after = thermal::composition_heat_capacity(
+            r.masses.cellulose, r.masses.active, r.masses.char_mass, cp_wood, cp_char);
+        tot.mass_loss_enthalpy +=
+            (c_before - c_after) * (temperature[i] - params.reference_temperature);
+        temperature[i] += r.reaction_heat_j / c_after;
         if (params.shrinkage)
             p.radius[i] = 0.5 * diameter(v.initial_diameter[i], r.masses, v.initial_wood_mass[i],
                                          *params.shrinkage);

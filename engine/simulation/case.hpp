@@ -87,6 +87,8 @@ struct ChemistryCase {
     std::string reactive_material; // a [[materials]] name
     int material = -1;             // its index
     chemistry::KineticParams kinetics{};
+    /// c_p of the char (J/kg/K); cellulose and active cellulose have the material's c_p
+    double char_heat_capacity = 0.0;
     /// [chemistry.tar_cracking]: k4 of the gas phase (for fluid::GasParams::tar_cracking)
     std::optional<chemistry::Arrhenius> tar_cracking;
     /// [chemistry.shrinkage]: a preset (pattern 1..4, 0 = explicit) and its values

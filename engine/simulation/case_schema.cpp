@@ -461,6 +461,11 @@ config::Schema build_schema() {
     chem.add(Key::floating("char_yield", "-", "[0, 1]",
                            "Y: char per mass of active cellulose converted by k3 (paper: 0.35)")
                  .when("model", pyro));
+    chem.add(Key::floating("char_heat_capacity_j_kg_k", "J/(kg K)", "(0, inf)",
+                           "c_p of the char in the particles (paper: 1100); a particle's heat "
+                           "capacity is (cellulose + active) c_p of reactive_material + char "
+                           "c_p,char")
+                 .when("model", pyro));
     const auto reaction = [&](const char* name, const std::string& doc) {
         auto& r = s.add_section(std::string("chemistry.") + name, doc, SectionKind::table,
                                 Presence::optional);
@@ -1018,6 +1023,7 @@ private:
                   "chemistry.model = \"pyrolysis\" needs heat.model = \"particles\": the "
                   "rates depend on the particle temperature and the reaction heat changes it");
         ch.kinetics.char_yield = config::get_float(t, "char_yield");
+        ch.char_heat_capacity = config::get_float(t, "char_heat_capacity_j_kg_k");
         const auto reaction = [&](const char* name,
                                   bool required) -> std::optional<chemistry::Arrhenius> {
             const toml::table& r = sub_table(t, name);

@@ -9,6 +9,7 @@
 #include "particles/insertion.hpp"
 #include "particles/integrator.hpp"
 #include "particles/spatial_sort.hpp"
+#include "thermal/heat_laws.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -170,6 +171,8 @@ void Simulation::set_up_reactions() {
     m_reaction.kinetics = ch.kinetics;
     m_reaction.heat_capacity =
         m_case.heat.materials.at(static_cast<std::size_t>(ch.material)).heat_capacity;
+    m_reaction.char_heat_capacity = ch.char_heat_capacity;
+    m_reaction.reference_temperature = budget_reference_temperature();
     m_reaction.shrinkage = ch.shrinkage;
 }
 
@@ -192,11 +195,6 @@ void Simulation::reaction_step() {
     if (m_reaction_failure.failed()) [[unlikely]]
         return;
     chemistry::ReactionTotals t;
-    // the budget's mass-loss enthalpy: T_p += Q/(m' c_p) makes m' c_p θ' = m' c_p θ + Q, so
-    // Σ m c_p θ falls by Σ Δm c_p θ − Q over the step (θ = T_p − T_ref before it)
-    const bool budget_energy = m_budget_on && m_fields.thermal;
-    const double enthalpy_before =
-        budget_energy ? local_particle_enthalpy(m_case.chemistry.material) : 0.0;
     try {
         t = chemistry::react(m_p, *m_fields.chemistry, m_p[m_fields.thermal->temperature],
                              m_reaction, reaction_dt());
@@ -219,9 +217,9 @@ void Simulation::reaction_step() {
     m_budget_rank.solid_loss += t.solid_loss;
     m_budget_rank.char_formed += t.char_gain;
     m_budget_rank.reaction_heat += t.heat_j;
-    if (budget_energy)
-        m_budget_rank.mass_loss_enthalpy +=
-            enthalpy_before + t.heat_j - local_particle_enthalpy(m_case.chemistry.material);
+    // the budget's mass-loss enthalpy: T_p += Q/C' makes C' θ' = C θ + Q − (C − C') θ, so
+    // Σ C θ falls by Σ (C − C') θ − Q over the step (θ = T_p − T_ref before it; react())
+    m_budget_rank.mass_loss_enthalpy += t.mass_loss_enthalpy;
 }
 
 void Simulation::init_new_particle(std::size_t i) {
@@ -422,10 +420,11 @@ void Simulation::heat_step() {
     const double dt_heat = static_cast<double>(h.every_steps) * m_dt;
     const auto& tf = *m_fields.thermal;
     m_conductance_sum.assign(m_p.n_owned(), 0.0);
+    const thermal::CompositionCapacity composition = composition_capacity();
     thermal::conduct(m_p, m_list, tf, m_conduction, m_heat_walls, m_conductance_sum);
     m_conduction_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_contact], &m_p[tf.heat_pfp]}, m_inv_heat_capacity,
-        m_conductance_sum, dt_heat);
+        m_conductance_sum, dt_heat, m_fields.chemistry ? &composition : nullptr);
     if (m_budget_on) { // the owned particles' net heat (pairs across ranks: both halves)
         const auto &qc = m_p[tf.heat_contact], &qp = m_p[tf.heat_pfp];
         double sum = 0.0;
@@ -438,9 +437,11 @@ void Simulation::convection_step() {
     m_ghost_fields_changed = true; // T_p (and radius, mass) of the owned particles change
     // the heat of the deposit's exchange (GasPhase::receive_particles), over the fluid step
     const auto& tf = *m_fields.thermal;
+    const thermal::CompositionCapacity composition = composition_capacity();
     m_convection_step = thermal::advance_temperature(
         m_p, m_p[tf.temperature], {&m_p[tf.heat_convection]}, m_inv_heat_capacity,
-        m_gas->convection_conductance(), m_gas->solver().params().dt);
+        m_gas->convection_conductance(), m_gas->solver().params().dt,
+        m_fields.chemistry ? &composition : nullptr);
     if (m_budget_on) { // the explicit step: Σ m c_p ΔT = Δt_f Σ q_conv (round-off)
         const auto& q = m_p[tf.heat_convection];
         double sum = 0.0;
@@ -1159,14 +1160,11 @@ double Simulation::budget_heat_capacity(int material) const {
     return m_case.heat.materials.at(static_cast<std::size_t>(material)).heat_capacity;
 }
 
-double Simulation::local_particle_enthalpy(int material) const {
-    const auto& T = m_p[m_fields.thermal->temperature];
-    const double t_ref = budget_reference_temperature();
-    double e = 0.0;
-    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
-        if (material < 0 || m_p.material[i] == material)
-            e += m_p.mass[i] * budget_heat_capacity(m_p.material[i]) * (T[i] - t_ref);
-    return e;
+thermal::CompositionCapacity Simulation::composition_capacity() const {
+    if (!m_fields.chemistry) return {};
+    const auto& f = *m_fields.chemistry;
+    return {m_reaction.material, &m_p[f.cellulose],        &m_p[f.active],
+            &m_p[f.char_mass],   m_reaction.heat_capacity, m_reaction.char_heat_capacity};
 }
 
 double Simulation::budget_reference_temperature() const {
@@ -1175,17 +1173,23 @@ double Simulation::budget_reference_temperature() const {
 
 namespace {
 /// This rank's tracked solids: [cellulose, active, char, total, enthalpy] of the owned
-/// particles for which keep(i) holds.
+/// particles for which keep(i) holds. The enthalpy is C (T_p − T_ref) with C = m c_p of the
+/// material (cp), or the composition's for the reactive material (`reactive`'s c_p, char_cp).
 template <class Keep>
 std::array<double, 5> tracked_solids(const particles::ParticleStore& p, const SceneFields& f,
-                                     int reactive, const std::vector<double>& cp, double t_ref,
-                                     Keep&& keep) {
+                                     int reactive, const std::vector<double>& cp, double char_cp,
+                                     double t_ref, Keep&& keep) {
     std::array<double, 5> s{};
     const std::vector<double>* temperature = f.thermal ? &p[f.thermal->temperature] : nullptr;
     for (std::size_t i = 0; i < p.n_owned(); ++i) {
         if (!keep(i)) continue;
+        const auto material = static_cast<std::size_t>(p.material[i]);
         if (temperature)
-            s[4] += p.mass[i] * cp[static_cast<std::size_t>(p.material[i])] *
+            s[4] += (f.chemistry && p.material[i] == reactive
+                         ? thermal::composition_heat_capacity(
+                               p[f.chemistry->cellulose][i], p[f.chemistry->active][i],
+                               p[f.chemistry->char_mass][i], cp[material], char_cp)
+                         : p.mass[i] * cp[material]) *
                     ((*temperature)[i] - t_ref);
         if (!f.chemistry) {
             s[3] += p.mass[i];
@@ -1213,9 +1217,9 @@ std::vector<double> material_heat_capacities(const Case& c) {
 
 void Simulation::account_exits() {
     const auto cp = material_heat_capacities(m_case);
-    auto s =
-        tracked_solids(m_p, m_fields, m_case.chemistry.material, cp, budget_reference_temperature(),
-                       [&](std::size_t i) { return exited(m_p.x[i]); });
+    auto s = tracked_solids(m_p, m_fields, m_case.chemistry.material, cp,
+                            m_case.chemistry.char_heat_capacity, budget_reference_temperature(),
+                            [&](std::size_t i) { return exited(m_p.x[i]); });
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, s.data(), 5, MPI_DOUBLE, MPI_SUM, m_comm);
     m_budget.exited_cellulose += s[0];
     m_budget.exited_active += s[1];
@@ -1273,6 +1277,7 @@ ReactiveBudget Simulation::reactive_budget() {
     b.time = m_time;
     const auto cp = material_heat_capacities(m_case);
     const auto s = tracked_solids(m_p, m_fields, m_case.chemistry.material, cp,
+                                  m_case.chemistry.char_heat_capacity,
                                   budget_reference_temperature(), [](std::size_t) { return true; });
     // one reduction: the solids and enthalpy, and the particles' own reaction counters
     const auto& r = m_budget_rank;

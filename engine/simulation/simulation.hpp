@@ -350,8 +350,9 @@ private:
     /// c_p of material m (0 without heat transfer) and T_ref of the enthalpies.
     double budget_heat_capacity(int material) const;
     double budget_reference_temperature() const;
-    /// Σ m c_p (T_p − T_ref) of this rank's owned particles of `material` (-1: all).
-    double local_particle_enthalpy(int material) const;
+    /// The heat capacity of the reactive material's particles from their composition, for the
+    /// heat steps (its pointers are this store's chemistry fields: build it for each step).
+    thermal::CompositionCapacity composition_capacity() const;
     /// The counters as the checkpoint holds them (budget_counter_names() order), and back.
     std::vector<double> budget_values() const;
     std::vector<double> budget_rank_values() const;

@@ -26,6 +26,18 @@
 
 namespace pyrobed::thermal {
 
+// ---- heat capacity ----
+
+/// Heat capacity of a reacting biomass particle from its composition (PHYSICS.md §3.4-3.5,
+/// docs/chemistry.md "Heat capacity"), J/K:
+///   C = (M_cellulose + M_active) c_p,wood + M_char c_p,char
+/// (active cellulose keeps the virgin material's c_p; the paper: cellulose 2300, char 1100
+/// J/kg/K). Masses in kg (>= 0), c_p in J/(kg K) (> 0).
+inline double composition_heat_capacity(double cellulose, double active, double char_mass,
+                                        double cp_wood, double cp_char) {
+    return (cellulose + active) * cp_wood + char_mass * cp_char;
+}
+
 // ---- convection ----
 
 /// gunn_nusselt() with Pr^⅓ given (a gas of uniform properties computes it once): Re^0.7 as

@@ -5,7 +5,7 @@ The same equations as the engine (PHYSICS.md §3.4-3.6), solved as one ODE syste
 solve_ivp (Radau, rtol 1e-10) instead of the engine's exact kinetic step and explicit heat step:
 
   dMc/dt = -k1 Mc,  dMa/dt = k1 Mc - (k2 + k3) Ma,  dMch/dt = Y k3 Ma,  k_j = A_j exp(-E_j/(R T))
-  m c_p dT/dt = h A (T_f - T) + q_r,  m = Mc + Ma + Mch,  q_r = -(ΔH1 k1 Mc + ΔH2 k2 Ma + ΔH3 k3 Ma)
+  C dT/dt = h A (T_f - T) + q_r,  C = (Mc + Ma) c_p + Mch c_p,char,  q_r = -(ΔH1 k1 Mc + ΔH2 k2 Ma + ΔH3 k3 Ma)
   h A = π Nu k_f d,  Nu = 2 (Gunn at ε_f = 1, Re = 0),  d = d0 (V/V0)^(1/3), Di Blasi pattern 4:
   V/V0 = (Mc + Ma + Mch)/M0 (constant density)
 
@@ -24,7 +24,7 @@ E = (242.4e3, 196.5e3, 150.5e3)
 H = (0.0, 255e3, -20e3)
 Y = 0.35
 T_F, T_0 = 773.0, 300.0
-D0, RHO, CP, K_F = 4e-4, 600.0, 2300.0, 0.0565
+D0, RHO, CP, CP_CHAR, K_F = 4e-4, 600.0, 2300.0, 1100.0, 0.0565
 M0 = RHO * np.pi / 6 * D0**3
 
 
@@ -36,7 +36,7 @@ def rhs(_t, y):
     hA = np.pi * 2.0 * K_F * d
     q_r = -M0 * (H[0] * k1 * mc + H[1] * k2 * ma + H[2] * k3 * ma)
     return [-k1 * mc, k1 * mc - (k2 + k3) * ma, Y * k3 * ma,
-            (hA * (T_F - T) + q_r) / (M0 * x * CP)]
+            (hA * (T_F - T) + q_r) / (M0 * ((mc + ma) * CP + mch * CP_CHAR))]
 
 
 def main():

@@ -33,7 +33,7 @@ std::string chemistry_toml() {
                "\nactivation_energy_j_mol = " + g17(e) + "\nenthalpy_j_kg = " + g17(h) + "\n";
     };
     return std::string("[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\n"
-                       "char_yield = 0.35\n") +
+                       "char_yield = 0.35\nchar_heat_capacity_j_kg_k = 1100.0\n") +
            reaction("primary", 2.8e19, 242.4e3, 0.0) + reaction("tar", 3.28e14, 196.5e3, 255e3) +
            reaction("char_gas", 1.3e10, 150.5e3, -20e3) +
            reaction("tar_cracking", 4.28e6, 108e3, -42e3) + "[chemistry.shrinkage]\npattern = 4\n";
@@ -186,15 +186,38 @@ TEST_CASE("the mass balance of a reactive run with feeding and removal closes to
     CHECK(b.tar_cracked > 0);
     CHECK(b.solid_char > 0);
     CHECK(b.yield_tar() > 0.03);
-    // the particles' energy: Σ m c_p (T_p − T_ref) changes by the fed and exited enthalpy, the
-    // reaction heat, the mass-loss enthalpy and the convective heat (adiabatic walls: no
-    // conduction), each applied by an explicit update whose m c_p ΔT is the term to a few
+    // the particles' energy: Σ C (T_p − T_ref) (C = (M_c + M_a) c_p + M_char c_p,char) changes
+    // by the fed and exited enthalpy, the reaction heat, the mass-loss enthalpy Σ (C − C') θ and
+    // the convective heat (adiabatic walls: no conduction), each applied by an explicit update
+    // whose C ΔT is the term to a few
     // roundings: 1e-10 of the terms' magnitudes. A term left out fails by far (each is
     // printed below: the smallest, the exited enthalpy, is far above 1e-10 of the scale).
     CHECK(std::abs(b.particle_energy_residual()) <= 1e-10 * b.particle_energy_scale());
     CHECK(b.convection_heat != 0.0);
     CHECK(b.mass_loss_enthalpy != 0.0);
     CHECK(b.exited_enthalpy != 0.0);
+    // the particles' enthalpy is the composition's Σ C (T_p − T_ref), recomputed here from the
+    // gathered fields (every grain is of the reactive material, T_ref = the gas's 773 K) to
+    // 1e-12 of Σ |C θ| (sums in another order); with m c_p it would differ by the char's
+    // (c_p − c_p,char) M_char θ, 6e-4 of the sum at 1 rank
+    {
+        const auto T = sim.gather_field("temperature"), mc = sim.gather_field("cellulose_mass"),
+                   ma = sim.gather_field("active_mass"), mch = sim.gather_field("char_mass");
+        if (testing::world_rank() == 0) {
+            double h = 0, scale = 0, char_part = 0;
+            REQUIRE(!T.empty());
+            for (std::size_t k = 0; k < T.size(); ++k) {
+                const double c = (mc[k] + ma[k]) * 2300.0 + mch[k] * 1100.0;
+                h += c * (T[k] - 773.0);
+                scale += std::abs(c * (T[k] - 773.0));
+                char_part += std::abs(mch[k] * 1200.0 * (T[k] - 773.0));
+            }
+            CHECK(std::abs(h - b.particle_enthalpy) <= 1e-12 * scale);
+            CHECK(char_part > 1e-6 * scale); // the char's capacity is a visible part of it
+            WARN("particle enthalpy Σ C θ = " << h << " J; the char's (c_p - c_p,char) part "
+                                              << char_part << " J of Σ |C θ| = " << scale);
+        }
+    }
     // the yields and the unconverted solid add up to 1 (the balance in other words)
     const double sum = b.yield_char() + b.yield_tar() + b.yield_gas() + b.unconverted();
     CHECK(std::abs(sum - 1.0) <= 1e-10);

@@ -19,6 +19,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,14 +52,15 @@ std::string chemistry_toml(int pattern, bool heats) {
                "\nenthalpy_j_kg = " + g17(heats ? h : 0.0) + "\n";
     };
     return std::string("[chemistry]\nmodel = \"pyrolysis\"\nreactive_material = \"grain\"\n"
-                       "char_yield = 0.35\n") +
+                       "char_yield = 0.35\nchar_heat_capacity_j_kg_k = 1100.0\n") +
            reaction("primary", A1, E1, H1) + reaction("tar", A2, E2, H2) +
            reaction("char_gas", A3, E3, H3) +
            "[chemistry.shrinkage]\npattern = " + std::to_string(pattern) + "\n";
 }
 
-/// Cellulose (600 kg/m³, c_p 2300, k 0.1).
+/// Cellulose (600 kg/m³, c_p 2300, k 0.1); its char's c_p (chemistry_toml).
 constexpr double rho_c = 600, cp_c = 2300, d0 = 4e-4;
+constexpr double cp_char = 1100;
 std::string cellulose_thermal() {
     return "heat_capacity_j_kg_k = 2300.0\nconductivity_w_m_k = 0.1\n";
 }
@@ -217,9 +219,10 @@ TEST_CASE("shrinkage through the engine follows Di Blasi's law along the convers
 
 TEST_CASE("the reaction heat changes the particle's enthalpy by exactly the heat released",
           "[verification]") {
-    // T_p changes only by the reaction heat here: Σ m c_p ΔT over every reaction step (m the
-    // mass after the step, the capacity the engine uses) equals the Σ Q the engine reports, to
-    // round-off (1e-12 relative over 1500 steps); the paper's scheme is endothermic (T falls).
+    // T_p changes only by the reaction heat here: Σ C ΔT over every reaction step (C the
+    // composition's capacity (M_c + M_a) c_p + M_char c_p,char after the step, the capacity the
+    // engine uses) equals the Σ Q the engine reports, to round-off (1e-12 relative over 1500
+    // steps); the paper's scheme is endothermic (T falls).
     const long steps = 15000;
     const auto cs = testing::make_case(kinetics_scene({773.0, 723.0}, 4, true, steps));
     simulation::Simulation sim(cs, MPI_COMM_WORLD);
@@ -230,9 +233,11 @@ TEST_CASE("the reaction heat changes the particle's enthalpy by exactly the heat
     for (long n = 1; n <= steps; ++n) {
         sim.step();
         if (n % 10 != 0) continue;
-        const auto t = sim.gather_field("temperature"), m = sim.gather_field("mass");
+        const auto t = sim.gather_field("temperature"), mc = sim.gather_field("cellulose_mass"),
+                   ma = sim.gather_field("active_mass"), mch = sim.gather_field("char_mass");
         if (world_rank() == 0) {
-            for (std::size_t k = 0; k < t.size(); ++k) enthalpy += m[k] * cp_c * (t[k] - t_prev[k]);
+            for (std::size_t k = 0; k < t.size(); ++k)
+                enthalpy += ((mc[k] + ma[k]) * cp_c + mch[k] * cp_char) * (t[k] - t_prev[k]);
             t_prev = t;
             ++steps_checked;
         }
@@ -244,7 +249,7 @@ TEST_CASE("the reaction heat changes the particle's enthalpy by exactly the heat
         CHECK(q < 0);
         CHECK(std::abs(enthalpy - q) <= 1e-12 * std::abs(q));
         CHECK(t_prev[0] < 773.0);
-        WARN("reaction heat: Σ Q = " << q << " J, Σ m c_p ΔT = " << enthalpy
+        WARN("reaction heat: Σ Q = " << q << " J, Σ C ΔT = " << enthalpy
                                      << " J; final T = " << t_prev[0] << ", " << t_prev[1] << " K");
     }
 }
@@ -342,7 +347,8 @@ TEST_CASE("the mass the particles release is the mass the gas receives, on any r
 TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE solution",
           "[verification]") {
     // The engine's reaction and convection kernels in the order of the step (reactions, then
-    // the convective exchange at the new T_p, then T_p += Δt q / (m c_p)), for one particle of
+    // the convective exchange at the new T_p, then T_p += Δt q / C with the composition's
+    // C = (M_c + M_a) c_p + M_char c_p,char), for one particle of
     // the paper's cellulose (0.4 mm, 600 kg/m³, 300 K) alone in N2 at 773 K (ε_f = 1, at rest:
     // Nu = 2), shrinking with pattern 4, over 3 s in fluid steps of 1e-4 s. The convection
     // kernel alone, not a gas scene: a resting particle's own release blows gas past it, and
@@ -364,10 +370,13 @@ TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE so
     rp.material = 0;
     rp.kinetics = {{A1, E1, H1}, {A2, E2, H2}, {A3, E3, H3}, Y};
     rp.heat_capacity = cp_c;
+    rp.char_heat_capacity = cp_char;
     rp.shrinkage = chemistry::shrinkage_pattern(4);
     const coupling::GasHeatProperties gas{3.58e-5, 1121.0, 0.0565};
     const double dt = 1e-4, t_end = 3.0, T_f = 773.0;
     const std::vector<double> inv_c{1.0 / cp_c};
+    const thermal::CompositionCapacity composition{
+        0, &p[cf.cellulose], &p[cf.active], &p[cf.char_mass], cp_c, cp_char};
     std::vector<double> g(1);
     const std::string csv = "single_particle_" + std::to_string(world_rank()) + ".csv";
     {
@@ -382,7 +391,7 @@ TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE so
             p[tf.heat_convection][0] = hA * (T_f - p[tf.temperature][0]);
             g[0] = hA;
             thermal::advance_temperature(p, p[tf.temperature], {&p[tf.heat_convection]}, inv_c, g,
-                                         dt);
+                                         dt, &composition);
             if (k % 20 == 0)
                 out << k * dt << "," << p[tf.temperature][0] << "," << p[cf.cellulose][0] / m0
                     << "," << p[cf.active][0] / m0 << "," << p[cf.char_mass][0] / m0 << "\n";
@@ -693,6 +702,7 @@ TEST_CASE("only the reactive material reacts; a new particle starts as pure cell
     rp.material = 0;
     rp.kinetics = {{A1, E1, H1}, {A2, E2, H2}, {A3, E3, H3}, Y};
     rp.heat_capacity = cp_c;
+    rp.char_heat_capacity = cp_char;
     rp.shrinkage = chemistry::shrinkage_pattern(2);
     const auto t = chemistry::react(p, cf, p[tf.temperature], rp, 0.01);
     CHECK(t.particles == 1);
@@ -711,6 +721,81 @@ TEST_CASE("only the reactive material reacts; a new particle starts as pure cell
     p[tf.temperature][0] = -1.0;
     CHECK_THROWS_WITH(chemistry::react(p, cf, p[tf.temperature], rp, 0.01),
                       Catch::Contains("particle 1:") && Catch::Contains("temperature"));
+}
+
+TEST_CASE("a reacting particle's heat capacity is its composition's", "[unit]") {
+    // C = (M_c + M_a) c_p + M_char c_p,char (PHYSICS.md §3.4-3.5). The heat step: a particle of
+    // known composition receiving the heat Q = Δt q from T = 0 K gets T = Q / C, two roundings
+    // (dt / C, then × q): 1e-14 relative. A pure-char particle heats c_p / c_p,char = 2300/1100
+    // times faster than a pure-cellulose one of the same mass. A particle of another material
+    // keeps the bits of dt (1/m)(1/c_p) q.
+    particles::ParticleStore p;
+    const auto tf = thermal::ParticleFields::declare(p);
+    const auto cf = chemistry::ParticleFields::declare(p);
+    const double m = 2e-8, cp_sand = 800;
+    const std::array<std::array<double, 3>, 3> composition{
+        {{0.5 * m, 0.3 * m, 0.2 * m}, {0.0, 0.0, m}, {m, 0.0, 0.0}}}; // mixed, char, cellulose
+    for (std::size_t i = 0; i < 3; ++i) {
+        p.add(i + 1, 0, d0 / 2, m, {0.001 * static_cast<double>(i), 0, 0}, {});
+        p[cf.cellulose][i] = composition[i][0];
+        p[cf.active][i] = composition[i][1];
+        p[cf.char_mass][i] = composition[i][2];
+    }
+    p.add(4, 1, d0 / 2, 3e-8, {0.003, 0, 0}, {}); // sand
+    const double dt = 1e-4, q = 0.37;             // W
+    for (std::size_t i = 0; i < 4; ++i) {
+        p[tf.temperature][i] = 0.0;
+        p[tf.heat_convection][i] = q;
+    }
+    const std::vector<double> inv_c{1.0 / cp_c, 1.0 / cp_sand}, g(4, 0.0);
+    const thermal::CompositionCapacity cc{0,    &p[cf.cellulose], &p[cf.active], &p[cf.char_mass],
+                                          cp_c, cp_char};
+    thermal::advance_temperature(p, p[tf.temperature], {&p[tf.heat_convection]}, inv_c, g, dt, &cc);
+    auto& T = p[tf.temperature];
+    const double Q = dt * q;
+    const double c_mixed = (0.8 * m) * cp_c + (0.2 * m) * cp_char; // 1.76e-5 J/K
+    CHECK(std::abs(T[0] - Q / c_mixed) <= 1e-14 * (Q / c_mixed));
+    CHECK(std::abs(T[1] - Q / (m * cp_char)) <= 1e-14 * (Q / (m * cp_char)));
+    CHECK(std::abs(T[2] - Q / (m * cp_c)) <= 1e-14 * (Q / (m * cp_c)));
+    CHECK(std::abs(T[1] / T[2] - cp_c / cp_char) <= 1e-14 * (cp_c / cp_char));
+    CHECK(T[3] == dt * p.inv_mass[3] * (1.0 / cp_sand) * q); // the material path, bitwise
+    CHECK(T[0] > 0.0);
+
+    // The reaction step: T_p += Q / C' with C' after the step, and the budget's mass-loss
+    // enthalpy (C − C') θ closes C' θ' = C θ + Q − (C − C') θ (θ = T_p − T_ref). The
+    // reference recomputes C, C' from the masses before and after; T_p = 773 K and ΔT ~ 1 K,
+    // so ΔT itself is good to a few ulps of T_p: 1e-15 × T_p.
+    chemistry::ReactionParams rp;
+    rp.material = 0;
+    rp.kinetics = {{A1, E1, H1}, {A2, E2, H2}, {A3, E3, H3}, Y};
+    rp.heat_capacity = cp_c;
+    rp.char_heat_capacity = cp_char;
+    rp.reference_temperature = 700.0;
+    std::array<double, 3> c_before{}, t_before{};
+    for (std::size_t i = 0; i < 3; ++i) {
+        T[i] = 773.0;
+        t_before[i] = T[i];
+        c_before[i] = (p[cf.cellulose][i] + p[cf.active][i]) * cp_c + p[cf.char_mass][i] * cp_char;
+    }
+    const double dt_r = 0.01;
+    const auto tot = chemistry::react(p, cf, p[tf.temperature], rp, dt_r);
+    REQUIRE(tot.particles == 3);
+    double loss = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+        const double c_after =
+            (p[cf.cellulose][i] + p[cf.active][i]) * cp_c + p[cf.char_mass][i] * cp_char;
+        const double heat = p[cf.reaction_heat][i] * dt_r;
+        if (i != 1) CHECK(heat < 0.0); // the pure-char particle does not react
+        CHECK(std::abs((T[i] - t_before[i]) - heat / c_after) <= 1e-15 * t_before[i]);
+        loss += (c_before[i] - c_after) * (t_before[i] - rp.reference_temperature);
+        scale += c_before[i] * (t_before[i] - rp.reference_temperature);
+        if (i == 1)
+            CHECK(c_after == c_before[i]); // pure char: nothing reacts
+        else
+            CHECK(c_after < c_before[i]);
+    }
+    CHECK(loss > 0.0);
+    CHECK(std::abs(tot.mass_loss_enthalpy - loss) <= 1e-14 * scale);
 }
 
 TEST_CASE("bad [chemistry] input gives clear errors", "[unit]") {
@@ -791,6 +876,18 @@ TEST_CASE("bad [chemistry] input gives clear errors", "[unit]") {
     SECTION("chemistry without heat") {
         const auto e = error_of(scene(good, false));
         CHECK_THAT(e, Catch::Contains("needs heat.model = \"particles\""));
+    }
+    SECTION("a missing char heat capacity") {
+        const auto e = error_of(scene(replaced("char_heat_capacity_j_kg_k = 1100.0\n", "")));
+        CHECK_THAT(e, Catch::Contains("chemistry.char_heat_capacity_j_kg_k"));
+        CHECK_THAT(e, Catch::Contains("J/(kg K)"));
+        CHECK_THAT(e, Catch::Contains("(0, inf)"));
+    }
+    SECTION("a char heat capacity out of range") {
+        const auto e = error_of(scene(
+            replaced("char_heat_capacity_j_kg_k = 1100.0", "char_heat_capacity_j_kg_k = 0.0")));
+        CHECK_THAT(e, Catch::Contains("chemistry.char_heat_capacity_j_kg_k = 0"));
+        CHECK_THAT(e, Catch::Contains("(0, inf)"));
     }
     SECTION("a missing rate constant") {
         const auto e = error_of(scene(replaced("activation_energy_j_mol = 196500.0\n", "")));
