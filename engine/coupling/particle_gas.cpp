@@ -47,7 +47,44 @@ std::string describe_particle(const particles::ParticleStore& p, std::size_t i) 
     }
 }
 
+/// interpolate_scalar() over a stencil's cells: base + Σ_k w_k (φ_k − base), base the last
+/// cell's value (exact for constant fields; the sums of sample_gas()).
+double interpolate_cells(const double* f, const std::array<std::ptrdiff_t, 8>& k,
+                         const std::array<double, 8>& W) {
+    const double base = f[k[7]];
+    double acc = 0.0;
+    for (std::size_t j = 0; j < 7; ++j) acc += W[j] * (f[k[j]] - base);
+    return base + acc;
+}
+
+/// The mixture's μ, c_p, k at a stencil (w: the window of the mixture's fields, which share
+/// one layout).
+GasHeatProperties interpolate_mixture(const MixtureProperties& m, const CellWindow& w,
+                                      const DpvmSplits& split) {
+    const auto k = w.cells(split);
+    const auto W = expand_weights(split);
+    return {interpolate_cells(m.viscosity->data(), k, W),
+            interpolate_cells(m.heat_capacity->data(), k, W),
+            interpolate_cells(m.conductivity->data(), k, W)};
+}
+
+/// The mixture's fields are cell fields of one layout (the window of μ serves all three).
+CellWindow mixture_window(const MixtureProperties& m) {
+    PYROBED_VERIFY(m.viscosity && m.conductivity && m.heat_capacity &&
+                       m.conductivity->allocated().lo == m.viscosity->allocated().lo &&
+                       m.heat_capacity->allocated().lo == m.viscosity->allocated().lo &&
+                       m.conductivity->allocated().hi == m.viscosity->allocated().hi &&
+                       m.heat_capacity->allocated().hi == m.viscosity->allocated().hi,
+                   "coupling: the mixture's μ, k, c_p are not cell fields of one layout");
+    return window_of(*m.viscosity);
+}
+
 } // namespace
+
+GasHeatProperties ParticleGasCoupling::mixture_at(std::size_t i,
+                                                  const MixtureProperties& mixture) const {
+    return interpolate_mixture(mixture, mixture_window(mixture), m_splits.at(i));
+}
 
 ParticleGasCoupling::ParticleGasCoupling(const grid::Layout& layout, DragLaw law, int substeps,
                                          double viscosity, const ParticleFields& fields)
@@ -95,21 +132,28 @@ void ParticleGasCoupling::deposit_solid_fraction(const particles::ParticleStore&
     grid::exchange(eps_s);
 }
 
-void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
-                                        const thermal::ParticleFields& heat_fields,
-                                        const GasHeatProperties& gas,
-                                        const grid::Field* gas_temperature,
-                                        double uniform_temperature, grid::Field* heat_density,
-                                        std::vector<double>& conductance_sum,
-                                        const MassReleases* releases) const {
+void ParticleGasCoupling::exchange_heat(
+    particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
+    const GasHeatProperties& gas, const grid::Field* gas_temperature, double uniform_temperature,
+    grid::Field* heat_density, std::vector<double>& conductance_sum, const MassReleases* releases,
+    const MixtureProperties* mixture) const {
     const auto pf = m_fields.view(p);
     const auto hf = heat_fields.view(p);
     const double pr_third = gas.prandtl_cbrt();
+    const CellWindow mw = mixture ? mixture_window(*mixture) : CellWindow{};
+    // h A of particle i: the gas's constants, or the mixture at its stencil (Pr^⅓ per particle)
+    const auto conductance = [&](std::size_t i) {
+        const Vec3 slip = pf.gas_velocity[i] - p.v[i];
+        if (!mixture)
+            return gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i], slip,
+                                            2 * p.radius[i], gas, pr_third);
+        const GasHeatProperties g = interpolate_mixture(*mixture, mw, m_splits[i]);
+        return gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i], slip,
+                                        2 * p.radius[i], g, g.prandtl_cbrt());
+    };
     if (!gas_temperature) { // a bath: the particles' heat only
         for (std::size_t i = 0; i < m_splits.size(); ++i) {
-            const double hA = gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
-                                                       pf.gas_velocity[i] - p.v[i], 2 * p.radius[i],
-                                                       gas, pr_third);
+            const double hA = conductance(i);
             hf.heat_convection[i] = hA * (uniform_temperature - hf.temperature[i]);
             conductance_sum[i] += hA;
         }
@@ -125,9 +169,7 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
     double* Q = heat_density->data();
     const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
     for (std::size_t i = 0; i < m_splits.size(); ++i) {
-        const double hA =
-            gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
-                                     pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], gas, pr_third);
+        const double hA = conductance(i);
         const auto k = w.cells(m_splits[i]);
         const auto kq = same ? k : wq.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
@@ -156,7 +198,8 @@ void ParticleGasCoupling::exchange_heat(particles::ParticleStore& p,
 
 void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Field& eps_f,
                                      const grid::Field& rho_f, const grid::Field& pressure,
-                                     const std::array<grid::Field, 3>& u) {
+                                     const std::array<grid::Field, 3>& u,
+                                     const MixtureProperties* mixture) {
     const auto pf = m_fields.view(p);
     // 1. The table: for every cell a stencil can touch (the owned cells and one ghost layer:
     //    an owned particle's centre is at most half the skin outside its block, so its
@@ -241,13 +284,19 @@ void ParticleGasCoupling::sample_gas(particles::ParticleStore& p, const grid::Fi
     }
     // 3. The drag law's coefficients for this frozen gas (FrozenDrag), the gas values checked
     //    once here for the sub-steps to come (a problem naming the particle goes to failure();
-    //    the particle gets no drag until the caller's agreement point ends the run)
+    //    the particle gets no drag until the caller's agreement point ends the run); μ the
+    //    gas's constant, or the mixture's at the particle (the same stencil and sums as ε_f)
+    const CellWindow mw = mixture ? mixture_window(*mixture) : CellWindow{};
     std::visit(
         [&](const auto& law) {
             constexpr double inf = std::numeric_limits<double>::infinity();
             for (std::size_t i = 0; i < m_splits.size(); ++i) {
                 const double r = p.radius[i];
-                const DragInput in{pf.gas_volume_fraction[i], pf.gas_density[i], m_mu, 2 * r, 0.0};
+                const double mu =
+                    mixture ? interpolate_cells(mixture->viscosity->data(), mw.cells(m_splits[i]),
+                                                expand_weights(m_splits[i]))
+                            : m_mu;
+                const DragInput in{pf.gas_volume_fraction[i], pf.gas_density[i], mu, 2 * r, 0.0};
                 if (!(in.eps_f > 0.0 && in.eps_f <= 1.0 && in.rho_f > 0.0 && in.rho_f < inf &&
                       in.d_p > 0.0 && in.d_p < inf)) [[unlikely]] {
                     record_drag_problem(m_failure, in, p, i);

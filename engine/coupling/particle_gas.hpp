@@ -42,6 +42,18 @@ struct MassReleases {
     double tar_heat_capacity = 0.0, gas_heat_capacity = 0.0; ///< J/kg/K
 };
 
+/// The gas's properties per cell, for a gas of species (pyrolysis: N2, tar, gas): μ, k, c_p of
+/// the mixture in the cells of the coupling's layout (owned entries and one ghost layer
+/// current). The drag (sample_gas) and the convection (exchange_heat) then use the values
+/// interpolated to the particle from the cells of its DPVM stencil, the way ε_f and ρ_f are;
+/// without it (null) they use the gas's constants (viscosity, GasHeatProperties), bit for bit
+/// as before.
+struct MixtureProperties {
+    const grid::Field* viscosity = nullptr;     ///< μ, Pa s
+    const grid::Field* conductivity = nullptr;  ///< k, W/(m K)
+    const grid::Field* heat_capacity = nullptr; ///< c_p, J/(kg K)
+};
+
 class ParticleGasCoupling {
 public:
     /// substeps: DEM sub-steps per fluid step (the gas receives their average); viscosity: μ_f
@@ -59,9 +71,11 @@ public:
     /// Gas fields at the owned particles into their gas_* fields (ghost layers of the fields
     /// must be current; p's wall ghosts hold the boundary values). A particle whose gas values
     /// are not physical is recorded in failure() (no throw: the caller is in collective code)
-    /// and gets no drag until the failure is agreed.
+    /// and gets no drag until the failure is agreed. With mixture: the drag law is frozen with
+    /// the mixture's μ at the particle (interpolated over the same stencil as ε_f, ρ_f).
     void sample_gas(particles::ParticleStore& p, const grid::Field& eps_f, const grid::Field& rho_f,
-                    const grid::Field& pressure, const std::array<grid::Field, 3>& u);
+                    const grid::Field& pressure, const std::array<grid::Field, 3>& u,
+                    const MixtureProperties* mixture = nullptr);
     /// One DEM sub-step: adds drag and pressure-gradient forces to the owned particles and
     /// accumulates their drag sums. A non-finite slip is recorded in failure() and that
     /// particle gets no coupling force (rank-local: no throw).
@@ -86,11 +100,16 @@ public:
     /// −Σ h A W_c (T_c − T_p) / V_cell (W/m³) over all ranks' particles; conductance_sum[i] += h A.
     /// With releases (and a gas temperature field): heat_density also gets the released gas's
     /// enthalpy relative to the cell, Σ W (m_tar c_p,tar + m_gas c_p,gas)(T_p − T_c)/(Δt V_cell).
+    /// With mixture: h A from the mixture's μ, k, c_p interpolated over the particle's stencil
+    /// (the cells it exchanges with), instead of gas's constants.
     void exchange_heat(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
                        const GasHeatProperties& gas, const grid::Field* gas_temperature,
                        double uniform_temperature, grid::Field* heat_density,
-                       std::vector<double>& conductance_sum,
-                       const MassReleases* releases = nullptr) const;
+                       std::vector<double>& conductance_sum, const MassReleases* releases = nullptr,
+                       const MixtureProperties* mixture = nullptr) const;
+    /// The mixture's properties at owned particle i (map()'s stencil), the interpolation of
+    /// sample_gas() (base + Σ_k w_k (φ_k − base), exact for constant fields).
+    GasHeatProperties mixture_at(std::size_t i, const MixtureProperties& mixture) const;
     /// This rank's Σ over owned particles of the sub-step-averaged drag force (N) of the last
     /// deposit_exchange(), (u_f Σ K − Σ K v) / n (u_f is frozen over the sub-steps): minus the
     /// momentum the gas receives when F = K_face u − S_face is evaluated with the velocities

@@ -74,7 +74,42 @@ GasPhase::GasPhase(const GasCase& c, const grid::GridGeometry& geometry,
             m_species_gas.emplace_back(m_layout, grid::Stagger::cell);
         }
     }
+    if (m_solver.species()) {
+        m_mixture_on = true;
+        for (auto& f : m_mix_gas) f = grid::Field(m_layout, grid::Stagger::cell);
+        if (!m_shared)
+            for (auto& f : m_mix_c) f = grid::Field(m_coupling_layout, grid::Stagger::cell);
+    }
     apply_ramps();
+}
+
+// ---------------------------------------------------------------- the mixture in the coupling
+
+void GasPhase::update_mixture_properties() {
+    if (!m_mixture_on) return;
+    // the rule of SpeciesTransport::update_mixture (mass-fraction weighted μ, k, c_p), from
+    // the state's Y (ghosts complete after the transport and after complete_ghosts()): a
+    // function of the state alone, so a resumed run reads the same values
+    const auto& t = m_solver.species()->params().table;
+    const grid::Field& yt = fluid::SpeciesTransport::mass_fraction(m_state, 0);
+    const grid::Field& yg = fluid::SpeciesTransport::mass_fraction(m_state, 1);
+    auto &mu = m_mix_gas[0], &k = m_mix_gas[1], &cp = m_mix_gas[2];
+    grid::Field::for_each(yt.allocated(), [&](int i, int j, int l) {
+        const double a = yt(i, j, l), b = yg(i, j, l), c = 1.0 - a - b;
+        mu(i, j, l) = c * t[0].viscosity + a * t[1].viscosity + b * t[2].viscosity;
+        k(i, j, l) = c * t[0].conductivity + a * t[1].conductivity + b * t[2].conductivity;
+        cp(i, j, l) = c * t[0].heat_capacity + a * t[1].heat_capacity + b * t[2].heat_capacity;
+    });
+    if (m_shared) return;
+    grid::redistribute({&m_mix_gas[0], &m_mix_gas[1], &m_mix_gas[2]},
+                       {&m_mix_c[0], &m_mix_c[1], &m_mix_c[2]});
+    for (auto& f : m_mix_c) grid::exchange(f); // the stencils read one ghost layer
+}
+
+std::optional<coupling::MixtureProperties> GasPhase::mixture() const {
+    if (!m_mixture_on) return std::nullopt;
+    const auto& mix = m_shared ? m_mix_gas : m_mix_c;
+    return coupling::MixtureProperties{&mix[0], &mix[1], &mix[2]};
 }
 
 std::optional<coupling::MassReleases> GasPhase::releases(const particles::ParticleStore& p) {
@@ -107,17 +142,19 @@ fluid::CouplingInputs GasPhase::coupling_inputs() const {
 
 void GasPhase::exchange_heat(particles::ParticleStore& p) {
     m_conductance.assign(p.n_owned(), 0.0);
+    const auto mix = mixture();
     if (!m_case.params.thermal()) {
         // the isothermal gas is a bath at its temperature: it gives heat and receives none
         m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, nullptr,
-                                 m_case.params.temperature, nullptr, m_conductance);
+                                 m_case.params.temperature, nullptr, m_conductance, nullptr,
+                                 mix ? &*mix : nullptr);
         return;
     }
     // the gas has not changed since the last sample(), which copied T_f to the particles' blocks
     const grid::Field* T = m_shared ? &m_state.temperature : &m_t_c;
     const auto rel = releases(p);
     m_coupling.exchange_heat(p, *m_heat_fields, m_heat_properties, T, 0.0, &m_q_c, m_conductance,
-                             rel ? &*rel : nullptr);
+                             rel ? &*rel : nullptr, mix ? &*mix : nullptr);
 }
 
 void GasPhase::apply_ramps() {
@@ -209,7 +246,8 @@ void GasPhase::start(particles::ParticleStore& p) {
 void GasPhase::restart() {
     apply_ramps();
     m_solver.complete_ghosts(m_state);
-    copy_temperature(); // what sample() leaves for the next deposit's heat exchange
+    copy_temperature();          // what sample() leaves for the next deposit's heat exchange
+    update_mixture_properties(); // likewise (the drag's μ is in the particles' frozen law)
 }
 
 void GasPhase::copy_temperature() {
@@ -293,8 +331,10 @@ fluid::GasStepReport GasPhase::correct() {
 
 void GasPhase::sample(particles::ParticleStore& p) {
     const fluid::GasState& s = m_state;
+    update_mixture_properties();
+    const auto mix = mixture();
     if (m_shared) {
-        m_coupling.sample_gas(p, s.eps_f, s.rho_f, s.p, s.u);
+        m_coupling.sample_gas(p, s.eps_f, s.rho_f, s.p, s.u, mix ? &*mix : nullptr);
         agree_failures();
         return;
     }
@@ -306,7 +346,7 @@ void GasPhase::sample(particles::ParticleStore& p) {
     // halo exchange only: sample_gas() reads no ghost beyond a wall (stencils stay inside the
     // domain on wall axes; the boundary cells' pressure gradient takes their inner face)
     for (grid::Field* f : to) grid::exchange(*f);
-    m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c);
+    m_coupling.sample_gas(p, m_eps_f_c, m_rho_f_c, m_p_c, m_u_c, mix ? &*mix : nullptr);
     agree_failures();
 }
 

@@ -13,6 +13,7 @@
 #include "simulation/scene_fields.hpp"
 
 #include <memory>
+#include <optional>
 
 namespace pyrobed::simulation {
 
@@ -109,6 +110,13 @@ private:
     void copy_temperature();
     /// Convection of this fluid step on the stencils of the last map() (thermal scenes).
     void exchange_heat(particles::ParticleStore& p);
+    /// A gas of species: μ, k, c_p of the mixture per cell from the state's mass fractions (the
+    /// rule of fluid::SpeciesTransport::update_mixture), on the particles' blocks with one ghost
+    /// layer, for the drag and the convection (docs/coupling.md). Collective; nothing without
+    /// species.
+    void update_mixture_properties();
+    /// The mixture's fields for the coupling (the particles' blocks), none without species.
+    std::optional<coupling::MixtureProperties> mixture() const;
     /// Inlet velocities of the ramps at the gas time of the next step.
     void apply_ramps();
     /// The interphase terms of this fluid step on the gas solver's blocks.
@@ -142,6 +150,10 @@ private:
     grid::Field m_r_c, m_r_gas;
     std::vector<grid::Field> m_species_c, m_species_gas;
     std::array<double, 3> m_release_received{};
+    // a gas of species: the mixture's μ, k, c_p on the gas blocks and (not shared) on the
+    // particles' blocks
+    bool m_mixture_on = false;
+    std::array<grid::Field, 3> m_mix_gas, m_mix_c; // μ, k, c_p
     int m_substeps = 1;
     GasCase m_case;
     std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1
