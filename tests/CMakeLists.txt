@@ -60,6 +60,14 @@ set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli_check_gas_blocks COMMAND pyrobed check ${PYROBED_COLDFLOW} --ranks 3)
 set_tests_properties(cli_check_gas_blocks PROPERTIES PASS_REGULAR_EXPRESSION
   "gas solver: its own blocks 1 x 1 x 3 balanced by cell count \\(max/mean cells 1.023\\), cuts in cells: z 0 60 117 176")
+# the feeders and removal of the paper's reactive case (docs/feeding.md), numbers recomputed from
+# the case file; an entry velocity that over-fills the port gives the warning
+set(PYROBED_PYROLYSIS ${PROJECT_SOURCE_DIR}/cases/hu2019/pyrolysis.toml)
+add_test(NAME cli_check_feeders COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/feeding/check_report.py $<TARGET_FILE:pyrobed> ${PYROBED_PYROLYSIS} paper)
+add_test(NAME cli_check_feeders_overfull COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/feeding/check_report.py $<TARGET_FILE:pyrobed> ${PYROBED_PYROLYSIS}
+  overfull --set feeders[0].velocity_m_s=5e-4)
 add_test(NAME cli_check_gas_cells_too_small COMMAND pyrobed check ${PYROBED_COLDFLOW}
   --set gas.cells=[20,10,176])
 set_tests_properties(cli_check_gas_cells_too_small PROPERTIES WILL_FAIL ON)

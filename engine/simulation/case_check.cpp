@@ -101,9 +101,10 @@ void check_chemistry(const Case& c, std::ostream& out) {
     const double every =
         c.gas.enabled ? c.gas.params.dt : static_cast<double>(c.heat.every_steps) * c.time.dt_s;
     out << "\npyrolysis of " << ch.reactive_material << " (docs/chemistry.md)\n";
-    std::snprintf(line, sizeof line, "  reaction step %.4g s (%s), char yield %.3g\n", every,
+    std::snprintf(line, sizeof line,
+                  "  reaction step %.4g s (%s), char yield %.3g, char c_p %.4g J/kg/K\n", every,
                   c.gas.enabled ? "every fluid step" : "every conduction step",
-                  ch.kinetics.char_yield);
+                  ch.kinetics.char_yield, ch.char_heat_capacity);
     out << line;
     for (const double T : {673.0, 773.0}) {
         const auto k = chemistry::rates(T, ch.kinetics);
@@ -120,6 +121,86 @@ void check_chemistry(const Case& c, std::ostream& out) {
                                 : "explicit",
         sp.alpha, sp.beta, sp.gamma, sp.solid_fraction, sp.pore_fraction);
     out << line;
+}
+
+// ---- feeders and removal (docs/feeding.md, "What check prints")
+
+/// "x_lo" etc. of a face (axis 0..2, side -1 lo / +1 hi).
+std::string face_name(int axis, int side) {
+    return std::string(1, "xyz"[axis]) + (side < 0 ? "_lo" : "_hi");
+}
+
+} // namespace
+
+PortOccupancy port_occupancy(const particles::FeederParams& f) {
+    PortOccupancy o;
+    o.particle_mass_kg = f.particle_mass();
+    o.particles_per_s = f.mass_flow_kg_s / o.particle_mass_kg;
+    o.area_m2 = (f.hi_m[0] - f.lo_m[0]) * (f.hi_m[1] - f.lo_m[1]);
+    o.occupancy = o.particles_per_s * f.diameter_m / f.velocity_m_s;
+    o.capacity = o.area_m2 / (f.diameter_m * f.diameter_m);
+    return o;
+}
+
+namespace {
+
+/// The feeders' section of `check`: per feeder material, size, mass flow, particles per second,
+/// port and entry, start, and the port's occupancy against what it holds (a warning above
+/// port_occupancy_limit); then the removal (outlet faces and boxes).
+void check_feeding(const Case& c, std::ostream& out) {
+    char line[512];
+    if (!c.feeders.empty()) out << "\nfeeders (docs/feeding.md)\n";
+    for (std::size_t n = 0; n < c.feeders.size(); ++n) {
+        const auto& f = c.feeders[n];
+        const PortOccupancy o = port_occupancy(f);
+        const int t0 = f.axis == 0 ? 1 : 0, t1 = f.axis == 2 ? 1 : 2; // the port's two axes
+        std::snprintf(line, sizeof line,
+                      "  feeder %zu (%s): %s, d = %.4g mm, mass flow %.4g kg/s = %.4g g/h, "
+                      "%.4g particles/s (particle mass %.4g kg)\n",
+                      n + 1, f.where.c_str(), f.material.c_str(), 1e3 * f.diameter_m,
+                      f.mass_flow_kg_s, 3.6e6 * f.mass_flow_kg_s, o.particles_per_s,
+                      o.particle_mass_kg);
+        out << line;
+        std::snprintf(line, sizeof line,
+                      "    port %s: %c %.4g to %.4g m, %c %.4g to %.4g m, area %.4g m^2; entry "
+                      "%.4g m/s along %c%c",
+                      face_name(f.axis, f.side).c_str(), "xyz"[t0], f.lo_m[0], f.hi_m[0], "xyz"[t1],
+                      f.lo_m[1], f.hi_m[1], o.area_m2, f.velocity_m_s, f.side < 0 ? '+' : '-',
+                      "xyz"[f.axis]);
+        out << line;
+        if (c.heat.enabled) {
+            std::snprintf(line, sizeof line, " at %.4g K", f.temperature_k);
+            out << line;
+        }
+        std::snprintf(line, sizeof line, ", from t = %.4g s\n", f.start_time_s);
+        out << line;
+        const double fraction = o.occupancy / o.capacity;
+        std::snprintf(line, sizeof line,
+                      "    port occupancy: %.4g particles in transit (rate x d/v, d/v = %.4g s) of "
+                      "%.4g the port holds (area/d^2): %.3g %s\n",
+                      o.occupancy, f.diameter_m / f.velocity_m_s, o.capacity, fraction,
+                      fraction > port_occupancy_limit
+                          ? "WARNING: above 0.5, the port blocks: a faster entry or a larger port"
+                          : "(ok, <= 0.5)");
+        out << line;
+    }
+    if (!c.removal.any()) return;
+    out << "\nremoval (docs/feeding.md)\n  outlets:";
+    bool any_face = false;
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side)
+            if (c.removal.open_face[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)]) {
+                out << " " << face_name(a, side == 0 ? -1 : +1);
+                any_face = true;
+            }
+    out << (any_face ? " (open to particles: a centre beyond the face is removed)\n" : " none\n");
+    for (std::size_t b = 0; b < c.removal.boxes.size(); ++b) {
+        const auto& box = c.removal.boxes[b];
+        std::snprintf(line, sizeof line,
+                      "  removal box %zu: (%.4g, %.4g, %.4g) to (%.4g, %.4g, %.4g) m\n", b + 1,
+                      box.lo_m.x, box.lo_m.y, box.lo_m.z, box.hi_m.x, box.hi_m.y, box.hi_m.z);
+        out << line;
+    }
 }
 
 } // namespace
@@ -186,6 +267,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     if (c.gas.enabled && !ps.empty() && check_gas(c, 2 * rmax, out) != 0) status = 2;
     if (c.heat.enabled) check_heat(c, out);
     if (c.chemistry.enabled) check_chemistry(c, out);
+    check_feeding(c, out);
 
     // decomposition
     const double range = 2 * rmax + c.neighbor.skin_m;
