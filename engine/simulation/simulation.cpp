@@ -442,7 +442,7 @@ void Simulation::convection_step() {
         m_p, m_p[tf.temperature], {&m_p[tf.heat_convection]}, m_inv_heat_capacity,
         m_gas->convection_conductance(), m_gas->solver().params().dt,
         m_fields.chemistry ? &composition : nullptr);
-    if (m_budget_on) { // the explicit step: Σ m c_p ΔT = Δt_f Σ q_conv (round-off)
+    if (m_budget_on) { // the explicit step: Σ C ΔT = Δt_f Σ q_conv (round-off)
         const auto& q = m_p[tf.heat_convection];
         double sum = 0.0;
         for (std::size_t i = 0; i < m_p.n_owned(); ++i) sum += q[i];
