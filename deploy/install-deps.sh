@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Install the Debian 12 packages pyrobed needs to build, test and plot. Idempotent: packages already
 # present are skipped. Run as root (or with sudo) on a fresh Debian 12 machine.
+#   --slurm   also install Slurm (slurm-wlm 22.05 on Debian 12) and munge, for `pyrobed submit`
+#             and the local one-node Slurm the `slurm` ctest label starts (deploy/slurm/test/).
 set -euo pipefail
+
+with_slurm=0
+for arg in "$@"; do
+  case "$arg" in
+    --slurm) with_slurm=1 ;;
+    -h | --help) sed -n '2,6p' "$0"; exit 0 ;;
+    *) echo "install-deps: unknown option '$arg' (allowed: --slurm)" >&2; exit 1 ;;
+  esac
+done
 
 packages=(
   # toolchain
@@ -15,6 +26,10 @@ packages=(
   # plotting helpers (run with /usr/bin/python3)
   python3-matplotlib python3-h5py python3-scipy
 )
+if [[ $with_slurm -eq 1 ]]; then
+  # cluster runs: Slurm controller, node daemon and client commands; munge authentication
+  packages+=(slurm-wlm munge)
+fi
 
 if [[ $(id -u) -ne 0 ]]; then
   if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
