@@ -7,8 +7,12 @@
 //   pyrobed inspect FILE.h5
 //   pyrobed export-vtk FILE.h5|RUN [--out DIR]
 //   pyrobed monitor RUN [--once] [--refresh S]
+//   pyrobed submit CASE.toml|RUN --ranks P --time HH:MM:SS [--analysis-ranks K] [--partition X]
+//                  [--chain-max N] [--out RUN] [--set key=value ...] [--sweep key=v1,v2 ...]
+//                  [--max-hours H] [--signal-margin S] [--launcher srun|mpirun] [--dry-run]
 //   pyrobed schema            (prints docs/case-reference.md)
 #include "app/exit_codes.hpp"
+#include "app/submit.hpp"
 #include "base/error.hpp"
 #include "base/log.hpp"
 #include "base/mpi_env.hpp"
@@ -281,6 +285,7 @@ int cmd_check(const std::string& case_path, int ranks, const std::vector<std::st
 } // namespace
 
 int main(int argc, char** argv) {
+    app::remember_environment(); // before MPI_Init adds its own (for sbatch in `submit`)
     MpiSession mpi(&argc, &argv);
     CLI::App cli{"pyrobed: CFD-DEM for reactive dense gas-solid flows.\n"
                  "Run under MPI as: mpirun -np P pyrobed run CASE.toml"};
@@ -358,6 +363,57 @@ int main(int argc, char** argv) {
 
     auto* schema = cli.add_subcommand("schema", "print the case-file reference (Markdown)");
 
+    app::SubmitRequest submit_q;
+    auto* submit = cli.add_subcommand(
+        "submit", "run a case as a Slurm job chain: each job stops with a checkpoint before its "
+                  "time limit and submits the next one, which resumes (docs/cluster.md); run "
+                  "it on the login node, without mpirun");
+    submit
+        ->add_option("case", submit_q.target,
+                     "case file (TOML), or an existing run directory to continue in a new chain")
+        ->required()
+        ->check(CLI::ExistingPath);
+    submit->add_option("--ranks", submit_q.ranks, "simulation ranks P")
+        ->required()
+        ->check(CLI::PositiveNumber);
+    submit
+        ->add_option("--analysis-ranks", submit_q.analysis_ranks,
+                     "analysis ranks K (each job asks for P + K tasks)")
+        ->check(CLI::NonNegativeNumber);
+    submit
+        ->add_option("--time", submit_q.time_limit,
+                     "time limit of each job, HH:MM:SS or D-HH:MM:SS (sbatch --time)")
+        ->required();
+    submit->add_option("--partition", submit_q.partition, "Slurm partition (default: the site's)");
+    submit
+        ->add_option("--chain-max", submit_q.chain_max,
+                     "at most N jobs in the chain, the first included (default 20)")
+        ->check(CLI::PositiveNumber);
+    submit->add_option("--out", submit_q.out_dir,
+                       "run directory (default runs/<case name>); with --sweep the parent of one "
+                       "directory per point");
+    submit->add_option("--set", submit_q.overrides, "override a case key, as for run")->take_all();
+    submit
+        ->add_option("--sweep", submit_q.sweeps,
+                     "key=v1,v2,... (repeatable): a job array over the Cartesian product, one run "
+                     "directory per point named by its values, e.g. RUN/gas.inlet_velocity_m_s=0.2")
+        ->take_all();
+    submit
+        ->add_option("--max-hours", submit_q.max_hours,
+                     "--max-hours H for every job: stop with a checkpoint at 0.99 x H (besides "
+                     "the signal before the time limit)")
+        ->check(CLI::NonNegativeNumber);
+    submit
+        ->add_option("--signal-margin", submit_q.signal_margin_s,
+                     "seconds before the time limit that Slurm signals the job to stop (default: "
+                     "2 x the newest checkpoint's write time + 60 s, or 120 s without one)")
+        ->check(CLI::PositiveNumber);
+    submit->add_option("--launcher", submit_q.launcher, "srun (default) or mpirun")
+        ->check(CLI::IsMember({"srun", "mpirun"}));
+    submit->add_flag("--dry-run", submit_q.dry_run,
+                     "write the run directories and RUN/job.sbatch and print the script; do not "
+                     "submit");
+
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -379,6 +435,7 @@ int main(int argc, char** argv) {
             q.overwrite = overwrite;
             return cmd_run(q);
         }
+        if (*submit) return root ? app::cmd_submit(submit_q) : app::exit_ok;
         if (*inspect) return cmd_inspect(target);
         if (*export_vtk) return cmd_export_vtk(target, out_dir);
         if (*monitor_cmd) return root ? monitor::run_monitor(out_dir, once, refresh, std::cout) : 0;

@@ -1,6 +1,7 @@
 #include "monitor/dashboard.hpp"
 
 #include "base/error.hpp"
+#include "monitor/chain.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -246,13 +247,23 @@ int run_monitor(const std::string& run_dir, bool once, double refresh_seconds, s
         throw InputError("monitor: --refresh must be a positive number of seconds, not " +
                          num(refresh_seconds));
     const std::string path = status_path(run_dir);
+    // a run under a Slurm job chain (pyrobed submit): the chain's jobs below the dashboard
+    const auto chain_text = [&]() -> std::string {
+        const auto chain = read_chain(chain_path(run_dir));
+        return chain ? render_chain(*chain, squeue_state) : std::string();
+    };
+    const auto chain_final = [&]() {
+        const auto chain = read_chain(chain_path(run_dir));
+        return !chain || (chain->state != "queued" && chain->state != "running" &&
+                          chain->state != "resubmitted");
+    };
     if (once) {
         const auto status = read_status(path);
         if (!status) {
-            out << "no status yet: " << no_status(run_dir, path) << "\n";
+            out << "no status yet: " << no_status(run_dir, path) << "\n" << chain_text();
             return 1;
         }
-        out << render_dashboard(*status, terminal_width(), age_of(path));
+        out << render_dashboard(*status, terminal_width(), age_of(path)) << chain_text();
         return 0;
     }
     const auto pause = std::chrono::duration<double>(refresh_seconds);
@@ -262,10 +273,11 @@ int run_monitor(const std::string& run_dir, bool once, double refresh_seconds, s
         try {
             if (const auto status = read_status(path)) {
                 frame = render_dashboard(*status, terminal_width(), age_of(path));
-                final = is_final_state(status->state);
+                final = is_final_state(status->state) && chain_final();
             } else {
                 frame = "waiting for " + no_status(run_dir, path) + " ...\n";
             }
+            frame += chain_text();
         } catch (const InputError& e) {
             // Writers replace the file atomically, so this is not a half-written file; show it
             // and keep polling: the next status may be fine.

@@ -30,7 +30,9 @@ int terminal_width();
 /// "no status yet: PATH" and returns 1. Otherwise clears the screen (ANSI) and redraws every
 /// `refresh_seconds` until the state is final, then returns 0; a missing file is waited for, an
 /// unreadable one is shown and polled again. InputError for refresh_seconds <= 0, and (once)
-/// for a malformed status file.
+/// for a malformed status file. A run under a Slurm job chain (RUN/chain.json, monitor/chain.hpp)
+/// gets the chain's lines below each frame (jobs, exit codes, squeue states), and the loop ends
+/// only when the chain has ended too.
 int run_monitor(const std::string& run_dir, bool once, double refresh_seconds, std::ostream& out);
 
 } // namespace pyrobed::monitor

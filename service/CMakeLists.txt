@@ -15,3 +15,9 @@ target_include_directories(pyrobed_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pyrobed_service PUBLIC pyrobed::simulation pyrobed::checkpoint
   PRIVATE pyrobed::insitu pyrobed::vtkio pyrobed::monitor pyrobed_warnings)
 target_compile_definitions(pyrobed_service PRIVATE PYROBED_VERSION="${PROJECT_VERSION}")
+
+# The sbatch script of `pyrobed submit` (job chains, sweeps): text only, no MPI or Slurm calls.
+add_library(pyrobed_slurm slurm_script.cpp)
+add_library(pyrobed::slurm ALIAS pyrobed_slurm)
+target_include_directories(pyrobed_slurm PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pyrobed_slurm PUBLIC pyrobed::base PRIVATE pyrobed_warnings)
