@@ -218,13 +218,16 @@ write_chain running null "job $job_id (number $job_number) running: pyrobed $com
 # Slurm signals this shell (--signal=B:USR1@T; SIGTERM at the time limit): forward SIGUSR1 to
 # the launcher, which passes it to every rank (a checkpoint, then exit code 5). A trap runs only
 # while the shell waits, so the launcher runs in the background.
+# SIGTERM alone (scancel, preemption) stops the chain after the checkpoint: no next job.
 child=""
+got_usr1=0
+got_term=0
 forward() {
   echo "pyrobed chain: $1 at $(now): forwarding SIGUSR1 to the launcher (pid ${child:-none yet})"
   [[ -n $child ]] && kill -USR1 "$child" 2>/dev/null
 }
-trap 'forward SIGUSR1' USR1
-trap 'forward SIGTERM' TERM
+trap 'got_usr1=1; forward SIGUSR1' USR1
+trap 'got_term=1; forward SIGTERM' TERM
 "${launch[@]}" "$pyrobed" "${args[@]}" &
 child=$!
 # a trapped signal ends `wait` early (status > 128) while the launcher still runs: wait again;
@@ -241,7 +244,10 @@ again="sbatch $script"
 case $rc in
   0) state=finished
      message="finished (exit code 0) after $job_number job(s)" ;;
-  5) if (( job_number >= chain_max )); then
+  5) if (( got_term == 1 && got_usr1 == 0 )); then
+       state=stopped
+       message="stopped with a checkpoint (exit code 5) on SIGTERM without the time-limit signal (scancel or preemption): no next job; continue with '$again'"
+     elif (( job_number >= chain_max )); then
        state=chain_max
        message="stopped with a checkpoint (exit code 5); the chain has reached --chain-max = $chain_max jobs: a new chain with 'pyrobed submit $run_dir --ranks ... --time ...'"
      else
