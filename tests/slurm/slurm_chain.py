@@ -20,8 +20,8 @@ sends the --signal only within its timer resolution (up to a minute early), so s
 stop by pyrobed's own wall-clock limit; the signal path itself is tested in 2 (the same
 `scancel --signal=USR1 --batch` that Slurm's --signal=B:USR1 amounts to).
 
-Robust on a busy 2-core machine: the per-job limit is a quarter of the uninterrupted run's
-measured loop time (so >= 3 jobs whatever the speed), every wait polls with a deadline.
+Robust on a busy 2-core machine: the per-job limit is an eighth of the uninterrupted run's
+measured loop time (so >= 3 jobs unless the chain runs 2.7 x faster than the reference), every wait polls with a deadline.
 
 usage: slurm_chain.py PYROBED LOCAL_SLURM MPIEXEC CASE WORKDIR     (exit 77: Slurm not installed)
 """
@@ -164,6 +164,10 @@ def same_as_uninterrupted(run, what):
 
 STRICT = False
 
+# daemons left by an earlier attempt that was killed (ctest's timeout): stop them by their pids
+# before their directory goes
+if os.path.isdir(slurm_dir):
+    stop_slurm()
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 # a start that fails stops what it started (local-slurm's trap); a test that fails or is
@@ -187,9 +191,11 @@ with open(os.path.join(reference, "summary.json")) as f:
 print(f"reference: {STEPS} steps on {RANKS} ranks, loop {loop_s:.1f} s, "
       f"{time.time() - t0:.1f} s in all", flush=True)
 
-# 1. a chain of >= 3 jobs stopped by --max-hours: 0.99 H = a quarter of the reference's loop
+# 1. a chain of >= 3 jobs stopped by --max-hours: 0.99 H = an eighth of the reference's loop
+# time (about 8 jobs; on this busy 2-core machine one run went 2.3 x faster than the reference
+# just before it, so a quarter gave only 2)
 run1 = os.path.join(work, "chain")
-max_hours = max(loop_s / 4, 1.0) / 0.99 / 3600
+max_hours = max(loop_s / 8, 1.0) / 0.99 / 3600
 job = submit([case, "--ranks", str(RANKS), "--time", "00:05:00", "--chain-max", "30",
               "--max-hours", f"{max_hours:.6g}", "--out", run1] + common)
 check(job is not None, "submit printed the job id")
