@@ -45,6 +45,10 @@ for tool in ("slurmctld", "slurmd", "munged", "sbatch"):
         print(f"SKIPPED: {tool} not found (deploy/install-deps.sh --slurm)")
         sys.exit(77)
 
+if os.geteuid() != 0:
+    print("SKIPPED: the local Slurm needs root (slurmd starts jobs as their users)")
+    sys.exit(77)
+
 STEPS = 80000
 RANKS = 2
 DEADLINE = time.time() + 780  # below the ctest TIMEOUT (900 s): stop the daemons ourselves
