@@ -301,7 +301,8 @@ void collect_history(const particles::ParticleStore& p, const particles::Neighbo
             const auto i = static_cast<std::int32_t>(ii);
             const std::int32_t j = list.nbr[static_cast<std::size_t>(k)];
             const std::uint64_t a = p.id[ii], b = p.id[static_cast<std::size_t>(j)];
-            out.push_back(a < b ? HistoryRecord{a, b, s} : HistoryRecord{b, a, -s});
+            out.push_back(history_first(i < n_owned, j < n_owned, a, b) ? HistoryRecord{a, b, s}
+                                                                        : HistoryRecord{b, a, -s});
             owner_index.push_back({i < n_owned ? i : -1, j < n_owned ? j : -1});
         }
     }
@@ -321,14 +322,23 @@ void restore_pair_history(const particles::ParticleStore& p, const particles::Ne
     shear.touching.assign(list.nbr.size(), 0);
     if (table.size() == 0) return;
     const std::size_t n = p.n_local();
+    const std::size_t n_owned = p.n_owned();
     for (std::size_t ii = 0; ii < n; ++ii) {
         const std::uint64_t a = p.id[ii];
         for (std::int32_t k = list.first[ii]; k < list.first[ii + 1]; ++k) {
-            const std::uint64_t b =
-                p.id[static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)])];
-            const Vec3* s = a < b ? table.find(a, b) : table.find(b, a);
+            const auto j = static_cast<std::size_t>(list.nbr[static_cast<std::size_t>(k)]);
+            const std::uint64_t b = p.id[j];
+            // this instance's own record first (the one collect_history wrote for it), else the
+            // pair's other instance (another rank's, or one from before a migration)
+            const bool home_first = history_first(ii < n_owned, j < n_owned, a, b);
+            const Vec3* s = home_first ? table.find(a, b) : table.find(b, a);
+            bool seen_from_home = home_first;
+            if (!s) {
+                s = home_first ? table.find(b, a) : table.find(a, b);
+                seen_from_home = !home_first;
+            }
             if (!s) continue;
-            shear.xi[static_cast<std::size_t>(k)] = a < b ? *s : -*s;
+            shear.xi[static_cast<std::size_t>(k)] = seen_from_home ? *s : -*s;
             shear.touching[static_cast<std::size_t>(k)] = 1;
         }
     }

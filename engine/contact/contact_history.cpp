@@ -23,7 +23,9 @@ void HistoryTable::assign(const std::vector<HistoryRecord>& records) {
         bool dup = false;
         while (m_used[s]) {
             if (m_slots[s].a == r.a && m_slots[s].b == r.b) {
-                dup = true; // the same pair from two ranks: identical by construction, keep one
+                // the same instance twice: a pair of two owned particles, or of an owned one and
+                // a ghost without a periodic shift, seen by two ranks alike: keep one
+                dup = true;
                 break;
             }
             s = (s + 1) & m_mask;

@@ -22,6 +22,16 @@ foreach(cfg "1;0" "2;0" "3;1" "4;2")
     LABELS mpi)
 endforeach()
 
+# A split where pairs across the periodic boundary have springs on both sides (each particle
+# owned, the other its periodic image, on one rank): every instance must get back its own spring
+# (engine/contact/contact_history.hpp); before, this split differed in the last bit.
+add_test(NAME continuation_periodic_images_np2_k0
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
+    ${MPIEXEC_EXECUTABLE} 2 0 ${CMAKE_CURRENT_BINARY_DIR}/continuation_periodic_images
+    ${CMAKE_CURRENT_SOURCE_DIR}/mixing_bed.toml split=15973,16000 steps=16300)
+set_tests_properties(continuation_periodic_images_np2_k0 PROPERTIES
+  ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi)
+
 # SIGUSR1 and --max-hours stop with a checkpoint (exit 5); a damaged newest checkpoint is skipped.
 foreach(cfg "2;0" "3;1")
   list(GET cfg 0 np)

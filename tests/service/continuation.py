@@ -10,9 +10,10 @@ relative.
 
 With SET... (case overrides, e.g. parallel.rebalance_threshold=1.01 for a run whose cut planes
 move, gas grid included) the runs use them, and the whole run must have rebalanced; split=K,M
-moves the split from step 250 to K and the other-rank comparison from step 350 to M.
+moves the split from step 250 to K and the other-rank comparison from step 350 to M; steps=N
+the run's length from 600 to N.
 
-usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...] [split=K,M]
+usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...] [split=K,M] [steps=N]
 """
 import os
 import shutil
@@ -31,6 +32,8 @@ overrides = sys.argv[7:]
 for override in overrides:
     if override.startswith("split="):
         K_STEPS, OTHER = (int(v) for v in override[len("split="):].split(","))
+    elif override.startswith("steps="):
+        N = int(override[len("steps="):])
     else:
         common += ["--set", override]
 

@@ -144,14 +144,9 @@ def replay(run, name):
 
 
 def same_as_uninterrupted(run, what):
-    """Known engine issue (found by this test, reproduced without Slurm: mpirun -np 2 run of this
-    case to step 15973, resume to 34123, against one run to 34123): positions and every other
-    dataset are bitwise equal, but 21 velocities and angular velocities differ in the last bit
-    (|dv| <= 2e-17 m/s); the bed is chaotic, so by step 80000 the runs differ entirely. Splits at
-    other steps (8728, 17452) continue bitwise. So the chain must equal, bitwise, the same splits
-    replayed with mpirun (what Slurm adds: the jobs, the signals, srun); equality with the
-    uninterrupted run is asserted when STRICT (set it once the engine issue is fixed) and always
-    printed."""
+    """The chain's final checkpoint against the uninterrupted run, bitwise (the jobs stop at
+    arbitrary steps; the resume continues exactly: docs/long-runs.md), and against the same
+    stops and resumes replayed with mpirun (what Slurm adds: the jobs, the signals, srun)."""
     n, differ = datasets_differ(final_ckpt(reference), final_ckpt(run))
     print(f"{what}: against the uninterrupted run {n} particle datasets, differ: {differ}",
           flush=True)
@@ -166,7 +161,7 @@ def same_as_uninterrupted(run, what):
               f"its {len(ends)} segments (differ: {differ})")
 
 
-STRICT = False
+STRICT = True
 
 # daemons left by an earlier attempt that was killed (ctest's timeout): stop them by their pids
 # before their directory goes
