@@ -290,7 +290,8 @@ int cmd_check(const std::string& case_path, int ranks, const std::vector<std::st
 
 /// `pyrobed report RUN`: tools/report.py through /usr/bin/python3 (the Debian interpreter with
 /// h5py and matplotlib; PYROBED_PYTHON overrides it, PYROBED_TOOLS_DIR the script's directory).
-int cmd_report(const std::string& run_dir, const std::string& out_dir, int pattern) {
+int cmd_report(const std::string& run_dir, const std::string& out_dir, int pattern,
+               const std::string& since) {
     if (comm_rank(MPI_COMM_WORLD) != 0) return app::exit_ok;
     const char* py_env = std::getenv("PYROBED_PYTHON");
     const char* tools_env = std::getenv("PYROBED_TOOLS_DIR");
@@ -303,6 +304,7 @@ int cmd_report(const std::string& run_dir, const std::string& out_dir, int patte
     std::vector<std::string> args{python, script, run_dir};
     if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
     if (pattern > 0) args.insert(args.end(), {"--pattern", std::to_string(pattern)});
+    if (!since.empty()) args.insert(args.end(), {"--since", since});
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -402,6 +404,12 @@ int main(int argc, char** argv) {
         ->required()
         ->check(CLI::ExistingDirectory);
     report->add_option("--out", target, "output directory (default RUN/report)");
+    std::string report_since;
+    report
+        ->add_option("--since", report_since,
+                     "statistics of the analysis windows that begin at or after T (s) only, e.g. "
+                     "once the feed has run long enough for steady yields (default: all)")
+        ->check(CLI::NonNegativeNumber);
     report
         ->add_option("--pattern", report_pattern,
                      "the paper's shrinkage pattern to compare with (default: the case's)")
@@ -483,7 +491,7 @@ int main(int argc, char** argv) {
         if (*export_vtk) return cmd_export_vtk(target, out_dir);
         if (*monitor_cmd) return root ? monitor::run_monitor(out_dir, once, refresh, std::cout) : 0;
         if (*check) return cmd_check(case_path, ranks, overrides);
-        if (*report) return cmd_report(out_dir, target, report_pattern);
+        if (*report) return cmd_report(out_dir, target, report_pattern, report_since);
         if (*schema) {
             if (root) std::cout << simulation::case_reference_markdown();
             return app::exit_ok;

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The paper's figures and tables of a reactive run (`pyrobed report RUN`; docs/report.md).
 
-usage: tools/report.py RUN [--out DIR] [--pattern N]
+usage: tools/report.py RUN [--out DIR] [--pattern N] [--since T]
 
 Reads RUN/analysis/analysis.h5 (rewritten atomically at every window close, so a run that is
 still going gives its last complete state), RUN/budget.csv and RUN/case.toml, and writes into
@@ -78,6 +78,51 @@ def read_budget(run):
     return {h: np.array([float(r[k]) for r in body]) for k, h in enumerate(head)}
 
 
+class Since:
+    """A task group's totals over the windows that begin at or after `t0` (s): recombined from the
+    per-window datasets (means weighted by their counts or sample numbers), or the group's own
+    exact totals when every window is taken."""
+
+    def __init__(self, group, t0, dt, exits=None):
+        self.g, self.exits, self.attrs = group, exits, group.attrs
+        begin = group["step_begin"][:] * dt
+        self.w = begin >= t0 if t0 is not None else np.ones(begin.shape, bool)
+        self.all = bool(self.w.all())
+        self.n_windows = int(self.w.sum())
+
+    def __getitem__(self, name):
+        g, w = self.g, self.w
+        if self.all or not name.startswith("total_"):
+            return g[name][()]
+        base = name[len("total_"):]
+        nsamp = g["n_samples"][:][w].astype(float)
+        if base == "count":
+            return g["count"][:][w].sum(axis=0)
+        if base == "exited":
+            return self["total_count"].sum(axis=-1)
+        if base == "pdf":
+            c = self["total_count"][..., :-1].astype(float)
+            nb, hi = int(g.attrs["rtd_bins"]), float(g.attrs["rtd_max"])
+            n = self["total_count"].sum(axis=-1, keepdims=True).astype(float)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return c / (n * hi / nb)
+        if base == "mean" and self.exits is not None:  # the RTD mean from the exits task
+            c = self.exits["count"][:][w].astype(float)
+            m = np.nan_to_num(self.exits["mean_residence_time"][:][w])
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return (c * m).sum(axis=0) / c.sum(axis=0)
+        src = base[len("mean_"):] if base.startswith("mean_") else base
+        per_window = g[base][:][w] if base in g else g["mean_" + src][:][w]
+        if base.startswith("mean_") and "count" in g and g["count"].shape == g[base].shape:
+            weight = g["count"][:][w].astype(float)  # means over particles
+        else:  # per-sample quantities (fields, fractions, rates per volume)
+            weight = nsamp.reshape((-1,) + (1,) * (per_window.ndim - 1))
+            weight = np.broadcast_to(weight, per_window.shape)
+        ok = np.isfinite(per_window)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return (np.where(ok, per_window, 0) * weight).sum(axis=0) / (weight * ok).sum(axis=0)
+
+
 def write_csv(path, header, columns):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -90,6 +135,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("run")
     ap.add_argument("--out", help="output directory (default RUN/report)")
+    ap.add_argument("--since", type=float,
+                    help="statistics of the windows that begin at or after T (s) only, e.g. "
+                         "after the feed has run long enough for steady yields (default: all)")
     ap.add_argument("--pattern", type=int, choices=[1, 2, 3, 4],
                     help="the paper's shrinkage pattern to compare with (default: the case's "
                          "chemistry.shrinkage.pattern)")
@@ -117,9 +165,14 @@ def main():
     made = []
 
     with h5py.File(h5path, "r") as f:
-        rp = f["residence_profile"] if "residence_profile" in f else None
-        rtd = f["residence_time_distribution"] if "residence_time_distribution" in f else None
-        hr = f["heat_rates"] if "heat_rates" in f else None
+        dt = float(case["time"]["dt_s"])
+
+        def task(name, **kw):
+            return Since(f[name], a.since, dt, **kw) if name in f else None
+        rp = task("residence_profile")
+        rtd = task("residence_time_distribution",
+                   exits=f["exits"] if "exits" in f else None)
+        hr = task("heat_rates")
         t4 = {}
         # yields
         if budget is not None and len(budget["time_s"]):
@@ -133,7 +186,8 @@ def main():
             t4["exited"] = int(rtd["total_exited"][mat])
             t4["mean_residence_s"] = float(rtd["total_mean"][mat])
         if hr is not None:
-            q = {k: float(np.sum(hr[f"sum_{k}"][:, mat])) for k in ("convection", "contact", "pfp")}
+            q = {k: float(np.sum(hr[f"sum_{k}"][hr.w][:, mat]))
+                 for k in ("convection", "contact", "pfp")}
             total = sum(q.values())
             t4["share_convection"] = q["convection"] / total if total else math.nan
             t4["share_conduction"] = (q["contact"] + q["pfp"]) / total if total else math.nan
@@ -156,6 +210,9 @@ def main():
         write_csv(os.path.join(out, "table4.csv"), ["quantity", "run", "paper"],
                   [keys, [t4[k] for k in keys], [paper_of.get(k, math.nan) for k in keys]])
         made.append("table4.csv")
+        if a.since is not None and rp is not None:
+            lines += [f"Statistics of the {rp.n_windows} analysis windows from t = {a.since} s "
+                      "on; yields: the budget's last line.", ""]
         lines += [f"Biomass: material {mat} (`{mat_name}`); paper comparison: "
                   + (f"shrinkage pattern {pattern}" if paper else "none (no preset pattern)"), "",
                   "| quantity | run | paper |", "|---|---|---|"]
@@ -242,7 +299,7 @@ def main():
                 ax.set_ylabel("PDF (1/s)")
             figure("fig06_rtd", "Fig. 6: residence-time distribution at exit", f6,
                    ["rt_center_s", "pdf_1_s", "count"], [centre, pdf, rtd["total_count"][mat][:-1]])
-        mhp = f["material_height_profile"] if "material_height_profile" in f else None
+        mhp = task("material_height_profile")
         if mhp is not None:
             z = mhp["z_center"][:]
             names = [m["name"] for m in case.get("materials", [])]
@@ -272,7 +329,7 @@ def main():
                    ["z_m", "solid_fraction_1", "rate_tar_kg_m3_s", "rate_primary_kg_m3_s"],
                    [z, mhp["total_solid_fraction"][mat], mhp["total_rate_tar"][mat],
                     mhp["total_rate_primary"][mat]])
-        tf = f["tar_field"] if "tar_field" in f else None
+        tf = task("tar_field")
         if tf is not None and tf["total_y_tar_mean"].size:
             xc, zc = tf["x_center"][:], tf["z_center"][:]
             y = np.nanmean(tf["total_y_tar_mean"][:], axis=1)  # [k, i], depth-averaged

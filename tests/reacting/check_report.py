@@ -56,9 +56,39 @@ with open(os.path.join(out, "fig08_yields.csv")) as f:
     n = sum(1 for _ in f) - 1
 assert n == len(rows), (n, len(rows))
 
+# --since: the totals recombined from the per-window datasets equal the tasks' exact totals when
+# every window is taken (means weighted by counts or samples: a few roundings, 1e-13)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+import report  # noqa: E402
+compared = 0
+with h5py.File(os.path.join(run, "analysis", "analysis.h5"), "r") as f:
+    for name in ("residence_profile", "material_height_profile", "tar_field",
+                 "residence_time_distribution"):
+        if name not in f:
+            continue
+        s = report.Since(f[name], 0.0, 1.0, exits=f["exits"] if "exits" in f else None)
+        s.all = False  # force the recombination
+        for k in f[name]:
+            if not k.startswith("total_") or k in ("total_mean", "total_variance", "total_pdf"):
+                continue
+            want, got = f[name][k][()], s[k]
+            ok = np.isfinite(want) if want.dtype.kind == "f" else np.ones(want.shape, bool)
+            assert np.array_equal(ok, np.isfinite(got)), (name, k)
+            err = np.abs(want[ok] - got[ok]) / np.maximum(np.abs(want[ok]), 1e-300)
+            assert err.size == 0 or err.max() <= 1e-13, (name, k, err.max())
+            compared += 1
+assert compared >= 10, compared
+r = subprocess.run([pyrobed, "report", run, "--out", out + "_since", "--since", "0.03"],
+                   capture_output=True, text=True)
+assert r.returncode == 0 and "windows from t = 0.03 s" in open(
+    os.path.join(out + "_since", "report.md")).read(), r.stderr
+
 with tempfile.TemporaryDirectory() as d:
     shutil.copy(cold_case, os.path.join(d, "case.toml"))
     r = subprocess.run([pyrobed, "report", d], capture_output=True, text=True)
     assert r.returncode == 2, r.returncode
     assert "no reacting material" in r.stderr + r.stdout, r.stderr
-print(f"report: {len(expected)} files, yields agree with budget.csv, cold run refused")
+print(f"report: {len(expected)} files, yields agree with budget.csv, {compared} --since totals, "
+      "cold run refused")
