@@ -31,6 +31,11 @@ struct Grid {
         for (int i = 0; i < n[a]; ++i) c.push_back(centre(a, i));
         return c;
     }
+    /// The global index of cell (i, j, k) and the cell count along axis a (as HDF5 dims).
+    std::size_t index(int i, int j, int k) const {
+        return static_cast<std::size_t>(i + n[0] * (j + static_cast<std::int64_t>(n[1]) * k));
+    }
+    std::uint64_t dim(std::size_t a) const { return static_cast<std::uint64_t>(n[a]); }
     void check(std::int64_t cell) const {
         PYROBED_VERIFY(cell >= 0 && cell < cells(), "gas_sample cell index "
                                                         << cell << " outside the grid of "
@@ -355,11 +360,8 @@ public:
     }
 
 private:
-    std::uint64_t u(std::size_t a) const { return static_cast<std::uint64_t>(m_grid.n[a]); }
-    std::size_t index(int i, int j, int k) const {
-        return static_cast<std::size_t>(i + m_grid.n[0] *
-                                                (j + static_cast<std::int64_t>(m_grid.n[1]) * k));
-    }
+    std::uint64_t u(std::size_t a) const { return m_grid.dim(a); }
+    std::size_t index(int i, int j, int k) const { return m_grid.index(i, j, k); }
     Grid m_grid;
 };
 
@@ -411,15 +413,12 @@ public:
         g.datasets.push_back(reals("z_center", {u(2)}, m_grid.centres(2), "m"));
         add_window_datasets(g, windows);
         std::vector<double> y, r;
-        std::vector<Exact> total(accumulator_size(), 0);
-        std::size_t samples = 0;
         for (const Window& w : windows) {
             const auto m = mean(w.acc[task], w.samples.size());
             y.insert(y.end(), m[0].begin(), m[0].end());
             r.insert(r.end(), m[1].begin(), m[1].end());
-            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
-            samples += w.samples.size();
         }
+        const auto [total, samples] = sum_windows(windows, task, accumulator_size());
         const std::vector<std::uint64_t> dims{windows.size(), u(2), u(1), u(0)};
         g.datasets.push_back(reals("y_tar_mean", dims, y));
         g.datasets.push_back(reals("tar_cracking_mean", dims, r, "kg/m^3/s"));
@@ -434,12 +433,7 @@ public:
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
         std::string out = "i,k,x_center,z_center,y_tar_mean_y_averaged,"
                           "tar_cracking_mean_y_averaged_kg_m3_s\n";
-        std::vector<Exact> total(accumulator_size(), 0);
-        std::size_t samples = 0;
-        for (const Window& w : windows) {
-            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
-            samples += w.samples.size();
-        }
+        const auto [total, samples] = sum_windows(windows, task, accumulator_size());
         const auto m = mean(total, samples);
         for (int k = 0; k < m_grid.n[2]; ++k)
             for (int i = 0; i < m_grid.n[0]; ++i) {
@@ -474,11 +468,8 @@ public:
 
 private:
     static constexpr int rate_bits = 64;
-    std::uint64_t u(std::size_t a) const { return static_cast<std::uint64_t>(m_grid.n[a]); }
-    std::size_t index(int i, int j, int k) const {
-        return static_cast<std::size_t>(i + m_grid.n[0] *
-                                                (j + static_cast<std::int64_t>(m_grid.n[1]) * k));
-    }
+    std::uint64_t u(std::size_t a) const { return m_grid.dim(a); }
+    std::size_t index(int i, int j, int k) const { return m_grid.index(i, j, k); }
     Grid m_grid;
 };
 

@@ -19,15 +19,6 @@ std::size_t value_bin(double x, double max, int bins) {
     return static_cast<std::size_t>(k < bins ? k : bins - 1);
 }
 
-/// The element-wise sum of a task's accumulators over the windows (exact: integer addition).
-std::vector<Exact> sum_windows(std::span<const Window> windows, std::size_t task,
-                               std::size_t size) {
-    std::vector<Exact> t(size, 0);
-    for (const Window& w : windows)
-        for (std::size_t i = 0; i < size; ++i) t[i] += w.acc[task][i];
-    return t;
-}
-
 /// A per-particle quantity of residence_profile: its name in the results (and the sample column
 /// it comes from, except the first three, which are derived), unit and fixed-point bits.
 struct Quantity {
@@ -91,7 +82,7 @@ public:
                                                "total_* over all windows")}},
                       {}};
         add_window_datasets(g, windows);
-        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         std::vector<double> centre;
         for (int k = 0; k < m_bins; ++k) centre.push_back((k + 0.5) * m_max / m_bins);
         centre.push_back(nan);
@@ -144,7 +135,7 @@ public:
         for (const Window& w : windows) rows(window_csv_prefix(w), w.acc[task].data());
         // the totals over all windows: window "all"
         if (!windows.empty()) {
-            const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+            const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
             std::size_t samples = 0;
             bool complete = true;
             for (const Window& w : windows) samples += w.samples.size(), complete &= w.complete;
@@ -160,7 +151,7 @@ public:
         TaskSummary s;
         s.name = name();
         if (windows.empty()) return s;
-        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         std::int64_t n = 0;
         for (std::size_t k = 0; k < bins(); ++k) n += to_i64(total[stride * k]);
         s.scalars.emplace_back("biomass samples", std::to_string(n));
@@ -264,7 +255,7 @@ public:
                 for (std::size_t k = 0; k < hist(); ++k)
                     count.push_back(to_i64(w.acc[task][s * stride() + k]));
         g.datasets.push_back(ints("count", {windows.size(), slots(), hist()}, count));
-        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         std::vector<std::int64_t> tcount, tn;
         std::vector<double> pdf, mean, variance;
         const double width = m_max / m_bins;
@@ -294,7 +285,7 @@ public:
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
         // the distribution over all windows (per window: analysis.h5)
         std::string out = "material,bin,rt_lo_s,rt_hi_s,count,pdf_1_s,exited,mean_s,variance_s2\n";
-        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         const double width = m_max / m_bins;
         for (std::size_t s = 0; s < slots(); ++s) {
             const Exact* a = &total[s * stride()];
@@ -319,7 +310,7 @@ public:
     TaskSummary summary(std::span<const Window> windows, std::size_t task) const override {
         TaskSummary s;
         s.name = name();
-        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size());
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         for (std::size_t m = 0; m + 1 < slots(); ++m) {
             const Moments mo = moments(&total[m * stride()]);
             if (mo.n == 0) continue;
@@ -394,12 +385,7 @@ public:
         std::vector<double> z;
         for (int k = 0; k < m_bins; ++k) z.push_back(m_z_min + (k + 0.5) * dz());
         g.datasets.push_back(reals("z_center", {static_cast<std::uint64_t>(m_bins)}, z, "m"));
-        std::vector<Exact> total(accumulator_size(), 0);
-        std::size_t total_samples = 0;
-        for (const Window& w : windows) {
-            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
-            total_samples += w.samples.size();
-        }
+        const auto [total, total_samples] = sum_windows(windows, task, accumulator_size());
         auto add = [&](const std::string& prefix, std::vector<std::uint64_t> dims,
                        const std::vector<std::span<const Exact>>& accs,
                        const std::vector<std::size_t>& samples) {
@@ -443,12 +429,7 @@ public:
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
         std::string out = "material,bin,z_center_m,count,solid_fraction_1,mean_vz_m_s,"
                           "rate_primary_kg_m3_s,rate_tar_kg_m3_s,rate_char_gas_kg_m3_s\n";
-        std::vector<Exact> total(accumulator_size(), 0);
-        std::size_t n_samples = 0;
-        for (const Window& w : windows) {
-            for (std::size_t i = 0; i < total.size(); ++i) total[i] += w.acc[task][i];
-            n_samples += w.samples.size();
-        }
+        const auto [total, n_samples] = sum_windows(windows, task, accumulator_size());
         const double per =
             n_samples > 0 ? 1.0 / (static_cast<double>(n_samples) * m_area * dz()) : nan;
         for (std::size_t m = 0; m < slots(); ++m)

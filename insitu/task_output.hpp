@@ -88,6 +88,22 @@ inline std::uint64_t add_sample_datasets(ResultGroup& g, std::span<const Window>
     return n;
 }
 
+/// The element-wise sum of a task's accumulators over the windows (exact: integer addition),
+/// and the windows' sample steps in all.
+struct WindowTotal {
+    std::vector<Exact> acc;
+    std::size_t samples = 0;
+};
+inline WindowTotal sum_windows(std::span<const Window> windows, std::size_t task,
+                               std::size_t size) {
+    WindowTotal t{std::vector<Exact>(size, 0), 0};
+    for (const Window& w : windows) {
+        for (std::size_t i = 0; i < size; ++i) t.acc[i] += w.acc[task][i];
+        t.samples += w.samples.size();
+    }
+    return t;
+}
+
 inline std::string window_csv_prefix(const Window& w) {
     return std::to_string(w.index) + "," + std::to_string(w.step_begin) + "," +
            std::to_string(w.step_end) + "," + std::to_string(w.samples.size()) + "," +
