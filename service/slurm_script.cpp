@@ -276,6 +276,25 @@ case $rc in
 esac
 echo "pyrobed chain: $message"
 write_chain "$state" "$rc" "$message" "$next"
+# and the same line in RUN/live/status.json ("chain": state, exit code, message), which the
+# run's status writer made (or a minimal status file when the run never started); python3's
+# json module, replaced atomically; a node without python3 keeps chain.json only
+mkdir -p "$run_dir/live"
+python3 - "$run_dir/live/status.json" "$state" "$rc" "$message" "$next" <<'PY' || true
+import json, os, sys
+path, state, code, message, next_job = sys.argv[1:6]
+try:
+    with open(path) as f:
+        status = json.load(f)
+except (OSError, ValueError):
+    status = {"version": 1}
+status["chain"] = {"state": state, "last_exit_code": int(code), "message": message,
+                   "next_job": next_job}
+with open(path + ".chain.tmp", "w") as f:
+    json.dump(status, f, indent=1)
+    f.write("\n")
+os.replace(path + ".chain.tmp", path)
+PY
 exit "$rc"
 )BASH";
     return s.str();

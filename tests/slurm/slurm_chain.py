@@ -87,6 +87,17 @@ def wait_for(what, cond, timeout):
     return None
 
 
+def status_chain(run, exit_code):
+    """The chain's end line in RUN/live/status.json, once the job script has written it."""
+    try:
+        with open(os.path.join(run, "live", "status.json")) as f:
+            st = json.load(f)
+    except (OSError, ValueError):
+        return None
+    ch = st.get("chain")
+    return ch if ch and ch.get("last_exit_code") == exit_code and st.get("version") == 1 else None
+
+
 def chain(run):
     try:
         with open(os.path.join(run, "chain.json")) as f:
@@ -203,6 +214,10 @@ jobs = c["jobs"] if c else []
 check(c is not None and c["state"] == "finished" and c["last_exit_code"] == 0,
       f"the chain finished: {c and c['state']}, {len(jobs)} jobs, exit codes "
       f"{[j['exit_code'] for j in jobs]}")
+st = wait_for("the chain line in live/status.json", lambda: status_chain(run1, 0), 30)
+check(st is not None and st["state"] == "finished" and "particles" in json.load(
+      open(os.path.join(run1, "live", "status.json"))),
+      f"live/status.json keeps the run's status and has the chain's end: {st}")
 check(len(jobs) >= 3 and all(j["exit_code"] == 5 for j in jobs[:-1]),
       f"at least 3 jobs, each but the last stopped with a checkpoint (exit 5): {len(jobs)}")
 check(bool(jobs) and jobs[0]["command"] == "run" and
@@ -275,6 +290,9 @@ log3 = glob.glob(os.path.join(run3, f"slurm-{bad_id}.out"))
 text3 = open(log3[0]).read() if log3 else ""
 check(text3.count("pyrobed chain: exit code 2, input error") == 1 and "stepz" in text3,
       "one chain line for exit code 2 in the job log, and pyrobed's message names the key")
+st = wait_for("the chain line in live/status.json", lambda: status_chain(run3, 2), 30)
+check(st is not None and st["state"] == "stopped" and "exit code 2, input error" in st["message"],
+      f"live/status.json has the chain's end: {st}")
 
 # 4. a 2 x 2 sweep as a job array
 run4 = os.path.join(work, "sweep")
