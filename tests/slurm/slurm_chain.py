@@ -49,7 +49,6 @@ if os.geteuid() != 0:
     print("SKIPPED: the local Slurm needs root (slurmd starts jobs as their users)")
     sys.exit(77)
 
-STEPS = 80000
 RANKS = 2
 DEADLINE = time.time() + 780  # below the ctest TIMEOUT (900 s): stop the daemons ourselves
 slurm_dir = os.path.join(work, "slurm")
@@ -57,6 +56,20 @@ env = dict(os.environ, SLURM_CONF=os.path.join(slurm_dir, "slurm.conf"),
            PYROBED_SLURM_PORT=os.environ.get("PYROBED_SLURM_PORT", "16817"))
 base = ["--set", "checkpoint.every_hours=0", "--set", "output.vtk_every=0",
         "--set", "output.thermo_every=1000"]
+# The run's length: about 12 s of loop on this machine, whatever its speed and load (a short
+# calibration run first), so that an eighth of it per job (at least 1 s) makes a chain of several
+# jobs; between 80,000 and 1.5 million steps, a multiple of 1000.
+shutil.rmtree(os.path.join(work, "calibrate"), ignore_errors=True)
+cal = subprocess.run([mpiexec, "--oversubscribe", "-np", str(RANKS), pyrobed, "run", case, "--out",
+                      os.path.join(work, "calibrate"), "--set", "time.steps=20000"] + base,
+                     capture_output=True, text=True)
+if cal.returncode != 0:
+    sys.exit(f"FAILED: the calibration run ({cal.returncode}): {cal.stdout}\n{cal.stderr}")
+with open(os.path.join(work, "calibrate", "summary.json")) as f:
+    cal_loop = max(json.load(f)["loop_seconds"], 1e-3)
+STEPS = int(min(max(12.0 * 20000 / cal_loop, 80000), 1.5e6)) // 1000 * 1000
+print(f"calibration: 20000 steps in {cal_loop:.2f} s of loop: the runs take {STEPS} steps",
+      flush=True)
 common = base + ["--set", f"time.steps={STEPS}"]
 fails = []
 
