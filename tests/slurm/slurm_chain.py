@@ -262,8 +262,10 @@ check(c is not None and c["jobs"][0]["exit_code"] == 5 and c["jobs"][1]["command
 with open(glob.glob(os.path.join(run2, f"slurm-{job}.out"))[0]) as f:
     check("forwarding SIGUSR1 to the launcher" in f.read(), "the job log names the forwarding")
 second = c["jobs"][1]["job_id"] if c else ""
-n_before = len(ckpts())
-wait_for("a checkpoint of the second job", lambda: len(ckpts()) > n_before, 120)
+# (the newest checkpoint's name, not their count: the rotation keeps checkpoint.keep of them)
+newest_before = ckpts()[-1] if ckpts() else ""
+wait_for("a checkpoint of the second job",
+         lambda: bool(ckpts()) and ckpts()[-1] != newest_before, 120)
 sh(["scancel", second])
 c = wait_for("the cancelled chain", lambda: chain_ended(run2), 120)
 check(c is not None and c["state"] == "stopped" and len(c["jobs"]) == 2,
