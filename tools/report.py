@@ -335,23 +335,21 @@ def main():
             y = np.nanmean(tf["total_y_tar_mean"][:], axis=1)  # [k, i], depth-averaged
             r = np.nanmean(tf["total_tar_cracking_mean"][:], axis=1)
 
-            def f9(ax):
-                im = ax.pcolormesh(xc, zc, y, shading="nearest", cmap="viridis")
-                plt.colorbar(im, ax=ax, label="time-averaged Y_tar")
-                ax.set_xlabel("x (m)")
-                ax.set_ylabel("z (m)")
-                ax.set_aspect("equal")
+            def xz_map(field, cmap, label):
+                def draw(ax):
+                    im = ax.pcolormesh(xc, zc, field, shading="nearest", cmap=cmap)
+                    plt.colorbar(im, ax=ax, label=label)
+                    ax.set_xlabel("x (m)")
+                    ax.set_ylabel("z (m)")
+                    ax.set_aspect("equal")
+                return draw
+            f9 = xz_map(y, "viridis", "time-averaged Y_tar")
             kk, ii = np.meshgrid(range(len(zc)), range(len(xc)), indexing="ij")
             figure("fig09_tar_field", "Fig. 9: time-averaged tar mass fraction", f9,
                    ["x_m", "z_m", "y_tar_1", "tar_cracking_kg_m3_s"],
                    [xc[ii.ravel()], zc[kk.ravel()], y.ravel(), r.ravel()])
 
-            def f9b(ax):
-                im = ax.pcolormesh(xc, zc, r, shading="nearest", cmap="magma")
-                plt.colorbar(im, ax=ax, label="tar cracking (kg/m³/s)")
-                ax.set_xlabel("x (m)")
-                ax.set_ylabel("z (m)")
-                ax.set_aspect("equal")
+            f9b = xz_map(r, "magma", "tar cracking (kg/m³/s)")
             figure("fig09_tar_cracking", "Fig. 9: time-averaged tar-cracking rate", f9b,
                    ["x_m", "z_m", "tar_cracking_kg_m3_s"],
                    [xc[ii.ravel()], zc[kk.ravel()], r.ravel()])
