@@ -282,6 +282,12 @@ int cmd_check(const std::string& case_path, int ranks, const std::vector<std::st
     if (comm_rank(MPI_COMM_WORLD) != 0) return app::exit_ok;
     std::ostringstream out;
     const int status = simulation::check_case(c, ranks, out);
+    // the analysis layer resolves analysis.tasks (an unknown name throws, with its position)
+    const auto tasks = service::analysis_tasks(c);
+    out << "\nanalysis tasks (analysis.tasks"
+        << (c.analysis.tasks.empty() ? " = [], the defaults" : "") << "):";
+    for (const auto& t : tasks) out << " " << t;
+    out << "\n";
     std::cout << out.str();
     return status == 0 ? app::exit_ok : app::exit_input_error;
 }

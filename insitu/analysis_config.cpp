@@ -40,31 +40,9 @@ void validate(const AnalysisConfig& c) {
     if (c.window_steps / c.sample_every > 1000000)
         bad("window_steps", c.window_steps,
             "more than 10^6 samples per window (window_steps / sample_every), allowed [1, 1e6]");
-    const auto names = window_task_names();
     for (const std::string& t : c.tasks)
-        if (std::find(names.begin(), names.end(), t) == names.end()) {
-            std::string allowed;
-            for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-            bad("tasks", "\"" + t + "\"",
-                "unknown task" + config::did_you_mean(t, names) + "; allowed: " + allowed);
-        }
-    const auto gas_tasks = gas_task_names();
-    for (const std::string& t : c.tasks)
-        if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
-            bad("tasks", "\"" + t + "\"",
-                "needs a gas phase (gas.model = \"isothermal\" or \"thermal\")");
-    for (const std::string& t : c.tasks)
-        if (const auto missing = missing_sample_fields(t); !missing.empty()) {
-            std::string fields;
-            for (const auto& n : missing) fields += (fields.empty() ? "" : ", ") + n;
-            bad("tasks", "\"" + t + "\"",
-                "needs the particle field(s) " + fields +
-                    " in the particle records, which this scene does not have (" +
-                    (t == "residence_profile"
-                         ? std::string("reacting particles: [chemistry] model = \"pyrolysis\"")
-                         : std::string("heat transfer: [heat] model = \"particles\"")) +
-                    ")");
-        }
+        if (const std::string why = task_problem(t, c); !why.empty())
+            bad("tasks", "\"" + t + "\"", why);
     if (c.gas.enabled)
         for (std::size_t a = 0; a < 3; ++a) {
             const std::string axis(1, "xyz"[a]);
@@ -95,6 +73,53 @@ void validate(const AnalysisConfig& c) {
     in_range("rtd_bins", c.rtd_bins, 1, 1000000, "[1, 1e6]");
     if (!(c.rtd_max_s > 0.0) || !std::isfinite(c.rtd_max_s))
         bad("rtd_max_s", c.rtd_max_s, "allowed (0, inf) s");
+}
+
+std::string task_problem(const std::string& t, const AnalysisConfig& c) {
+    const auto names = window_task_names();
+    if (std::find(names.begin(), names.end(), t) == names.end()) {
+        std::string allowed;
+        for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+        return "unknown task" + config::did_you_mean(t, names) + "; allowed: " + allowed +
+               ", or \"default\" for the scene's default set";
+    }
+    const auto gas_tasks = gas_task_names();
+    if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
+        return "needs a gas phase (gas.model = \"isothermal\" or \"thermal\")";
+    if (const auto missing = missing_sample_fields(t); !missing.empty()) {
+        std::string fields;
+        for (const auto& n : missing) fields += (fields.empty() ? "" : ", ") + n;
+        return "needs the particle field(s) " + fields +
+               " in the particle records, which this scene does not have (" +
+               (t == "residence_profile"
+                    ? std::string("reacting particles: [chemistry] model = \"pyrolysis\"")
+                    : std::string("heat transfer: [heat] model = \"particles\"")) +
+               ")";
+    }
+    return "";
+}
+
+std::vector<std::string> resolve_tasks(const std::vector<std::string>& requested,
+                                       const std::vector<std::string>& where,
+                                       const std::vector<std::string>& defaults,
+                                       const AnalysisConfig& c) {
+    if (requested.empty()) return defaults;
+    std::vector<std::string> out;
+    auto add = [&](const std::string& t) {
+        if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+    };
+    for (std::size_t i = 0; i < requested.size(); ++i) {
+        const std::string& t = requested[i];
+        if (t == "default") {
+            for (const auto& d : defaults) add(d);
+            continue;
+        }
+        if (const std::string why = task_problem(t, c); !why.empty())
+            throw InputError((i < where.size() ? where[i] + ": " : std::string()) +
+                             "analysis.tasks[" + std::to_string(i) + "] = \"" + t + "\": " + why);
+        add(t);
+    }
+    return out;
 }
 
 std::string fingerprint(const AnalysisConfig& c) {

@@ -68,6 +68,20 @@ struct AnalysisConfig {
 /// Throws InputError "analysis.<key> = <value>: <reason>, allowed <range>" for the first bad key.
 void validate(const AnalysisConfig& c);
 
+/// Why task `name` cannot run with c ("" = it can): an unknown name (with a did-you-mean and
+/// the allowed names), a gas task without a gas phase, or a task whose particle fields the
+/// configured particle_sample kind lacks (naming the case setting that provides them).
+std::string task_problem(const std::string& name, const AnalysisConfig& c);
+
+/// The tasks to run from analysis.tasks as written: [] = `defaults`; the entry "default" stands
+/// for `defaults`; a name listed twice (also through "default") is kept once. Throws InputError
+/// "<where[i]>: analysis.tasks[i] = \"name\": <task_problem>" for the first bad name; `where`
+/// holds the position of each entry (or is empty).
+std::vector<std::string> resolve_tasks(const std::vector<std::string>& requested,
+                                       const std::vector<std::string>& where,
+                                       const std::vector<std::string>& defaults,
+                                       const AnalysisConfig& c);
+
 /// The task names that apply: the particle tasks, the gas tasks when c.gas.enabled, and the
 /// thermal tasks when the configured particle_sample kind has their columns.
 std::vector<std::string> default_tasks(const AnalysisConfig& c);

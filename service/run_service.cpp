@@ -80,7 +80,7 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
     a.age_max_s = an.age_max_s;
     a.rtd_bins = an.rtd_bins;
     a.rtd_max_s = an.rtd_max_s;
-    a.tasks = insitu::default_tasks(a);
+    a.tasks = insitu::resolve_tasks(an.tasks, an.tasks_where, insitu::default_tasks(a), a);
     return a;
 }
 
@@ -661,6 +661,14 @@ private:
 };
 
 } // namespace
+
+std::vector<std::string> analysis_tasks(const simulation::Case& c) {
+    configure_particle_records(c);
+    const insitu::AnalysisConfig a =
+        analysis_config(c, "", static_cast<int>(simulation::material_names(c).size()));
+    insitu::validate(a);
+    return a.tasks;
+}
 
 RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions& o) {
     // every rank: mpirun forwards SIGUSR1 to all of them (analysis ranks ignore the request;

@@ -31,6 +31,12 @@ enum class RunEnd {
     stopped_for_checkpoint // signal or --max-hours: checkpoint written, resume to continue
 };
 
+/// The analysis tasks the case runs (analysis.tasks resolved against the scene's default set),
+/// in the order written (the results follow the registry order). Throws InputError naming the
+/// entry's file:line:col for a name that is unknown or does not apply to the scene. Configures the
+/// particle record kinds (as run_case()).
+std::vector<std::string> analysis_tasks(const simulation::Case& c);
+
 /// Collective over the world (simulation and analysis ranks). Throws InputError,
 /// NumericalError (after an emergency checkpoint) or checkpoint::CheckpointError.
 RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions& options);

@@ -179,6 +179,8 @@ std::string type_description(const Key& k) {
         return "an array of 3 bools";
     case Type::string2:
         return "an array of 2 strings";
+    case Type::string_list:
+        return "an array of strings";
     }
     return "?";
 }
@@ -205,6 +207,8 @@ std::string plain_type(Type t) {
         return "array of 3 bools";
     case Type::string2:
         return "array of 2 strings";
+    case Type::string_list:
+        return "array of strings";
     }
     return "?";
 }
@@ -280,6 +284,8 @@ std::string type_name(Type t) {
         return "bool3";
     case Type::string2:
         return "string2";
+    case Type::string_list:
+        return "string_list";
     }
     return "?";
 }
@@ -361,6 +367,9 @@ Key Key::bool3(std::string name, std::string doc) {
 }
 Key Key::string2(std::string name, std::string doc) {
     return make_key(std::move(name), Type::string2, "-", "", std::move(doc));
+}
+Key Key::string_list(std::string name, std::string doc) {
+    return make_key(std::move(name), Type::string_list, "-", "", std::move(doc));
 }
 
 Key&& Key::with_default(std::string toml_literal) && {
@@ -963,6 +972,13 @@ private:
             }
             break;
         }
+        case Type::string_list: {
+            const toml::array* a = v.as_array();
+            if (!a) return wrong_type();
+            for (const toml::node& e : *a)
+                if (!e.is_string()) return wrong_type();
+            break;
+        }
         }
         if (key.check) {
             std::string reason = key.check(v);
@@ -1103,6 +1119,18 @@ std::array<std::string, 2> get_string2(const toml::table& t, std::string_view ke
         if (!v) mistyped(key);
         return *v;
     });
+}
+
+std::vector<std::string> get_string_list(const toml::table& t, std::string_view key) {
+    const toml::array* a = need(t, key).as_array();
+    if (!a) mistyped(key);
+    std::vector<std::string> r;
+    for (const toml::node& e : *a) {
+        auto v = e.value_exact<std::string>();
+        if (!v) mistyped(key);
+        r.push_back(*v);
+    }
+    return r;
 }
 
 std::vector<const toml::table*> get_tables(const toml::table& t, std::string_view key) {

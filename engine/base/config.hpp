@@ -32,7 +32,8 @@ enum class Type {
     float3,
     int3,
     bool3,
-    string2
+    string2,
+    string_list // an array of any length of strings
 };
 
 /// "float", "integer", "array of 3 floats", ...
@@ -87,6 +88,9 @@ struct Key {
     static Key int3(std::string name, std::string_view range, std::string doc);
     static Key bool3(std::string name, std::string doc);
     static Key string2(std::string name, std::string doc);
+    /// An array of strings of any length (e.g. analysis.tasks); the elements are checked by a
+    /// with_check() of the caller, which knows what they name.
+    static Key string_list(std::string name, std::string doc);
 
     Key&& with_default(std::string toml_literal) &&;
     Key&& when(std::string key, std::vector<std::string> values) &&;
@@ -211,6 +215,7 @@ std::array<double, 3> get_float3(const toml::table& t, std::string_view key);
 std::array<std::int64_t, 3> get_int3(const toml::table& t, std::string_view key);
 std::array<bool, 3> get_bool3(const toml::table& t, std::string_view key);
 std::array<std::string, 2> get_string2(const toml::table& t, std::string_view key);
+std::vector<std::string> get_string_list(const toml::table& t, std::string_view key);
 /// The array of tables t[key]; empty if absent.
 std::vector<const toml::table*> get_tables(const toml::table& t, std::string_view key);
 

@@ -1,6 +1,9 @@
 #pragma once
 // Case: the whole validated case file as plain structs. Built by read_case() (case_schema.hpp);
 // every module receives only its own section.
+#include <string>
+#include <vector>
+
 #include "base/vec3.hpp"
 #include "chemistry/kinetics.hpp"
 #include "chemistry/shrinkage.hpp"
@@ -67,6 +70,11 @@ struct AnalysisParams {
     double age_max_s = 4.0;
     int rtd_bins = 50; // residence_time_distribution: residence at exit on [0, rtd_max_s)
     double rtd_max_s = 10.0;
+    /// analysis.tasks as written ([] = the scene's default set; "default" stands for it) and
+    /// "file:line:col" of each name; the analysis layer resolves and checks the names
+    /// (service::analysis_config()).
+    std::vector<std::string> tasks{};
+    std::vector<std::string> tasks_where{};
 };
 
 /// [gas]: the gas phase and its coupling (absent: model none).

@@ -557,6 +557,11 @@ config::Schema build_schema() {
                          "residence_time_distribution task: upper end of the bins (longer "
                          "residence in an overflow bin)")
                .with_default("10.0"));
+    an.add(Key::string_list("tasks",
+                            "the analysis tasks to run, by name (docs/insitu.md, \"Tasks\"); [] "
+                            "runs the scene's default set, and \"default\" in the list stands "
+                            "for it: [\"default\", \"exits\"] adds a task to it")
+               .with_default("[]"));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -906,6 +911,11 @@ private:
         a.age_max_s = config::get_float(an, "age_max_s");
         a.rtd_bins = static_cast<int>(config::get_int(an, "rtd_bins"));
         a.rtd_max_s = config::get_float(an, "rtd_max_s");
+        a.tasks = config::get_string_list(an, "tasks");
+        // where each name was written, for the analysis layer's messages (it knows the names)
+        const toml::array& names = *an.get("tasks")->as_array();
+        for (std::size_t i = 0; i < names.size(); ++i)
+            a.tasks_where.push_back(doc_.where(*names.get(i), an.get("tasks")));
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +

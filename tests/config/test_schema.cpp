@@ -28,6 +28,7 @@ config::Schema toy_schema() {
     items.add(Key::int3("cell", "[0, 9]", "grid cell").with_default("[0, 0, 0]"));
     items.add(Key::bool3("flags", "flags").with_default("[false, false, false]"));
     items.add(Key::string2("pair", "two names").with_default("[\"a\", \"b\"]"));
+    items.add(Key::string_list("names", "any number of names").with_default("[]"));
     s.add_section("extra", "Optional extras.", config::SectionKind::table,
                   config::Presence::optional)
         .add(Key::integer("level", "[0, 2^63)", "level").with_default("7"));
@@ -121,6 +122,7 @@ TEST_CASE("a valid document gets its defaults", "[unit]") {
     CHECK(config::get_int3(*items[0], "cell") == std::array<std::int64_t, 3>{0, 0, 0});
     CHECK(config::get_bool3(*items[0], "flags") == std::array<bool, 3>{false, false, false});
     CHECK(config::get_string2(*items[0], "pair") == std::array<std::string, 2>{"a", "b"});
+    CHECK(config::get_string_list(*items[0], "names").empty());
     // the absent optional section is created with its defaults
     CHECK(config::get_int(*doc.table()["extra"].as_table(), "level") == 7);
     CHECK(doc.to_toml().find("level = 7") != std::string::npos);
@@ -182,6 +184,7 @@ TEST_CASE("overrides are validated like file values", "[unit]") {
     doc.apply_override(s, "items[0].pair=[\"p\", \"q\"]");
     doc.apply_override(s, "extra.level = 9");
     doc.apply_override(s, "box.closed=false");
+    doc.apply_override(s, "items[0].names=[\"u\", \"v\", \"w\"]");
     doc.validate(s);
     const toml::table& box = *doc.table()["box"].as_table();
     CHECK(config::get_float(box, "fill") == 0.25);
@@ -190,6 +193,7 @@ TEST_CASE("overrides are validated like file values", "[unit]") {
     const auto items = config::get_tables(doc.table(), "items");
     CHECK(config::get_string(*items[0], "label") == "plain words");
     CHECK(config::get_string2(*items[0], "pair") == std::array<std::string, 2>{"p", "q"});
+    CHECK(config::get_string_list(*items[0], "names") == std::vector<std::string>{"u", "v", "w"});
     CHECK(config::get_int(*doc.table()["extra"].as_table(), "level") == 9);
 
     CHECK(validate_error(good, {"box.fil=0.2"}) ==
@@ -207,6 +211,14 @@ TEST_CASE("overrides are validated like file values", "[unit]") {
     CHECK(validate_error(good, {"items.label=z"}) ==
           "--set items.label=z: 'items' is an array of tables [[items]]; use items[N].key (N "
           "from 0)");
+    // a list of strings: any length, every element a string
+    CHECK(validate_error(good, {"items[0].names=[\"a\", 3]"}) ==
+          "--set items[0].names=[\"a\", 3]: items[0].names = [\"a\", 3] has the wrong type; "
+          "expected an array of strings");
+    CHECK(validate_error(good, {"items[0].names=\"a\""}) ==
+          "--set items[0].names=\"a\": items[0].names = \"a\" has the wrong type; expected an "
+          "array of strings");
+    CHECK(validate_error(good, {"items[0].names=[]"}).empty());
     CHECK(validate_error(good, {"box"}) == "--set box: expected key=value, e.g. time.steps=100");
     CHECK(validate_error(good, {"box=1"}) ==
           "--set box=1: 'box' is a section [box]; set one of its keys");

@@ -17,3 +17,9 @@ foreach(np 1 2 3 4)
   set_tests_properties(insitu_mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# analysis.tasks in the case file: errors with positions, the resolved list in `check`, a run
+# with two tasks writes exactly their groups
+add_test(NAME cli_analysis_tasks_key COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_tasks_key.py $<TARGET_FILE:pyrobed>
+  ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml ${CMAKE_CURRENT_BINARY_DIR}/tasks_key)
+set_tests_properties(cli_analysis_tasks_key PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")

@@ -233,6 +233,30 @@ TEST_CASE("config validation names the key, the value and the allowed range", "[
     CHECK(default_tasks(c).size() == 6);
 }
 
+TEST_CASE("analysis.tasks resolves against the defaults and names the bad entry", "[unit]") {
+    AnalysisConfig c;
+    const std::vector<std::string> defaults = {"particle_count", "height_profile"};
+    CHECK(resolve_tasks({}, {}, defaults, c) == defaults);
+    CHECK(resolve_tasks({"speed_histogram", "default", "particle_count"}, {}, defaults, c) ==
+          std::vector<std::string>{"speed_histogram", "particle_count", "height_profile"});
+    CHECK(resolve_tasks({"speed_histogram"}, {}, defaults, c) ==
+          std::vector<std::string>{"speed_histogram"});
+    auto error = [&](const std::vector<std::string>& tasks) {
+        try {
+            resolve_tasks(tasks, {"c.toml:3:10", "c.toml:3:20"}, defaults, c);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    CHECK_THAT(error({"default", "speed_histogramm"}),
+               Catch::StartsWith("c.toml:3:20: analysis.tasks[1] = \"speed_histogramm\": unknown "
+                                 "task; did you mean 'speed_histogram'?"));
+    CHECK_THAT(error({"bed_height"}), Catch::StartsWith("c.toml:3:10: analysis.tasks[0] = "
+                                                        "\"bed_height\": needs a gas phase"));
+    CHECK(task_problem("particle_count", c).empty());
+}
+
 TEST_CASE("gas tasks: pressure drop, bed surface and centroid of hand-made fields", "[unit]") {
     // one column of 5 layers, dz = 0.2 m; one sample per step, one step per window
     AnalysisConfig c;
