@@ -23,13 +23,12 @@ struct GasHeatProperties {
 };
 
 /// h A of a particle of diameter d (m) with slip u_f − v (m/s) in gas of volume fraction eps and
-/// density rho (kg/m³), W/K.
-/// pr_third: Pr^⅓ of the gas (GasHeatProperties::prandtl_cbrt()).
+/// density rho (kg/m³), viscosity mu (Pa s), conductivity k (W/(m K)) and Pr^⅓ pr_third
+/// (GasHeatProperties::prandtl_cbrt() of a uniform gas, or the mixture's interpolated), W/K.
 inline double gas_particle_conductance(double eps, double rho, const Vec3& slip, double d,
-                                       const GasHeatProperties& g, double pr_third) {
-    const double re = eps * rho * d * norm(slip) / g.viscosity;
-    return thermal::convective_conductance(thermal::gunn_nusselt_cbrt_pr(eps, re, pr_third),
-                                           g.conductivity, d);
+                                       double mu, double k, double pr_third) {
+    const double re = eps * rho * d * norm(slip) / mu;
+    return thermal::convective_conductance(thermal::gunn_nusselt_cbrt_pr(eps, re, pr_third), k, d);
 }
 
 } // namespace pyrobed::coupling

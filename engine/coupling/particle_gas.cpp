@@ -68,15 +68,28 @@ GasHeatProperties interpolate_mixture(const MixtureProperties& m, const CellWind
             interpolate_cells(m.conductivity->data(), k, W)};
 }
 
-/// The mixture's fields are cell fields of one layout (the window of μ serves all three).
+/// The mixture's fields are cell fields of one layout (the window of μ serves them all).
 CellWindow mixture_window(const MixtureProperties& m) {
-    PYROBED_VERIFY(m.viscosity && m.conductivity && m.heat_capacity &&
-                       m.conductivity->allocated().lo == m.viscosity->allocated().lo &&
-                       m.heat_capacity->allocated().lo == m.viscosity->allocated().lo &&
-                       m.conductivity->allocated().hi == m.viscosity->allocated().hi &&
-                       m.heat_capacity->allocated().hi == m.viscosity->allocated().hi,
-                   "coupling: the mixture's μ, k, c_p are not cell fields of one layout");
+    const auto same_box = [&](const grid::Field* f) {
+        return f && f->allocated().lo == m.viscosity->allocated().lo &&
+               f->allocated().hi == m.viscosity->allocated().hi;
+    };
+    PYROBED_VERIFY(m.viscosity && same_box(m.conductivity) && same_box(m.heat_capacity) &&
+                       same_box(m.prandtl_cbrt),
+                   "coupling: the mixture's μ, k, c_p, Pr^⅓ are not cell fields of one layout");
     return window_of(*m.viscosity);
+}
+
+/// μ, k and Pr^⅓ of the gas at a particle: the constants, or the mixture's interpolated over
+/// the stencil's cells k with weights W.
+struct ConvectionGas {
+    double viscosity, conductivity, prandtl_cbrt;
+};
+ConvectionGas convection_gas(const MixtureProperties& m, const std::array<std::ptrdiff_t, 8>& k,
+                             const std::array<double, 8>& W) {
+    return {interpolate_cells(m.viscosity->data(), k, W),
+            interpolate_cells(m.conductivity->data(), k, W),
+            interpolate_cells(m.prandtl_cbrt->data(), k, W)};
 }
 
 } // namespace
@@ -139,21 +152,20 @@ void ParticleGasCoupling::exchange_heat(
     const MixtureProperties* mixture) const {
     const auto pf = m_fields.view(p);
     const auto hf = heat_fields.view(p);
-    const double pr_third = gas.prandtl_cbrt();
+    const ConvectionGas constants{gas.viscosity, gas.conductivity, gas.prandtl_cbrt()};
     const CellWindow mw = mixture ? mixture_window(*mixture) : CellWindow{};
-    // h A of particle i: the gas's constants, or the mixture at its stencil (Pr^⅓ per particle)
-    const auto conductance = [&](std::size_t i) {
-        const Vec3 slip = pf.gas_velocity[i] - p.v[i];
-        if (!mixture)
-            return gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i], slip,
-                                            2 * p.radius[i], gas, pr_third);
-        const GasHeatProperties g = interpolate_mixture(*mixture, mw, m_splits[i]);
-        return gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i], slip,
-                                        2 * p.radius[i], g, g.prandtl_cbrt());
+    // h A of particle i in gas g (Pr^⅓ given: no cube root per particle)
+    const auto conductance = [&](std::size_t i, const ConvectionGas& g) {
+        return gas_particle_conductance(pf.gas_volume_fraction[i], pf.gas_density[i],
+                                        pf.gas_velocity[i] - p.v[i], 2 * p.radius[i], g.viscosity,
+                                        g.conductivity, g.prandtl_cbrt);
     };
     if (!gas_temperature) { // a bath: the particles' heat only
         for (std::size_t i = 0; i < m_splits.size(); ++i) {
-            const double hA = conductance(i);
+            const double hA =
+                conductance(i, mixture ? convection_gas(*mixture, mw.cells(m_splits[i]),
+                                                        expand_weights(m_splits[i]))
+                                       : constants);
             hf.heat_convection[i] = hA * (uniform_temperature - hf.temperature[i]);
             conductance_sum[i] += hA;
         }
@@ -164,15 +176,21 @@ void ParticleGasCoupling::exchange_heat(
     const CellWindow w = window_of(*gas_temperature);
     const CellWindow wq = window_of(*heat_density);
     // fields of one layout and ghost width share their windows: one look-up of the cells
-    const bool same = w.box.lo == wq.box.lo && w.box.hi == wq.box.hi && w.stride == wq.stride;
+    const auto same_window = [&](const CellWindow& a) {
+        return a.box.lo == w.box.lo && a.box.hi == w.box.hi && a.stride == w.stride;
+    };
+    const bool same = same_window(wq);
+    const bool same_mix = mixture && same_window(mw);
     const double* T = gas_temperature->data();
     double* Q = heat_density->data();
     const double inv_cell = 1.0 / m_layout.geometry().cell_volume();
     for (std::size_t i = 0; i < m_splits.size(); ++i) {
-        const double hA = conductance(i);
         const auto k = w.cells(m_splits[i]);
         const auto kq = same ? k : wq.cells(m_splits[i]);
         const auto W = expand_weights(m_splits[i]);
+        const double hA = conductance(
+            i, !mixture ? constants
+                        : convection_gas(*mixture, same_mix ? k : mw.cells(m_splits[i]), W));
         const double tp = hf.temperature[i];
         double q = 0.0;
         for (std::size_t j = 0; j < 8; ++j) {

@@ -52,6 +52,9 @@ struct MixtureProperties {
     const grid::Field* viscosity = nullptr;     ///< μ, Pa s
     const grid::Field* conductivity = nullptr;  ///< k, W/(m K)
     const grid::Field* heat_capacity = nullptr; ///< c_p, J/(kg K)
+    /// Pr^⅓ = (c_p μ / k)^⅓ of the cell's mixture: the convection interpolates it like μ and k
+    /// (one cube root per cell and fluid step instead of one per particle)
+    const grid::Field* prandtl_cbrt = nullptr;
 };
 
 class ParticleGasCoupling {
@@ -100,8 +103,8 @@ public:
     /// −Σ h A W_c (T_c − T_p) / V_cell (W/m³) over all ranks' particles; conductance_sum[i] += h A.
     /// With releases (and a gas temperature field): heat_density also gets the released gas's
     /// enthalpy relative to the cell, Σ W (m_tar c_p,tar + m_gas c_p,gas)(T_p − T_c)/(Δt V_cell).
-    /// With mixture: h A from the mixture's μ, k, c_p interpolated over the particle's stencil
-    /// (the cells it exchanges with), instead of gas's constants.
+    /// With mixture: h A from the mixture's μ, k and Pr^⅓ interpolated over the particle's
+    /// stencil (the cells it exchanges with), instead of gas's constants.
     void exchange_heat(particles::ParticleStore& p, const thermal::ParticleFields& heat_fields,
                        const GasHeatProperties& gas, const grid::Field* gas_temperature,
                        double uniform_temperature, grid::Field* heat_density,

@@ -93,23 +93,25 @@ void GasPhase::update_mixture_properties() {
     const auto& t = m_solver.species()->params().table;
     const grid::Field& yt = fluid::SpeciesTransport::mass_fraction(m_state, 0);
     const grid::Field& yg = fluid::SpeciesTransport::mass_fraction(m_state, 1);
-    auto &mu = m_mix_gas[0], &k = m_mix_gas[1], &cp = m_mix_gas[2];
+    auto &mu = m_mix_gas[0], &k = m_mix_gas[1], &cp = m_mix_gas[2], &pr3 = m_mix_gas[3];
     grid::Field::for_each(yt.allocated(), [&](int i, int j, int l) {
         const double a = yt(i, j, l), b = yg(i, j, l), c = 1.0 - a - b;
         mu(i, j, l) = c * t[0].viscosity + a * t[1].viscosity + b * t[2].viscosity;
         k(i, j, l) = c * t[0].conductivity + a * t[1].conductivity + b * t[2].conductivity;
         cp(i, j, l) = c * t[0].heat_capacity + a * t[1].heat_capacity + b * t[2].heat_capacity;
+        pr3(i, j, l) =
+            coupling::GasHeatProperties{mu(i, j, l), cp(i, j, l), k(i, j, l)}.prandtl_cbrt();
     });
     if (m_shared) return;
-    grid::redistribute({&m_mix_gas[0], &m_mix_gas[1], &m_mix_gas[2]},
-                       {&m_mix_c[0], &m_mix_c[1], &m_mix_c[2]});
+    grid::redistribute({&m_mix_gas[0], &m_mix_gas[1], &m_mix_gas[2], &m_mix_gas[3]},
+                       {&m_mix_c[0], &m_mix_c[1], &m_mix_c[2], &m_mix_c[3]});
     for (auto& f : m_mix_c) grid::exchange(f); // the stencils read one ghost layer
 }
 
 std::optional<coupling::MixtureProperties> GasPhase::mixture() const {
     if (!m_mixture_on) return std::nullopt;
     const auto& mix = m_shared ? m_mix_gas : m_mix_c;
-    return coupling::MixtureProperties{&mix[0], &mix[1], &mix[2]};
+    return coupling::MixtureProperties{&mix[0], &mix[1], &mix[2], &mix[3]};
 }
 
 std::optional<coupling::MassReleases> GasPhase::releases(const particles::ParticleStore& p) {

@@ -153,7 +153,7 @@ private:
     // a gas of species: the mixture's μ, k, c_p on the gas blocks and (not shared) on the
     // particles' blocks
     bool m_mixture_on = false;
-    std::array<grid::Field, 3> m_mix_gas, m_mix_c; // μ, k, c_p
+    std::array<grid::Field, 4> m_mix_gas, m_mix_c; // μ, k, c_p, Pr^⅓
     int m_substeps = 1;
     GasCase m_case;
     std::int64_t m_inject_gas_fraction = -1; // test-only fault injection: DEM step, or -1

@@ -213,11 +213,17 @@ inline double pfp_conductance(double r_i, double r_j, double l, double k_f, doub
         const double l2 = l * l;
         const double l3 = l2 * l;
         const double p = (l2 - d) * (l2 + d) / l3;
-        const double a1 = a_sum_star;
-        const double a2 = a_sum_out;
-        const double q = (a1 + a2) / (2.0 * l * (a1 * a1) * (a2 * a2)) + 1.0 / (l2 * a1 * a2) +
-                         std::log1p(dt / a2) / (l3 * dt);
-        curved = 0.5 * (p * std::log1p(dt / t_star) - dt * (1.0 + d * d * q));
+        // q enters as D² q: between spheres of one size (D = 0, the sand bed's pairs) it adds
+        // exactly nothing, and its log1p is skipped (the same bits for a finite q)
+        double d2q = 0.0;
+        if (d != 0.0) {
+            const double a1 = a_sum_star;
+            const double a2 = a_sum_out;
+            const double q = (a1 + a2) / (2.0 * l * (a1 * a1) * (a2 * a2)) + 1.0 / (l2 * a1 * a2) +
+                             std::log1p(dt / a2) / (l3 * dt);
+            d2q = d * d * q;
+        }
+        curved = 0.5 * (p * std::log1p(dt / t_star) - dt * (1.0 + d2q));
     }
     return std::numbers::pi * k_f * (flat + curved);
 }

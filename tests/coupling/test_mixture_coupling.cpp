@@ -40,14 +40,18 @@ double gidaspow_k(double eps, double rho, double mu, double d, double s) {
 }
 
 /// h A = π Nu k d, Nu = (7 − 10 ε + 5 ε²)(1 + 0.7 Re^0.2 Pr^⅓) + (1.33 − 2.4 ε + 1.2 ε²) Re^0.7
-/// Pr^⅓ (Gunn 1978), Re = ε ρ d s / μ, Pr = c_p μ / k.
+/// Pr^⅓ (Gunn 1978), Re = ε ρ d s / μ, with Pr^⅓ given.
+double gunn_conductance_pr3(double eps, double rho, double mu, double k, double pr3, double d,
+                            double s) {
+    const double re = eps * rho * d * s / mu;
+    const double nu = (7 - 10 * eps + 5 * eps * eps) * (1 + 0.7 * std::pow(re, 0.2) * pr3) +
+                      (1.33 - 2.4 * eps + 1.2 * eps * eps) * std::pow(re, 0.7) * pr3;
+    return std::numbers::pi * nu * k * d;
+}
+/// The same with Pr = c_p μ / k.
 double gunn_conductance(double eps, double rho, double mu, double k, double cp, double d,
                         double s) {
-    const double re = eps * rho * d * s / mu, pr = cp * mu / k;
-    const double nu =
-        (7 - 10 * eps + 5 * eps * eps) * (1 + 0.7 * std::pow(re, 0.2) * std::cbrt(pr)) +
-        (1.33 - 2.4 * eps + 1.2 * eps * eps) * std::pow(re, 0.7) * std::cbrt(pr);
-    return std::numbers::pi * nu * k * d;
+    return gunn_conductance_pr3(eps, rho, mu, k, std::cbrt(cp * mu / k), d, s);
 }
 
 double max_all(double v) {
@@ -108,13 +112,20 @@ TEST_CASE("drag and convection use the mixture's viscosity, conductivity and hea
         rho_f(i, j, k) = 0.4 + 0.1 * rnd(cell_id(i, j, k), 11);
     });
     grid::Field mu(layout, grid::Stagger::cell), kf(layout, grid::Stagger::cell),
-        cp(layout, grid::Stagger::cell);
-    const coupling::MixtureProperties mix{&mu, &kf, &cp};
+        cp(layout, grid::Stagger::cell), pr3(layout, grid::Stagger::cell);
+    const coupling::MixtureProperties mix{&mu, &kf, &cp, &pr3};
+    // Pr^⅓ per cell, as GasPhase::update_mixture_properties() computes it from μ, k, c_p
+    const auto fill_pr3 = [&] {
+        grid::Field::for_each(pr3.allocated(), [&](int i, int j, int k) {
+            pr3(i, j, k) = std::cbrt(cp(i, j, k) * mu(i, j, k) / kf(i, j, k));
+        });
+    };
     const coupling::GasHeatProperties n2{mu_n2, cp_n2, k_n2};
     const auto pf = cf.view(p);
 
     // K from one sub-step of add_forces (the drag sums start at 0), h A from a bath at 773 K
     const auto drag_and_conductance = [&](const coupling::MixtureProperties* m) {
+        fill_pr3();
         cpl.sample_gas(p, eps_f, rho_f, pres, u, m);
         for (auto& f : p.force) f = Vec3{};
         for (auto& s : pf.drag_coefficient_sum) s = 0.0;
@@ -169,14 +180,19 @@ TEST_CASE("drag and convection use the mixture's viscosity, conductivity and hea
             cp(i, j, k) = (1 - a - b) * 1121.0 + a * 2500.0 + b * 1100.0;
         });
         const auto cond = drag_and_conductance(&mix);
-        double worst_k = 0, worst_h = 0, spread = 0;
+        double worst_k = 0, worst_h = 0, spread = 0, pr3_gap = 0;
         for (std::size_t i = 0; i < p.n_owned(); ++i) {
             const coupling::GasHeatProperties at = cpl.mixture_at(i, mix);
+            // the cells' Pr^⅓ interpolated the same way (the field in the first slot)
+            const double pr3_at = cpl.mixture_at(i, {&pr3, &pr3, &pr3, &pr3}).viscosity;
             const double eps = pf.gas_volume_fraction[i], rho = pf.gas_density[i];
             const double s = norm(pf.gas_velocity[i] - p.v[i]);
             const double k_want = gidaspow_k(eps, rho, at.viscosity, d, s);
             const double h_want =
-                gunn_conductance(eps, rho, at.viscosity, at.conductivity, at.heat_capacity, d, s);
+                gunn_conductance_pr3(eps, rho, at.viscosity, at.conductivity, pr3_at, d, s);
+            // the interpolated Pr^⅓ against the cube root of the interpolated Pr: the same to
+            // second order in the variation over the stencil (here up to ~30 % between cells)
+            pr3_gap = std::max(pr3_gap, std::abs(pr3_at / at.prandtl_cbrt() - 1.0));
             worst_k = std::max(worst_k, std::abs(pf.drag_coefficient_sum[i] - k_want) / k_want);
             worst_h = std::max(worst_h, std::abs(cond[i] - h_want) / h_want);
             spread = std::max(spread, std::abs(at.viscosity - 3.58e-5) / 3.58e-5);
@@ -187,6 +203,10 @@ TEST_CASE("drag and convection use the mixture's viscosity, conductivity and hea
         CHECK(max_all(worst_k) <= 1e-13);
         CHECK(max_all(worst_h) <= 1e-13);
         CHECK(max_all(spread) > 0.05);
+        CHECK(max_all(pr3_gap) > 1e-8); // far above 1e-13: the test sees which Pr^⅓ is used
+        CHECK(max_all(pr3_gap) < 0.02); // and the two agree closely
+        WARN("Pr^1/3 interpolated vs cube root of the interpolated Pr: max rel. difference "
+             << max_all(pr3_gap));
     }
 
     SECTION("a particle inside one cell sees that cell's mixture") {

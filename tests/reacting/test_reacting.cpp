@@ -386,8 +386,9 @@ TEST_CASE("one cellulose particle heated by hot N2 against an independent ODE so
         const long n = std::lround(t_end / dt);
         for (long k = 1; k <= n; ++k) {
             chemistry::react(p, cf, p[tf.temperature], rp, dt);
-            const double hA = coupling::gas_particle_conductance(1.0, 0.44, {}, 2 * p.radius[0],
-                                                                 gas, gas.prandtl_cbrt());
+            const double hA =
+                coupling::gas_particle_conductance(1.0, 0.44, {}, 2 * p.radius[0], gas.viscosity,
+                                                   gas.conductivity, gas.prandtl_cbrt());
             p[tf.heat_convection][0] = hA * (T_f - p[tf.temperature][0]);
             g[0] = hA;
             thermal::advance_temperature(p, p[tf.temperature], {&p[tf.heat_convection]}, inv_c, g,
