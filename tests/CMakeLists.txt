@@ -3,6 +3,17 @@ add_subdirectory(config)
 
 set(PYROBED_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
 
+# pyrobed_cli_test(NAME EXIT code MATCH regex COMMAND cmd...): passes when cmd exits with `code`
+# and its output (stdout + stderr) matches the Python regex (tests/support/expect_cli.py; '.'
+# matches newlines). ctest's PASS_REGULAR_EXPRESSION alone ignores the exit code and WILL_FAIL
+# accepts any failure, a crash included. Runs with the MPI environment.
+function(pyrobed_cli_test name)
+  cmake_parse_arguments(T "" "EXIT;MATCH" "COMMAND" ${ARGN})
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/support/expect_cli.py
+    ${T_EXIT} ${T_MATCH} ${T_COMMAND})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
+endfunction()
+
 add_executable(test_dem
   support/mpi_main.cpp
   dem/test_collisions.cpp
@@ -36,30 +47,22 @@ pyrobed_mpi_tests(mpi test_mpi)
 
 # Command-line tests: the pyrobed binary on the demo case.
 set(PYROBED_DEMO ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml)
-add_test(NAME cli_check COMMAND pyrobed check ${PYROBED_DEMO} --ranks 4)
-set_tests_properties(cli_check PROPERTIES
-  PASS_REGULAR_EXPRESSION "total +8928.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]")
+pyrobed_cli_test(cli_check EXIT 0 MATCH "total +8928.*sand-sand +t_c = 2.45[0-9]*e-05 +s +t_c/dt = 24.5.*blocks [0-9] x 1 x [0-9]"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_DEMO} --ranks 4)
 # the demo softens light pairs (stability.min_tc_steps = 10): without the limit, dt = 1e-5 s is refused
-add_test(NAME cli_check_low_tc COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+pyrobed_cli_test(cli_check_low_tc EXIT 2 MATCH "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_DEMO} --set time.dt_s=1e-5
   --set stability.min_tc_steps=0)
-set_tests_properties(cli_check_low_tc PROPERTIES WILL_FAIL ON)
-add_test(NAME cli_check_low_tc_message COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
-  --set stability.min_tc_steps=0)
-set_tests_properties(cli_check_low_tc_message PROPERTIES
-  PASS_REGULAR_EXPRESSION "t_c/dt = 2.45 +ERROR: below stability.tc_ratio_error")
 # the collision-time limit (docs/light-particles.md) lifts the same pairs to 10 steps and says so
-add_test(NAME cli_check_min_tc_steps COMMAND pyrobed check ${PYROBED_DEMO} --set time.dt_s=1e-5
+pyrobed_cli_test(cli_check_min_tc_steps EXIT 0 MATCH "sand-sand +t_c = 0.0001 +s +t_c/dt = 10 .*softened by stability.min_tc_steps from t_c = 2.453e-05 s, t_c/dt = 2.45"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_DEMO} --set time.dt_s=1e-5
   --set stability.min_tc_steps=10)
-set_tests_properties(cli_check_min_tc_steps PROPERTIES PASS_REGULAR_EXPRESSION
-  "sand-sand +t_c = 0.0001 +s +t_c/dt = 10 .*softened by stability.min_tc_steps from t_c = 2.453e-05 s, t_c/dt = 2.45")
 set(PYROBED_COLDFLOW ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
-add_test(NAME cli_check_gas COMMAND pyrobed check ${PYROBED_COLDFLOW})
-set_tests_properties(cli_check_gas PROPERTIES PASS_REGULAR_EXPRESSION
-  "grid 20 x 4 x 176 cells of 1.905 x 1.25 x 1.948 mm.*smallest cell / largest diameter 2.4 \\(ok.*10 DEM steps.*inlet z_lo: 0.36 m/s after a ramp of 0.05 s")
+pyrobed_cli_test(cli_check_gas EXIT 0 MATCH "grid 20 x 4 x 176 cells of 1.905 x 1.25 x 1.948 mm.*smallest cell / largest diameter 2.4 \\(ok.*10 DEM steps.*inlet z_lo: 0.36 m/s after a ramp of 0.05 s"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_COLDFLOW})
 # the gas solver's own blocks: 176 z-layers in 3-cell bins over 3 ranks, 60 / 57 / 59 layers
-add_test(NAME cli_check_gas_blocks COMMAND pyrobed check ${PYROBED_COLDFLOW} --ranks 3)
-set_tests_properties(cli_check_gas_blocks PROPERTIES PASS_REGULAR_EXPRESSION
-  "gas solver: its own blocks 1 x 1 x 3 balanced by cell count \\(max/mean cells 1.023\\), cuts in cells: z 0 60 117 176")
+pyrobed_cli_test(cli_check_gas_blocks EXIT 0 MATCH "gas solver: its own blocks 1 x 1 x 3 balanced by cell count \\(max/mean cells 1.023\\), cuts in cells: z 0 60 117 176"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_COLDFLOW} --ranks 3)
 # the feeders and removal of the paper's reactive case (docs/feeding.md), numbers recomputed from
 # the case file; an entry velocity that over-fills the port gives the warning
 set(PYROBED_PYROLYSIS ${PROJECT_SOURCE_DIR}/cases/hu2019/pyrolysis.toml)
@@ -68,54 +71,50 @@ add_test(NAME cli_check_feeders COMMAND /usr/bin/python3
 add_test(NAME cli_check_feeders_overfull COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/feeding/check_report.py $<TARGET_FILE:pyrobed> ${PYROBED_PYROLYSIS}
   overfull --set feeders[0].velocity_m_s=5e-4)
-add_test(NAME cli_check_gas_cells_too_small COMMAND pyrobed check ${PYROBED_COLDFLOW}
-  --set gas.cells=[20,10,176])
-set_tests_properties(cli_check_gas_cells_too_small PROPERTIES WILL_FAIL ON)
-add_test(NAME cli_run_gas_cells_too_small COMMAND pyrobed run ${PYROBED_COLDFLOW}
+pyrobed_cli_test(cli_check_gas_cells_too_small EXIT 2
+  MATCH "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_COLDFLOW} --set gas.cells=[20,10,176])
+pyrobed_cli_test(cli_run_gas_cells_too_small EXIT 2 MATCH "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm"
+  COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_COLDFLOW}
   --set gas.cells=[20,10,176] --out ${CMAKE_CURRENT_BINARY_DIR}/runs/cells_too_small)
-set_tests_properties(cli_run_gas_cells_too_small PROPERTIES PASS_REGULAR_EXPRESSION
-  "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm")
 # resume after a change of the analysis configuration: refused with the remedy, then
 # --restart-analysis keeps the old results aside and starts the analysis afresh
 set(PYROBED_REANALYSIS ${CMAKE_CURRENT_BINARY_DIR}/runs/reanalysis)
 add_test(NAME cli_reanalysis_run COMMAND pyrobed run ${PYROBED_DEMO} --overwrite --set time.steps=200
   --set analysis.window_steps=200 --out ${PYROBED_REANALYSIS})
-add_test(NAME cli_reanalysis_refused COMMAND pyrobed resume ${PYROBED_REANALYSIS}
+pyrobed_cli_test(cli_reanalysis_refused EXIT 2 MATCH "another analysis configuration.*--restart-analysis' starts the analysis afresh"
+  COMMAND $<TARGET_FILE:pyrobed> resume ${PYROBED_REANALYSIS}
   --set time.steps=300 --set analysis.height_bins=20)
-set_tests_properties(cli_reanalysis_refused PROPERTIES DEPENDS cli_reanalysis_run
-  PASS_REGULAR_EXPRESSION "another analysis configuration.*--restart-analysis' starts the analysis afresh")
-add_test(NAME cli_reanalysis_restart COMMAND pyrobed resume ${PYROBED_REANALYSIS}
+set_tests_properties(cli_reanalysis_refused PROPERTIES DEPENDS cli_reanalysis_run)
+pyrobed_cli_test(cli_reanalysis_restart EXIT 0 MATCH "analysis starts afresh at step 200 .*analysis.until_200.*output: "
+  COMMAND $<TARGET_FILE:pyrobed> resume ${PYROBED_REANALYSIS}
   --set time.steps=300 --restart-analysis)
-set_tests_properties(cli_reanalysis_restart PROPERTIES DEPENDS cli_reanalysis_refused
-  PASS_REGULAR_EXPRESSION "analysis starts afresh at step 200 .*analysis.until_200.*output: ")
+set_tests_properties(cli_reanalysis_restart PROPERTIES DEPENDS cli_reanalysis_refused)
 # a new run into a directory with an earlier run's checkpoints is refused (resume would mix them)
-add_test(NAME cli_run_into_earlier_run COMMAND pyrobed run ${PYROBED_DEMO} --set time.steps=10
+pyrobed_cli_test(cli_run_into_earlier_run EXIT 2 MATCH "holds the checkpoints of an earlier run .*'pyrobed resume .*--overwrite deletes"
+  COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_DEMO} --set time.steps=10
   --out ${PYROBED_REANALYSIS})
-set_tests_properties(cli_run_into_earlier_run PROPERTIES DEPENDS cli_reanalysis_restart
-  PASS_REGULAR_EXPRESSION "holds the checkpoints of an earlier run .*'pyrobed resume .*--overwrite deletes")
-add_test(NAME cli_bad_override COMMAND pyrobed run ${PYROBED_DEMO} --set time.step=5)
-set_tests_properties(cli_bad_override PROPERTIES
-  PASS_REGULAR_EXPRESSION "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?")
-add_test(NAME cli_run_demo_short COMMAND pyrobed run ${PYROBED_DEMO} --overwrite --set time.steps=300
+set_tests_properties(cli_run_into_earlier_run PROPERTIES DEPENDS cli_reanalysis_restart)
+pyrobed_cli_test(cli_bad_override EXIT 2 MATCH "--set time.step=5: unknown key 'time.step'; did you mean 'time.steps'\\?"
+  COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_DEMO} --set time.step=5)
+pyrobed_cli_test(cli_run_demo_short EXIT 0 MATCH "       300 .*output: .*runs/demo1 \\(log.txt"
+  COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_DEMO} --overwrite --set time.steps=300
   --set output.thermo_every=100 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
-set_tests_properties(cli_run_demo_short PROPERTIES
-  PASS_REGULAR_EXPRESSION "       300 .*per-core|output: .*runs/demo1 \\(log.txt")
-add_test(NAME cli_run_demo_mpi COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+pyrobed_cli_test(cli_run_demo_mpi EXIT 0 MATCH "on 2 simulation rank\\(s\\), 1 analysis rank\\(s\\).*output: "
+  COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
   run ${PYROBED_DEMO} --overwrite --set time.steps=300 --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo2)
-set_tests_properties(cli_run_demo_mpi PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "on 2 simulation rank\\(s\\), 1 analysis rank\\(s\\).*output: ")
 
 set_tests_properties(cli_run_demo_short PROPERTIES FIXTURES_SETUP demo_run)
 set(PYROBED_DEMO_CKPT ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1/checkpoints/checkpoint_000000000300.h5)
-add_test(NAME cli_inspect COMMAND pyrobed inspect ${PYROBED_DEMO_CKPT})
-set_tests_properties(cli_inspect PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "step +300.*particles +8928.*particles/position +\\[8928 x 3\\].*checksums +OK")
-add_test(NAME cli_export_vtk COMMAND pyrobed export-vtk ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
-set_tests_properties(cli_export_vtk PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "checkpoint_000000000300.h5 -> .*vtk_checkpoints/particles_000000000300.pvtp")
-add_test(NAME cli_monitor_once COMMAND pyrobed monitor ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1 --once)
-set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "finished.*100.0 %.*height_profile")
+pyrobed_cli_test(cli_inspect EXIT 0 MATCH "step +300.*particles +8928.*particles/position +\\[8928 x 3\\].*checksums +OK"
+  COMMAND $<TARGET_FILE:pyrobed> inspect ${PYROBED_DEMO_CKPT})
+set_tests_properties(cli_inspect PROPERTIES FIXTURES_REQUIRED demo_run)
+pyrobed_cli_test(cli_export_vtk EXIT 0 MATCH "checkpoint_000000000300.h5 -> .*vtk_checkpoints/particles_000000000300.pvtp"
+  COMMAND $<TARGET_FILE:pyrobed> export-vtk ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1)
+set_tests_properties(cli_export_vtk PROPERTIES FIXTURES_REQUIRED demo_run)
+pyrobed_cli_test(cli_monitor_once EXIT 0 MATCH "finished.*100.0 %.*height_profile"
+  COMMAND $<TARGET_FILE:pyrobed> monitor ${CMAKE_CURRENT_BINARY_DIR}/runs/demo1 --once)
+set_tests_properties(cli_monitor_once PROPERTIES FIXTURES_REQUIRED demo_run)
 
 # Gas-particle verification through the command line (issue 4).
 foreach(np 1 3)
@@ -161,22 +160,21 @@ set_tests_properties(verify_min_fluidization_np1 PROPERTIES ENVIRONMENT "${PYROB
 
 # The paper's bed in cold flow, reduced (issue 4): coupled run on 2 simulation ranks + 1
 # analysis rank, with gas VTK, checkpoints and the pressure drop in the thermo lines.
-add_test(NAME cli_coldflow_ci COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+pyrobed_cli_test(cli_coldflow_ci EXIT 0 MATCH "bed_dP\\(Pa\\).*      2000 .*checkpoint \\(final\\).*output: "
+  COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
   run ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow_ci.toml --overwrite --analysis-ranks 1
   --out ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
-set_tests_properties(cli_coldflow_ci PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  PASS_REGULAR_EXPRESSION "bed_dP\\(Pa\\).*      2000 .*checkpoint \\(final\\).*output: ")
 # the gas analyses of that run (written by the analysis rank) plot
-add_test(NAME cli_plot_bed COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_bed.py
+pyrobed_cli_test(cli_plot_bed EXIT 0 MATCH "runs/coldflow_ci/analysis/bed.png"
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_bed.py
   ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
-set_tests_properties(cli_plot_bed PROPERTIES DEPENDS cli_coldflow_ci
-  PASS_REGULAR_EXPRESSION "runs/coldflow_ci/analysis/bed.png")
+set_tests_properties(cli_plot_bed PROPERTIES DEPENDS cli_coldflow_ci)
 # instantaneous snapshots and the bubble count; the tool's own checks (hand-made maps, the VTK
 # reader against the final checkpoint of the same step)
-add_test(NAME cli_plot_snapshots COMMAND /usr/bin/python3
+pyrobed_cli_test(cli_plot_snapshots EXIT 0 MATCH "3 snapshots, t = 0 .. 0.002 s.*runs/coldflow_ci/analysis/snapshots.png"
+  COMMAND /usr/bin/python3
   ${PROJECT_SOURCE_DIR}/tools/plot_snapshots.py ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
-set_tests_properties(cli_plot_snapshots PROPERTIES DEPENDS cli_coldflow_ci
-  PASS_REGULAR_EXPRESSION "3 snapshots, t = 0 .. 0.002 s.*runs/coldflow_ci/analysis/snapshots.png")
+set_tests_properties(cli_plot_snapshots PROPERTIES DEPENDS cli_coldflow_ci)
 add_test(NAME tools_snapshots COMMAND /usr/bin/python3
   ${PROJECT_SOURCE_DIR}/tests/tools/test_snapshots.py ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
 set_tests_properties(tools_snapshots PROPERTIES DEPENDS cli_coldflow_ci)

@@ -11,20 +11,17 @@ target_compile_definitions(test_reacting PRIVATE PYROBED_TEST_DIR="${CMAKE_CURRE
 # The small reactive case through the command line: check (the pyrolysis summary), and a short
 # run with an analysis rank (records and VTK carry the chemistry fields) that resumes.
 set(PYROBED_REACTING_CASE ${PROJECT_SOURCE_DIR}/cases/reacting/hot_cellulose.toml)
-add_test(NAME cli_check_reacting COMMAND pyrobed check ${PYROBED_REACTING_CASE})
-set_tests_properties(cli_check_reacting PROPERTIES
-  PASS_REGULAR_EXPRESSION "pyrolysis of cellulose.*at 773 K: k1 = 1166, k2 = 17.26, k3 = 0.8784 1/s.*shrinkage pattern 4")
-add_test(NAME cli_run_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
+pyrobed_cli_test(cli_check_reacting EXIT 0 MATCH "pyrolysis of cellulose.*at 773 K: k1 = 1166, k2 = 17.26, k3 = 0.8784 1/s.*shrinkage pattern 4"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_REACTING_CASE})
+pyrobed_cli_test(cli_run_reacting EXIT 0 MATCH "reactions .*output: .*runs/reacting"
+  COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:pyrobed>
   run ${PYROBED_REACTING_CASE} --overwrite --set time.steps=300 --set checkpoint.every_steps=300
   --analysis-ranks 1 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting)
-set_tests_properties(cli_run_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  FIXTURES_SETUP reacting_run
-  PASS_REGULAR_EXPRESSION "reactions .*output: .*runs/reacting")
-add_test(NAME cli_resume_reacting COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 2 $<TARGET_FILE:pyrobed>
+set_tests_properties(cli_run_reacting PROPERTIES FIXTURES_SETUP reacting_run)
+pyrobed_cli_test(cli_resume_reacting EXIT 0 MATCH "resume: from .*checkpoint_000000000300.h5.*       400 "
+  COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 2 $<TARGET_FILE:pyrobed>
   resume ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting --set time.steps=400)
-set_tests_properties(cli_resume_reacting PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  FIXTURES_REQUIRED reacting_run
-  PASS_REGULAR_EXPRESSION "resume: from .*checkpoint_000000000300.h5.*       400 ")
+set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_REQUIRED reacting_run)
 
 # The budget of a reactive run with feeding and removal (docs/chemistry.md, "Budget").
 add_executable(test_budget ../support/mpi_main.cpp test_budget.cpp)
@@ -48,8 +45,8 @@ add_test(NAME cli_run_demo_report COMMAND $<TARGET_FILE:pyrobed> run
   --out ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report)
 set_tests_properties(cli_run_demo_report PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   FIXTURES_SETUP demo_report_run TIMEOUT 300)
-add_test(NAME cli_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py
+pyrobed_cli_test(cli_report EXIT 0 MATCH "report: .* cold run refused"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report.py
   $<TARGET_FILE:pyrobed> ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report
   ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
-set_tests_properties(cli_report PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
-  FIXTURES_REQUIRED demo_report_run PASS_REGULAR_EXPRESSION "report: .* cold run refused")
+set_tests_properties(cli_report PROPERTIES FIXTURES_REQUIRED demo_report_run)
