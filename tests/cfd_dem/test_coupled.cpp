@@ -80,8 +80,12 @@ TEST_CASE("a fluidized bed gives the same particle states on 1..4 ranks", "[mpi]
         }
         const double ex = testing::max_rel(ref.x, g.x), ev = testing::max_rel(ref.v, g.v);
         WARN(ranks << " ranks vs 1: relative difference x " << ex << ", v " << ev);
-        CHECK(ex < 1e-8);
-        CHECK(ev < 1e-8);
+        // the partition reorders the force and deposit sums (1 ulp per step) and the bed's
+        // contacts amplify that over the run: measured x 1.1e-16, v 1.2e-14 at 2-4 ranks (Zen 3
+        // VM); 1e-10 leaves a factor 1e4 for other platforms' round-off, far below what a
+        // partition error (a lost force, a doubly counted deposit: 1e-3 and more) would give
+        CHECK(ex < 1e-10);
+        CHECK(ev < 1e-10);
     }
 }
 
@@ -191,10 +195,16 @@ TEST_CASE("the cut planes follow the load with the gas on, results as on 1 rank"
                    << "); vs 1 rank: x " << ex << ", v " << ev << ", gas mass " << em << ", bed dP "
                    << ep);
         CHECK(rebalances >= 1);
+        CHECK(checked >= 1); // at least one rebalance between fluid steps was checked
         CHECK(worst_move < 1e-13);
-        CHECK(ex < 1e-8);
-        CHECK(ev < 1e-8);
-        CHECK(em < 1e-8);
-        CHECK(ep < 1e-8);
+        // Against 1 rank: the partition changes the order of the force and deposit sums, 1 ulp
+        // (1e-16) per step, which the bed's collisions amplify over the 400 steps: measured at
+        // 2-4 ranks x 2.6e-16, v 1.9e-12, gas mass 0, bed dP 3.1e-13 (Zen 3 VM). The bound
+        // 1e-10 leaves a factor 50 for another compiler's or library's round-off; a real
+        // partition error (a lost force, a doubly counted deposit) is of order 1e-3 or more.
+        CHECK(ex < 1e-10);
+        CHECK(ev < 1e-10);
+        CHECK(em < 1e-10);
+        CHECK(ep < 1e-10);
     }
 }

@@ -95,8 +95,12 @@ TEST_CASE("gas solver results do not depend on the rank count", "[mpi][rank_inva
                     "PCG iterations %d, residual %.1e\n",
                     grid::test::world_size(), umax, du, dp, par.iterations, par.pressure_residual);
     // PCG tolerance 1e-12: the partitions differ only in the solver's reductions and PFMG's
-    // block-wise relaxation, so the difference stays near the tolerance over 20 steps
+    // block-wise relaxation; each partition's pressure meets the relative residual 1e-12 (same
+    // iteration count), so the two solutions differ by about the tolerance at most on this
+    // small, well-conditioned grid, and the explicit momentum update adds round-off only.
+    // Measured 6.4e-16 .. 9.7e-16 (u) and 0 (p) at 2-4 ranks (Zen 3 VM); bound 1e-11, ten
+    // times the tolerance.
     CHECK(umax > 0.1);
-    CHECK(du < 1e-8);
-    CHECK(dp < 1e-8);
+    CHECK(du < 1e-11);
+    CHECK(dp < 1e-11);
 }
