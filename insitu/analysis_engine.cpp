@@ -205,11 +205,25 @@ void AnalysisEngine::restore(std::span<const std::byte> blob) {
     const auto open = in.get_vector<std::byte>();
     if (!in.done()) throw InputError("analysis state: trailing bytes");
     PYROBED_VERIFY(m_history.empty(), "analysis state restored twice");
-    m_history = unpack_windows(history, "analysis state history");
-    for (const Window& w : unpack_windows(open, "analysis state windows")) {
-        PYROBED_VERIFY(w.acc.size() == m_tasks.size(), "analysis state: task count mismatch");
-        pending(w.index).merge(w, task_merge());
-    }
+    auto windows = unpack_windows(history, "analysis state history");
+    auto pending_windows = unpack_windows(open, "analysis state windows");
+    // a task whose accumulator grew between builds (e.g. material_height_profile's drag sums)
+    // cannot read an older build's windows: refuse them by name instead of reading past them
+    for (const auto* list : {&windows, &pending_windows})
+        for (const Window& w : *list) {
+            PYROBED_VERIFY(w.acc.size() == m_tasks.size(), "analysis state: task count mismatch");
+            for (std::size_t t = 0; t < m_tasks.size(); ++t)
+                if (w.acc[t].size() != m_tasks[t]->accumulator_size())
+                    throw InputError(
+                        "analysis state: task '" + m_tasks[t]->name() + "' has " +
+                        std::to_string(w.acc[t].size()) + " accumulator values in window " +
+                        std::to_string(w.index) + ", this build's has " +
+                        std::to_string(m_tasks[t]->accumulator_size()) +
+                        " (a checkpoint of another pyrobed version; 'pyrobed resume RUN "
+                        "--restart-analysis' starts the analysis afresh at the resume step)");
+        }
+    m_history = std::move(windows);
+    for (const Window& w : pending_windows) pending(w.index).merge(w, task_merge());
     if (!m_history.empty()) m_closed_below = m_history.back().index + 1;
 }
 

@@ -330,7 +330,8 @@ private:
 
 // Accumulator of material_height_profile: per material slot (0..M-1, then "other") and height
 // bin [count, Σ π d³/6 (F = 96), Σ v_z (F = 64), Σ rate_primary, Σ rate_tar, Σ rate_char_gas
-// (F = 96; 0 without chemistry)]; one set per window.
+// (F = 96; 0 without chemistry), Σ f_d,z (the drag_force column's z component, F = 80; 0 without
+// a gas)]; one set per window.
 class MaterialHeightProfile final : public WindowTask {
 public:
     explicit MaterialHeightProfile(const AnalysisConfig& c)
@@ -354,6 +355,9 @@ public:
         const bool reacting = b.kind().find("rate_tar") >= 0;
         if (reacting)
             for (int q = 0; q < 3; ++q) rates[q] = b.column<double>(rate_names[q]);
+        // the drag the coupling applied in the sample's step (coupling::ParticleFields::drag)
+        const bool drag = b.kind().find(drag_column) >= 0;
+        const std::span<const double> f_d = drag ? b.column<double>(drag_column) : v;
         for (std::size_t i = 0; i < b.size(); ++i) {
             const int k = height_bin(x[3 * i + 2], m_z_min, m_z_max, m_bins);
             if (k < 0) continue;
@@ -368,6 +372,7 @@ public:
             a[2] += quantize(v[3 * i + 2], velocity_bits);
             if (reacting)
                 for (int q = 0; q < 3; ++q) a[3 + q] += quantize(rates[q][i], rate_bits);
+            if (drag) a[6] += quantize(f_d[3 * i + 2], drag_bits);
         }
     }
 
@@ -390,7 +395,7 @@ public:
                        const std::vector<std::span<const Exact>>& accs,
                        const std::vector<std::size_t>& samples) {
             std::vector<std::int64_t> count;
-            std::vector<double> frac, vz, r[3];
+            std::vector<double> frac, vz, r[3], fz;
             for (std::size_t w = 0; w < accs.size(); ++w)
                 for (std::size_t c = 0; c < cells(); ++c) {
                     const Exact* a = &accs[w][c * stride];
@@ -405,6 +410,8 @@ public:
                                        : nan);
                     for (int q = 0; q < 3; ++q)
                         r[q].push_back(dequantize(a[3 + q], rate_bits) * per);
+                    fz.push_back(n > 0 ? dequantize(a[6], drag_bits) / static_cast<double>(n)
+                                       : nan);
                 }
             g.datasets.push_back(ints(prefix + "count", dims, count));
             g.datasets.push_back(reals(prefix + "solid_fraction", dims, frac));
@@ -412,6 +419,7 @@ public:
             g.datasets.push_back(reals(prefix + "rate_primary", dims, r[0], "kg/m^3/s"));
             g.datasets.push_back(reals(prefix + "rate_tar", dims, r[1], "kg/m^3/s"));
             g.datasets.push_back(reals(prefix + "rate_char_gas", dims, r[2], "kg/m^3/s"));
+            g.datasets.push_back(reals(prefix + "mean_drag_z", dims, fz, "N"));
         };
         std::vector<std::span<const Exact>> accs;
         std::vector<std::size_t> samples;
@@ -428,7 +436,8 @@ public:
     /// The profiles over all windows (per window: analysis.h5).
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
         std::string out = "material,bin,z_center_m,count,solid_fraction_1,mean_vz_m_s,"
-                          "rate_primary_kg_m3_s,rate_tar_kg_m3_s,rate_char_gas_kg_m3_s\n";
+                          "rate_primary_kg_m3_s,rate_tar_kg_m3_s,rate_char_gas_kg_m3_s,"
+                          "mean_drag_z_n\n";
         const auto [total, n_samples] = sum_windows(windows, task, accumulator_size());
         const double per =
             n_samples > 0 ? 1.0 / (static_cast<double>(n_samples) * m_area * dz()) : nan;
@@ -443,7 +452,9 @@ public:
                        std::to_string(n) + "," + fmt(dequantize(a[1], volume_bits) * per) + "," +
                        fmt(n > 0 ? dequantize(a[2], velocity_bits) / static_cast<double>(n) : nan);
                 for (int q = 0; q < 3; ++q) out += "," + fmt(dequantize(a[3 + q], rate_bits) * per);
-                out += "\n";
+                out += "," +
+                       fmt(n > 0 ? dequantize(a[6], drag_bits) / static_cast<double>(n) : nan) +
+                       "\n";
             }
         return out;
     }
@@ -455,8 +466,11 @@ public:
     }
 
 private:
-    static constexpr std::size_t stride = 6;
-    static constexpr int volume_bits = 96, velocity_bits = 64, rate_bits = 96;
+    static constexpr std::size_t stride = 7;
+    // drag F = 80: resolution 2^-80 N (8.3e-25; a 0.1 mm grain's weight is 1e-8 N), one sample
+    // |f_d,z| < 2^46 N, a sum < 2^47 N
+    static constexpr int volume_bits = 96, velocity_bits = 64, rate_bits = 96, drag_bits = 80;
+    static constexpr const char* drag_column = "drag_force";
     std::size_t slots() const { return static_cast<std::size_t>(m_materials) + 1; }
     std::size_t cells() const { return slots() * static_cast<std::size_t>(m_bins); }
     double dz() const { return (m_z_max - m_z_min) / m_bins; }

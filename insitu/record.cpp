@@ -112,7 +112,23 @@ std::vector<RecordKind> make_kinds() {
              {"checkpoint_step", i64, 1, "-"},
              {"steps_per_s", f64, 1, "1/s"},
              {"dt", f64, 1, "s"},
-             {"state", i64, 1, "-"}},
+             {"state", i64, 1, "-"},
+             // the budget of the latest thermo line (scenes with a budget: budget.csv's line;
+             // budget_step -1: none), and the particles removed so far (-1: not counted)
+             {"budget_step", i64, 1, "-"},
+             {"budget_time", f64, 1, "s"},
+             {"yield_char", f64, 1, "-"},
+             {"yield_tar", f64, 1, "-"},
+             {"yield_gas", f64, 1, "-"},
+             {"unconverted", f64, 1, "-"},
+             {"initial_solid", f64, 1, "kg"},
+             {"fed", f64, 1, "kg"},
+             {"exited", f64, 1, "kg"},
+             {"tar_out", f64, 1, "kg"},
+             {"gas_out", f64, 1, "kg"},
+             {"tar_out_rate", f64, 1, "kg/s"},
+             {"gas_out_rate", f64, 1, "kg/s"},
+             {"exited_particles", i64, 1, "-"}},
             false};
     // Field slab: one row per owned gas cell, `cell` = i + nx (j + ny k) in the global grid.
     // Add gas fields here (one line each; e.g. tar mass fraction with the species equations).
@@ -194,6 +210,13 @@ void configure_particle_kinds(ParticleKindColumns extra) {
 
 const ParticleKindColumns& particle_kind_columns() {
     return extra_columns();
+}
+
+void configure_status_kind(int materials) {
+    PYROBED_VERIFY(materials >= 0, "status kind: " << materials << " materials");
+    RecordKind k = make_kinds()[static_cast<std::size_t>(KindId::status)];
+    if (materials > 0) k.fields.push_back({"particles_by_material", i64, materials, "-"});
+    kinds()[static_cast<std::size_t>(KindId::status)] = std::move(k);
 }
 
 void configure_exit_kind(bool enabled, std::vector<FieldSpec> extra) {

@@ -92,6 +92,11 @@ void configure_exit_kind(bool enabled, std::vector<FieldSpec> extra);
 /// Whether the scene has exit events (configure_exit_kind()).
 bool exit_kind_enabled();
 
+/// Configures status: its table in record.cpp, then (materials > 0) `particles_by_material`
+/// (i64, one component per material: the owned particles summed over the simulation ranks).
+/// Call on every rank at start, like configure_particle_kinds(); default: no such column.
+void configure_status_kind(int materials);
+
 /// Field indices of the built-in kinds (checked against the tables by a unit test). The extra
 /// columns of the particle kinds start at `first_extra`; find them by name (kind().find()).
 namespace sample_field {

@@ -127,6 +127,30 @@ std::string counts(const ParticleCounts& p) {
     return s;
 }
 
+// e.g. "char 0.152  tar 0.702  gas 0.146 per kg converted; converted 1.23e-05 of 2.1e-05 kg
+// (fed 2e-05, exited 1e-06 kg); out tar 3.1e-06, gas 6e-07 kg/s"
+std::string yields_line(const Yields& y) {
+    const double conv = 1.0 - y.unconverted;
+    const auto per = [&](double v) { return conv > 0.0 ? num(v / conv) : std::string("--"); };
+    std::string s = "char " + per(y.yield_char) + "  tar " + per(y.yield_tar) + "  gas " +
+                    per(y.yield_gas) + " per kg converted; converted " + num(y.converted_kg) +
+                    " of " + num(y.initial_solid_kg + y.fed_kg) + " kg (fed " + num(y.fed_kg) +
+                    ", exited " + num(y.exited_kg) + " kg)";
+    if (std::isfinite(y.tar_out_kg_s) && std::isfinite(y.gas_out_kg_s))
+        s += "; out tar " + num(y.tar_out_kg_s) + ", gas " + num(y.gas_out_kg_s) + " kg/s";
+    return s;
+}
+
+// e.g. "RTD mean biomass 0.512 s, sand 1.2 s; 1234 exited"
+std::string residence_line(const LiveStatus& st) {
+    std::string s;
+    for (const MaterialResidence& r : st.residence)
+        s += (s.empty() ? "RTD mean " : ", ") + r.material + " " + num(r.mean_s) + " s";
+    if (s.empty()) s = "RTD mean -- (no exit in a closed window yet)";
+    if (st.exited_particles) s += "; " + std::to_string(*st.exited_particles) + " exited";
+    return s;
+}
+
 } // namespace
 
 std::string format_duration(double seconds) {
@@ -190,6 +214,8 @@ std::string render_dashboard(const LiveStatus& s, int width, std::optional<doubl
                  " - " + num(m.max) + ")";
         f.line("T_p          " + t + "   mean (range)");
     }
+    if (s.yields) f.line("yields       " + yields_line(*s.yields));
+    if (!s.residence.empty() || s.exited_particles) f.line("residence    " + residence_line(s));
     f.line("checkpoint   " + (s.latest_checkpoint.path.empty()
                                   ? std::string("none yet")
                                   : s.latest_checkpoint.path + " (step " +

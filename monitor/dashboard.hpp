@@ -11,9 +11,12 @@ namespace pyrobed::monitor {
 
 /// One frame, every line at most `width` columns (clamped to [40, 400]): header with case, state,
 /// step and time; progress bar with % and ETA; speed; particle counts; imbalance and overlap;
-/// analysis waits; latest checkpoint; each task's scalars and its profile as a horizontal bar
-/// chart (at most 16 rows; longer profiles are averaged in groups). `age_seconds`: how long ago
-/// the status was written (shown, and flagged when a running job has not updated for 2 min).
+/// analysis waits; T_p per material (heat transfer); the yields per kg converted with the
+/// converted, fed and exited mass (scenes with a budget); the RTD mean per material and the
+/// exit count (feeders or removal); latest checkpoint; each task's scalars and its profile as a
+/// horizontal bar chart (at most 16 rows; longer profiles are averaged in groups). `age_seconds`:
+/// how long ago the status was written (shown, and flagged when a running job has not updated for 2
+/// min).
 std::string render_dashboard(const LiveStatus& status, int width,
                              std::optional<double> age_seconds = std::nullopt);
 

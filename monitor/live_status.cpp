@@ -82,6 +82,25 @@ void to_json(nlohmann::json& j, const LiveStatus& s) {
                                {"mean_k", number(t.mean)},
                                {"min_k", number(t.min)},
                                {"max_k", number(t.max)}});
+    json yields(nullptr);
+    if (const auto& y = s.yields)
+        yields = {{"step", y->step},
+                  {"time", number(y->time)},
+                  {"yield_char", number(y->yield_char)},
+                  {"yield_tar", number(y->yield_tar)},
+                  {"yield_gas", number(y->yield_gas)},
+                  {"unconverted", number(y->unconverted)},
+                  {"initial_solid_kg", number(y->initial_solid_kg)},
+                  {"fed_kg", number(y->fed_kg)},
+                  {"exited_kg", number(y->exited_kg)},
+                  {"converted_kg", number(y->converted_kg)},
+                  {"tar_out_kg", number(y->tar_out_kg)},
+                  {"gas_out_kg", number(y->gas_out_kg)},
+                  {"tar_out_kg_s", number(y->tar_out_kg_s)},
+                  {"gas_out_kg_s", number(y->gas_out_kg_s)}};
+    json residence = json::array();
+    for (const MaterialResidence& r : s.residence)
+        residence.push_back({{"material", r.material}, {"mean_s", number(r.mean_s)}});
     json tasks = json::array();
     for (const TaskSummary& t : s.tasks) {
         json scalars = json::array();
@@ -114,6 +133,9 @@ void to_json(nlohmann::json& j, const LiveStatus& s) {
         {"simulation_ranks", s.simulation_ranks},
         {"analysis_ranks", s.analysis_ranks},
         {"particle_temperature", temperature},
+        {"yields", yields},
+        {"residence", residence},
+        {"exited_particles", s.exited_particles ? json(*s.exited_particles) : json(nullptr)},
         {"tasks", tasks}};
 }
 
@@ -160,6 +182,33 @@ void from_json(const nlohmann::json& j, LiveStatus& s) {
             read(t, "max_k", m.max);
             s.particle_temperature.push_back(std::move(m));
         }
+    if (const auto it = j.find("yields"); it != j.end() && !it->is_null()) {
+        Yields y;
+        read(*it, "step", y.step);
+        read(*it, "time", y.time);
+        read(*it, "yield_char", y.yield_char);
+        read(*it, "yield_tar", y.yield_tar);
+        read(*it, "yield_gas", y.yield_gas);
+        read(*it, "unconverted", y.unconverted);
+        read(*it, "initial_solid_kg", y.initial_solid_kg);
+        read(*it, "fed_kg", y.fed_kg);
+        read(*it, "exited_kg", y.exited_kg);
+        read(*it, "converted_kg", y.converted_kg);
+        read(*it, "tar_out_kg", y.tar_out_kg);
+        read(*it, "gas_out_kg", y.gas_out_kg);
+        read(*it, "tar_out_kg_s", y.tar_out_kg_s);
+        read(*it, "gas_out_kg_s", y.gas_out_kg_s);
+        s.yields = y;
+    }
+    if (const auto it = j.find("residence"); it != j.end())
+        for (const json& r : *it) {
+            MaterialResidence m;
+            r.at("material").get_to(m.material);
+            read(r, "mean_s", m.mean_s);
+            s.residence.push_back(std::move(m));
+        }
+    if (const auto it = j.find("exited_particles"); it != j.end() && !it->is_null())
+        s.exited_particles = it->get<std::int64_t>();
     if (const auto it = j.find("tasks"); it != j.end()) {
         for (const json& t : *it) {
             TaskSummary task;

@@ -45,6 +45,33 @@ struct MaterialTemperature {
     friend bool operator==(const MaterialTemperature&, const MaterialTemperature&) = default;
 };
 
+/// The running mass budget of a scene with chemistry, feeders or removal: the budget.csv line
+/// of the latest thermo line (simulation::ReactiveBudget; docs/chemistry.md, "Budget"). The
+/// yields are budget.csv's, per kg of the basis (initial solids + fed of the tracked material):
+/// char, tar, gas and unconverted add up to 1; per kg converted they are yield / (1 −
+/// unconverted) (what the dashboard and `pyrobed report` show).
+struct Yields {
+    std::int64_t step = 0;                                     // the budget line's step
+    double time = 0.0;                                         // s
+    double yield_char = 0.0, yield_tar = 0.0, yield_gas = 0.0; // [-] of the basis
+    double unconverted = 0.0;                                  // [-] of the basis
+    double initial_solid_kg = 0.0, fed_kg = 0.0;               // the basis: their sum
+    double exited_kg = 0.0;                                    // solids removed, cumulative
+    double converted_kg = 0.0;                                 // basis × (1 − unconverted)
+    double tar_out_kg = 0.0, gas_out_kg = 0.0; // through the domain faces, cumulative
+    // the outlet fluxes over the interval to the budget line before (NaN: no line before)
+    double tar_out_kg_s = 0.0, gas_out_kg_s = 0.0;
+    friend bool operator==(const Yields&, const Yields&) = default;
+};
+
+/// The mean residence time at exit of one material over the closed analysis windows (the
+/// residence_time_distribution task).
+struct MaterialResidence {
+    std::string material;
+    double mean_s = 0.0;
+    friend bool operator==(const MaterialResidence&, const MaterialResidence&) = default;
+};
+
 /// The newest checkpoint that was written and verified; empty path: none yet.
 struct CheckpointRef {
     std::string path; // relative to the run directory
@@ -69,6 +96,9 @@ struct LiveStatus {
     double analysis_wait_seconds = 0.0; // wall time spent in those waits [s]
     CheckpointRef latest_checkpoint;    //
     std::vector<MaterialTemperature> particle_temperature; // scenes with heat transfer [K]
+    std::optional<Yields> yields;                          // scenes with a budget
+    std::vector<MaterialResidence> residence;              // RTD mean per material [s]
+    std::optional<std::int64_t> exited_particles;          // scenes with feeders or removal
     int simulation_ranks = 0;                              // 0: not reported
     int analysis_ranks = 0;                                //
     std::vector<TaskSummary> tasks;                        // in case-file order

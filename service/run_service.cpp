@@ -27,7 +27,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
+#include <optional>
+#include <utility>
 
 namespace pyrobed::service {
 
@@ -126,6 +129,7 @@ public:
                   : st == state_stopped ? "stopped for checkpoint"
                   : st == state_failed  ? "failed: see log.txt"
                                         : "running";
+        update_budget(row);
         s.tasks.clear();
         s.particle_temperature.clear();
         for (const auto& t : tasks)
@@ -135,6 +139,7 @@ public:
                     {m < m_materials.size() ? m_materials[m] : std::string("other"), r.samples,
                      r.mean, r.min, r.max});
             }
+        update_residence(tasks);
         for (const auto& t : tasks) {
             monitor::TaskSummary m{t.name, t.scalars, std::nullopt};
             if (!t.plot_x.empty())
@@ -149,6 +154,65 @@ public:
     }
 
 private:
+    std::string material(std::size_t m) const {
+        return m < m_materials.size() ? m_materials[m] : std::string("other");
+    }
+
+    /// The status row's budget columns (the latest budget.csv line), the particles per material
+    /// and the exit count; a row without them (budget_step < 0, no column) leaves them empty.
+    void update_budget(const RecordBatch& row) {
+        auto& s = m_status;
+        const auto& kind = row.kind();
+        auto f64 = [&](const char* name) { return row.column<double>(name)[0]; };
+        s.particles.by_material.clear();
+        if (kind.find("particles_by_material") >= 0) {
+            const auto n = row.column<std::int64_t>("particles_by_material");
+            for (std::size_t m = 0; m < n.size(); ++m) s.particles.by_material[material(m)] = n[m];
+        }
+        const std::int64_t exits = row.column<std::int64_t>("exited_particles")[0];
+        s.exited_particles.reset();
+        if (exits >= 0) s.exited_particles = exits;
+        s.yields.reset();
+        const std::int64_t step = row.column<std::int64_t>("budget_step")[0];
+        if (step < 0) return;
+        monitor::Yields y;
+        y.step = step;
+        y.time = f64("budget_time");
+        y.yield_char = f64("yield_char");
+        y.yield_tar = f64("yield_tar");
+        y.yield_gas = f64("yield_gas");
+        y.unconverted = f64("unconverted");
+        y.initial_solid_kg = f64("initial_solid");
+        y.fed_kg = f64("fed");
+        y.exited_kg = f64("exited");
+        y.converted_kg = (y.initial_solid_kg + y.fed_kg) * (1.0 - y.unconverted);
+        y.tar_out_kg = f64("tar_out");
+        y.gas_out_kg = f64("gas_out");
+        y.tar_out_kg_s = f64("tar_out_rate");
+        y.gas_out_kg_s = f64("gas_out_rate");
+        s.yields = y;
+    }
+
+    /// The RTD mean per material from the residence_time_distribution summary's scalars
+    /// ("RTD mean, material <m> (s)" = "<value>"; pyrolysis_tasks.cpp).
+    void update_residence(const std::vector<insitu::TaskSummary>& tasks) {
+        auto& s = m_status;
+        s.residence.clear();
+        const std::string prefix = "RTD mean, material ";
+        for (const auto& t : tasks) {
+            if (t.name != "residence_time_distribution") continue;
+            for (const auto& [key, value] : t.scalars) {
+                if (!key.starts_with(prefix)) continue;
+                try {
+                    const std::size_t m = std::stoul(key.substr(prefix.size()));
+                    s.residence.push_back({material(m), std::stod(value)});
+                } catch (const std::exception&) {
+                    // a label or value this reader does not know: the task list still shows it
+                }
+            }
+        }
+    }
+
     std::string m_path;
     monitor::LiveStatus m_status;
     std::vector<std::string> m_materials;
@@ -370,6 +434,7 @@ private:
         if (!m_sim.has_budget()) return;
         const auto b = m_sim.reactive_budget(); // collective (sets a resumed budget's origin)
         if (m_comms.sim_rank != 0) return;
+        keep_budget(b);
         try {
             prepare_budget_csv(budget_path(), m_opt.resume, m_sim.step_count());
             if (!m_opt.resume) append_budget_csv(budget_path(), b);
@@ -381,7 +446,9 @@ private:
     void write_budget() {
         ScopedTimer timer(m_sim.timers(), t_analysis);
         const auto b = m_sim.reactive_budget(); // collective
-        if (m_comms.sim_rank == 0) append_budget_csv(budget_path(), b);
+        if (m_comms.sim_rank != 0) return;
+        append_budget_csv(budget_path(), b);
+        keep_budget(b);
     }
 
     std::string budget_path() const { return m_opt.run_dir + "/budget.csv"; }
@@ -463,12 +530,22 @@ private:
     /// Collective over the simulation ranks (thermo); simulation rank 0 sends the row.
     void send_status(std::int64_t state) {
         ScopedTimer timer(m_sim.timers(), t_analysis);
-        const auto th = m_sim.thermo();
+        const auto th = m_sim.thermo(); // completes the step's kick: particles() costs nothing
         const auto st = m_link->stats();
-        std::int64_t waits = st.waits;
+        // [analysis waits, owned particles per material], one reduction
+        std::vector<std::int64_t> sums(1 + m_sim.material_names().size(), 0);
+        sums[0] = st.waits;
+        const auto& p = std::as_const(m_sim).particles(); // const: no ghost update requested
+        for (std::size_t i = 0; i < p.n_owned(); ++i)
+            if (const auto m = static_cast<std::size_t>(p.material[i]); m + 1 < sums.size())
+                ++sums[m + 1];
         double wait_s = st.wait_seconds;
-        MPI_Allreduce(MPI_IN_PLACE, &waits, 1, MPI_INT64_T, MPI_SUM, m_comms.sim);
+        MPI_Allreduce(MPI_IN_PLACE, sums.data(), static_cast<int>(sums.size()), MPI_INT64_T,
+                      MPI_SUM, m_comms.sim);
+        const std::int64_t waits = sums[0];
         MPI_Allreduce(MPI_IN_PLACE, &wait_s, 1, MPI_DOUBLE, MPI_MAX, m_comms.sim);
+        const bool exits = !m_case.feeders.empty() || m_case.removal.any();
+        const std::int64_t exited = exits ? m_sim.exited_particles() : -1; // collective
         const double now = MPI_Wtime();
         const double dsteps = static_cast<double>(th.step - m_status_step);
         const double rate = now > m_last_status && dsteps > 0 ? dsteps / (now - m_last_status) : 0;
@@ -490,7 +567,43 @@ private:
         b.column<double>("steps_per_s")[0] = m_rate;
         b.column<double>("dt")[0] = m_case.time.dt_s;
         b.column<std::int64_t>("state")[0] = state;
+        if (b.kind().find("particles_by_material") >= 0) {
+            auto by = b.column<std::int64_t>("particles_by_material");
+            for (std::size_t m = 0; m < by.size() && m + 1 < sums.size(); ++m) by[m] = sums[m + 1];
+        }
+        b.column<std::int64_t>("exited_particles")[0] = exited;
+        fill_budget_columns(b);
         m_link->send(b);
+    }
+
+    /// The status row's budget columns from the budget of the latest thermo line (no reduction
+    /// of its own); budget_step -1 without a budget.
+    void fill_budget_columns(RecordBatch& b) const {
+        b.column<std::int64_t>("budget_step")[0] = m_budget ? m_budget->step : -1;
+        if (!m_budget) return;
+        const auto& y = *m_budget;
+        auto set = [&](const char* name, double v) { b.column<double>(name)[0] = v; };
+        set("budget_time", y.time);
+        set("yield_char", y.yield_char());
+        set("yield_tar", y.yield_tar());
+        set("yield_gas", y.yield_gas());
+        set("unconverted", y.unconverted());
+        set("initial_solid", y.initial_solid);
+        set("fed", y.fed);
+        set("exited", y.exited);
+        set("tar_out", y.tar_out);
+        set("gas_out", y.gas_out);
+        // the outlet fluxes over the last thermo interval
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const double dt = m_budget_before ? y.time - m_budget_before->time : 0.0;
+        set("tar_out_rate", dt > 0.0 ? (y.tar_out - m_budget_before->tar_out) / dt : nan);
+        set("gas_out_rate", dt > 0.0 ? (y.gas_out - m_budget_before->gas_out) / dt : nan);
+    }
+
+    /// The live status's budget: the latest line and the one before (outlet fluxes).
+    void keep_budget(const simulation::ReactiveBudget& b) {
+        m_budget_before = m_budget;
+        m_budget = b;
     }
 
     void checkpoint_now(const char* why, bool fatal = false) {
@@ -658,6 +771,8 @@ private:
     std::uintmax_t m_ckpt_bytes = 0;
     int m_ckpt_count = 0, m_stop_signal = 0;
     std::int64_t m_last_ckpt_step = -1, m_status_step = 0, m_first_step = 0;
+    // simulation rank 0: the budgets of the latest two thermo lines (the live status's yields)
+    std::optional<simulation::ReactiveBudget> m_budget, m_budget_before;
 };
 
 } // namespace
@@ -669,6 +784,7 @@ RunEnd run_case(const simulation::Case& c, const Comms& comms, const RunOptions&
     // every rank, before any record exists: the particle kinds' columns from the scene's field
     // registry (the same on both sides of the transport; the layout hash checks it)
     configure_particle_records(c);
+    insitu::configure_status_kind(static_cast<int>(simulation::material_names(c).size()));
     if (comms.is_simulation()) {
         SimulationRun run(c, comms, o);
         return run.run();

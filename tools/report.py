@@ -18,11 +18,11 @@ the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
 - fig10_temperature_conversion: T_p and conversion against age.
 - fig11_heating: heat rates by mechanism (convection, contact, particle-fluid-particle) against age.
 - fig12_rates: the rates of the primary reaction, tar and char+gas formation against age.
-- fig05_velocity: mean vertical velocity against height per material (material_height_profile).
+- fig05_velocity: mean vertical velocity and drag force against height per material
+  (material_height_profile; the drag panel when the run's records carry drag_force).
 - fig09_tar_field, fig09_tar_cracking: depth-averaged time-averaged Y_tar and cracking rate.
 - fig13_biomass_height: biomass solid fraction and k2 (tar) rate against height.
-The drag half of Fig. 5, Fig. 7 and Table 5 need tasks this build does not have; report.md says
-so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
+Fig. 7 and Table 5 need tasks this build does not have; report.md says so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
 """
 import argparse
 import csv
@@ -221,13 +221,17 @@ def main():
             lines.append(f"| {k} | {t4[k]:.4g} | {'' if p is None else f'{p:.4g}'} |")
         lines.append("")
 
-        def figure(name, title, draw, header, columns):
-            fig, ax = plt.subplots(figsize=(6, 4.2))
-            draw(ax)
-            ax.set_title(title)
-            ax.grid(alpha=0.3)
-            if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=8)
+        def figure(name, title, draw, header, columns, panels=1):
+            # panels > 1: draw gets the list of axes side by side, the title goes above them
+            fig, axes = plt.subplots(1, panels, figsize=(6 * panels if panels > 1 else 6, 4.2),
+                                     squeeze=False)
+            axes = list(axes[0])
+            draw(axes if panels > 1 else axes[0])
+            (fig.suptitle if panels > 1 else axes[0].set_title)(title)
+            for ax in axes:
+                ax.grid(alpha=0.3)
+                if ax.get_legend_handles_labels()[0]:
+                    ax.legend(fontsize=8)
             fig.tight_layout()
             fig.savefig(os.path.join(out, name + ".png"), dpi=110)
             plt.close(fig)
@@ -304,18 +308,35 @@ def main():
             z = mhp["z_center"][:]
             names = [m["name"] for m in case.get("materials", [])]
 
-            def f5(ax):
+            # the drag panel: the mean vertical drag on a particle (the coupling's drag_force,
+            # without the pressure-gradient force), in runs whose records carry it
+            gas = case.get("gas", {}).get("model", "none") != "none"
+            drag = gas and "total_mean_drag_z" in mhp.g
+
+            def f5(axes):
+                ax_v, ax_d = (axes[0], axes[1]) if drag else (axes, None)
                 for m, nm in enumerate(names):
                     ok = mhp["total_count"][m] > 0
-                    ax.plot(mhp["total_mean_vz"][m][ok], z[ok], label=nm)
-                ax.axvline(0, color="k", lw=0.5)
-                ax.set_xlabel("mean vertical velocity (m/s)")
-                ax.set_ylabel("height (m)")
+                    ax_v.plot(mhp["total_mean_vz"][m][ok], z[ok], label=nm)
+                    if drag:
+                        ax_d.plot(mhp["total_mean_drag_z"][m][ok], z[ok], label=nm)
+                for ax, what in ((ax_v, "mean vertical velocity (m/s)"),
+                                 (ax_d, "mean vertical drag force per particle (N)")):
+                    if ax is None:
+                        continue
+                    ax.axvline(0, color="k", lw=0.5)
+                    ax.set_xlabel(what)
+                    ax.set_ylabel("height (m)")
             cols = [z]
+            head = ["z_m"] + [f"vz_{nm}_m_s" for nm in names]
             for m in range(len(names)):
                 cols.append(mhp["total_mean_vz"][m])
-            figure("fig05_velocity", "Fig. 5: vertical velocity against height per material", f5,
-                   ["z_m"] + [f"vz_{nm}_m_s" for nm in names], cols)
+            if drag:
+                head += [f"drag_z_{nm}_n" for nm in names]
+                for m in range(len(names)):
+                    cols.append(mhp["total_mean_drag_z"][m])
+            figure("fig05_velocity", "Fig. 5: vertical velocity " + ("and drag " if drag else "") +
+                   "against height per material", f5, head, cols, panels=2 if drag else 1)
 
             def f13(ax):
                 ax.plot(mhp["total_solid_fraction"][mat], z, label=f"{mat_name} solid fraction")
@@ -367,9 +388,8 @@ def main():
                    ["time_s", "char_1", "tar_1", "gas_1", "unconverted_1"],
                    [budget["time_s"], budget["yield_char_1"], budget["yield_tar_1"],
                     budget["yield_gas_1"], budget["unconverted_1"]])
-    lines += ["", "Not drawn by this build (their tasks do not exist yet): the drag half of "
-              "Fig. 5, Fig. 7 (residence against feed and exit position), Table 5 (dense-bed "
-              "residence)."]
+    lines += ["", "Not drawn by this build (their tasks do not exist yet): Fig. 7 (residence "
+              "against feed and exit position), Table 5 (dense-bed residence)."]
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {len(made)} files and report.md into {out}")

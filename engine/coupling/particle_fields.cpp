@@ -17,6 +17,10 @@ ParticleFields ParticleFields::declare(particles::ParticleStore& p) {
     f.gas_drag_law = p.declare<Vec3>(field("gas_drag_law", "kg/s, kg/m, s/m"));
     f.drag_coefficient_sum = p.declare<double>(field("drag_coefficient_sum", "kg/s"));
     f.drag_momentum_sum = p.declare<Vec3>(field("drag_momentum_sum", "N"));
+    // for looking (analysis records, VTK): migrates (a rebuild between the force and the
+    // records keeps it with its particle), no ghosts, not checkpointed (every step rewrites it)
+    f.drag = p.declare<Vec3>(
+        FieldInfo{"drag_force", "N", true, GhostMode::none, false, true, true, {}, "coupling"});
     return f;
 }
 
@@ -29,6 +33,7 @@ ParticleFields ParticleFields::of(const particles::ParticleStore& p) {
     f.gas_drag_law = p.id_of<Vec3>("gas_drag_law");
     f.drag_coefficient_sum = p.id_of<double>("drag_coefficient_sum");
     f.drag_momentum_sum = p.id_of<Vec3>("drag_momentum_sum");
+    f.drag = p.id_of<Vec3>("drag_force");
     return f;
 }
 

@@ -3,7 +3,8 @@
 // registry by this module (particles/particle_store.hpp): the gas frozen at the particle over a
 // fluid step and the sub-step sums of the exchange for the gas. They migrate with their particle
 // (neighbour rebuilds never touch the coupling), are checkpointed (a run continues bit for bit)
-// and never go to ghosts.
+// and never go to ghosts. One more, `drag_force`, is for looking (recorded and exported, not
+// checkpointed): the drag the last DEM step applied to the particle.
 #include "particles/particle_store.hpp"
 
 namespace pyrobed::coupling {
@@ -16,6 +17,10 @@ struct ParticleFields {
     particles::FieldId<Vec3> gas_drag_law;           // the drag law's frozen (a, b, c)
     particles::FieldId<double> drag_coefficient_sum; // Σ over sub-steps of K = V β/ε_s, kg/s
     particles::FieldId<Vec3> drag_momentum_sum;      // Σ K v, N
+    /// f_d = K (u_f − v) of the latest add_forces() (the drag part only, without the
+    /// pressure-gradient force −V ∇p), N. Written by every DEM step's add_forces(), so it is
+    /// not checkpointed: a resumed run rewrites it before any record or VTK file reads it.
+    particles::FieldId<Vec3> drag;
 
     /// Declares the fields in p (once per store).
     static ParticleFields declare(particles::ParticleStore& p);
@@ -32,10 +37,11 @@ struct ParticleFields {
         Vec<Vec3> gas_drag_law;
         Vec<double> drag_coefficient_sum;
         Vec<Vec3> drag_momentum_sum;
+        Vec<Vec3> drag;
     };
     template <class Store> View<Store> view(Store& p) const {
         return {p[gas_velocity], p[gas_pressure_gradient], p[gas_volume_fraction], p[gas_density],
-                p[gas_drag_law], p[drag_coefficient_sum],  p[drag_momentum_sum]};
+                p[gas_drag_law], p[drag_coefficient_sum],  p[drag_momentum_sum],   p[drag]};
     }
 };
 

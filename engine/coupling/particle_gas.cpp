@@ -336,12 +336,15 @@ void ParticleGasCoupling::add_forces(particles::ParticleStore& p) const {
         const double s = norm(slip);
         if (!(s < inf)) [[unlikely]] {
             record_slip_problem(m_failure, p, m_fields, i, m_mu, s);
+            pf.drag[i] = Vec3{};
             continue; // no coupling force on it: agreed at the next fluid step or guard
         }
         const Vec3 f = pf.gas_drag_law[i];
         const double k = frozen_k({f.x, f.y, f.z}, s);
         const double vol = sphere_volume(p.radius[i]);
-        p.force[i] += k * slip - vol * pf.gas_pressure_gradient[i];
+        const Vec3 drag = k * slip; // f_d = K (u_f − v), recorded as drag_force
+        p.force[i] += drag - vol * pf.gas_pressure_gradient[i];
+        pf.drag[i] = drag;
         pf.drag_coefficient_sum[i] += k;
         pf.drag_momentum_sum[i] += k * p.v[i];
     }

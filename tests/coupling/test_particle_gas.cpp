@@ -173,3 +173,77 @@ TEST_CASE("particle-gas coupling conserves volume and momentum on any rank count
     }
     CHECK(std::abs(drag.z) > 0);
 }
+
+TEST_CASE("drag_force: the drag add_forces applies to one particle in a uniform gas, without "
+          "the pressure-gradient force",
+          "[mpi]") {
+    // a periodic box of 12 x 6 x 6 cells of 2 mm; one 0.5 mm sand grain in the middle, owned by
+    // one rank; the gas uniform (ε_f, ρ_f, u_f set in every cell and ghost), p linear in z
+    grid::GridGeometry g{{0, 0, 0}, {0.024, 0.012, 0.012}, {12, 6, 6}};
+    const std::array<bool, 3> periodic{true, true, true};
+    auto dec = grid::make_decomposition(g, periodic, 0.0006, MPI_COMM_WORLD);
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (size > 1) { // even cuts: the same cost in every cell
+        std::vector<Vec3> centres;
+        for (int k = 0; k < 6; ++k)
+            for (int j = 0; j < 6; ++j)
+                for (int i = 0; i < 12; ++i)
+                    centres.push_back({g.centre(0, i), g.centre(1, j), g.centre(2, k)});
+        dec.set_cuts(dec.plan(dec.histogram(centres, centres.size(), false), {0, 0, 0}));
+    }
+    const grid::Layout layout(g, dec, 2);
+    const double r = 0.00025, rho_p = 2649, mu = 3.58e-5, rho_f = 0.44165, dpdz = -2.0e4;
+    const double vol = 4.0 / 3.0 * M_PI * r * r * r, d = 2 * r;
+    const Vec3 x{0.0121, 0.0059, 0.0063}, v{0.02, -0.01, 0.05}, uf{0.1, 0.0, 0.6};
+    int checked = 0;
+    // ε_f = 0.6: Gidaspow takes Ergun (ε_f <= 0.8); ε_f = 0.95: Wen-Yu; and the Ergun law alone
+    for (const auto& [law, eps_f] :
+         {std::pair{"gidaspow", 0.6}, std::pair{"gidaspow", 0.95}, std::pair{"ergun", 0.95}}) {
+        INFO(law << " at eps_f = " << eps_f);
+        particles::ParticleStore p;
+        const auto fields = coupling::ParticleFields::declare(p);
+        if (dec.owner(x) == dec.rank()) p.add(1, 0, r, rho_p * vol, x, v);
+        coupling::ParticleGasCoupling cpl(layout, coupling::drag_law_from_name(law), 1, mu, fields);
+        cpl.map(p);
+        grid::Field eps(layout, grid::Stagger::cell, eps_f),
+            rho(layout, grid::Stagger::cell, rho_f), pres(layout, grid::Stagger::cell);
+        grid::Field::for_each(pres.allocated(), [&](int i, int j, int k) {
+            pres(i, j, k) = 1000 + dpdz * g.centre(2, k);
+        });
+        std::array<grid::Field, 3> u{grid::Field(layout, grid::Stagger::face_x, uf.x),
+                                     grid::Field(layout, grid::Stagger::face_y, uf.y),
+                                     grid::Field(layout, grid::Stagger::face_z, uf.z)};
+        cpl.sample_gas(p, eps, rho, pres, u);
+        for (auto& f : p.force) f = Vec3{};
+        cpl.add_forces(p);
+        const auto& recorded = p[fields.drag];
+        REQUIRE(recorded.size() == p.n_owned());
+        for (std::size_t i = 0; i < p.n_owned(); ++i) {
+            // PHYSICS.md §3.2: f_d = V β/ε_s (u_f − v), Re = ε_f ρ_f d |u_f − v| / μ_f;
+            // Ergun β = 150 ε_s² μ/(ε_f d²) + 1.75 ε_s ρ_f |u_f − v|/d; Wen-Yu
+            // β = ¾ C_D ε_s ε_f ρ_f |u_f − v| ε_f^−2.65 / d, C_D = 24/Re (1 + 0.15 Re^0.687)
+            const Vec3 slip = uf - v;
+            const double s = norm(slip), es = 1.0 - eps_f;
+            const double re = eps_f * rho_f * d * s / mu;
+            const bool ergun = std::string(law) == "ergun" || eps_f <= 0.8;
+            const double beta =
+                ergun ? 150 * es * es * mu / (eps_f * d * d) + 1.75 * es * rho_f * s / d
+                      : 0.75 * (24 / re * (1 + 0.15 * std::pow(re, 0.687))) * es * eps_f * rho_f *
+                            s * std::pow(eps_f, -2.65) / d;
+            const Vec3 want = (vol * beta / es) * slip;
+            // the frozen form K(s) = a + b s or a (1 + 0.15 (c s)^0.687) against the formula
+            // multiplied out in another order: a few roundings, 1e-14 of |f_d| (drag_models:
+            // tested to 1e-14); the sum drag − V ∇p: one more rounding of the larger term
+            CHECK(norm(recorded[i] - want) <= 1e-14 * norm(want));
+            // the force is the drag plus −V ∇p (∇p as sampled: differences of 1e3 Pa over 2 mm,
+            // 1e-9 of V |dp/dz| against the formula); the recorded field has no pressure part
+            const Vec3 fp = -coupling::sphere_volume(r) * p[fields.gas_pressure_gradient][i];
+            CHECK(norm(fp - (-vol * Vec3{0, 0, dpdz})) <= 1e-9 * vol * std::abs(dpdz));
+            CHECK(norm(p.force[i] - (recorded[i] + fp)) <= 1e-15 * (norm(want) + norm(fp)));
+            CHECK(norm(want) > 1e-8); // a real force: 7e-8 .. 6e-7 N here
+            ++checked;
+        }
+    }
+    CHECK(sum_all(checked) == 3); // the one particle, three times, on whichever rank owns it
+}

@@ -4,6 +4,7 @@
 // how the records are split over sources and ordered, and when they are offered.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -29,6 +30,8 @@ ParticleKindColumns reacting_columns() {
     return c;
 }
 
+using Vec3d = std::array<double, 3>;
+
 struct KindsFor {
     explicit KindsFor(ParticleKindColumns c, bool exits = false) {
         configure_particle_kinds(std::move(c));
@@ -45,6 +48,7 @@ struct KindsFor {
 /// One recorded particle: sand (m0 = 0) or cellulose with random state.
 struct Grain {
     double birth, d, d0, m0, cellulose, active, temperature, z, vz;
+    Vec3d drag; // drag_force (N), in scenes with a gas
     double
         rates[7]; // rate_primary, rate_tar, rate_char_gas, reaction_heat, q_conv, q_contact, q_pfp
 };
@@ -65,6 +69,8 @@ std::vector<Grain> random_grains(std::mt19937_64& rng, double t, int n) {
         x.temperature = 300 + 500 * u(rng);
         x.z = 1.2 * u(rng) - 0.1; // some below and above the bins [0, 1)
         x.vz = u(rng) - 0.5;
+        // drag of a 0.5 mm grain: around its weight (1.7e-6 N), any sign, x and y too
+        x.drag = {1e-6 * (u(rng) - 0.5), 1e-6 * (u(rng) - 0.5), 4e-6 * (u(rng) - 0.3)};
         for (double& r : x.rates) r = (u(rng) - 0.3) * 1e-4;
         x.rates[0] *= 1e-4, x.rates[1] *= 1e-4, x.rates[2] *= 1e-4; // kg/s
         g.push_back(x);
@@ -91,6 +97,9 @@ RecordBatch sample_batch(std::int64_t step, double time, int source, const std::
         b.column<double>("active_mass")[i] = g[i].active;
         b.column<double>("temperature")[i] = g[i].temperature;
         for (int q = 0; q < 7; ++q) b.column<double>(rate_names[q])[i] = g[i].rates[q];
+        if (b.kind().find("drag_force") >= 0)
+            for (std::size_t d = 0; d < 3; ++d)
+                b.column<double>("drag_force")[3 * i + d] = g[i].drag[d];
     }
     return b;
 }
@@ -307,65 +316,99 @@ TEST_CASE("pyrolysis tasks are offered when the records carry their fields", "[u
     CHECK_THROWS_WITH(validate(c), Catch::Contains("rtd_bins"));
 }
 
-TEST_CASE("material_height_profile: solid fraction, v_z and rates per height against brute force",
+TEST_CASE("material_height_profile: solid fraction, v_z, rates and drag per height against brute "
+          "force",
           "[unit]") {
-    KindsFor kinds(reacting_columns());
-    AnalysisConfig c;
-    c.sample_every = 10;
-    c.window_steps = 20;
-    c.material_count = 2;
-    c.height_bins = 5;
-    c.z_min = 0.0;
-    c.z_max = 1.0;
-    c.cross_section_area = 0.01;
-    c.tasks = {"material_height_profile"};
-    AnalysisEngine engine(c, MPI_COMM_SELF, 1, 0, 1, {});
-    std::mt19937_64 rng(3);
-    const int slots = 3, bins = 5, n_steps = 4;
-    std::vector<double> vol(slots * bins), vz(slots * bins), rate_tar(slots * bins);
-    std::vector<std::int64_t> count(slots * bins);
-    double vol_scale = 0, rate_scale = 0;
-    for (int s = 0; s < n_steps; ++s) {
-        const auto g = random_grains(rng, 0.1, 50);
-        engine.consume(sample_batch(10 * s, 0.1 + 1e-3 * s, 0, g));
-        for (const Grain& x : g) {
-            if (!(x.z >= 0.0 && x.z < 1.0)) continue;
-            const int k = std::min(static_cast<int>(x.z * bins), bins - 1);
-            const int m = x.m0 > 0 ? 1 : 0;
-            const double v = M_PI / 6 * x.d * x.d * x.d;
-            count[m * bins + k] += 1;
-            vol[m * bins + k] += v;
-            vz[m * bins + k] += x.vz;
-            rate_tar[m * bins + k] += x.rates[1];
-            vol_scale = std::max(vol_scale, v);
-            rate_scale = std::max(rate_scale, std::fabs(x.rates[1]));
+    // with a gas the records carry drag_force (coupling::ParticleFields::drag, Vec3 N); without
+    // one the drag sums stay 0
+    for (const bool gas : {false, true}) {
+        INFO("records with drag_force: " << gas);
+        ParticleKindColumns cols = reacting_columns();
+        if (gas) cols.sample.push_back({"drag_force", FieldType::f64, 3, "N"});
+        KindsFor kinds(cols);
+        AnalysisConfig c;
+        c.sample_every = 10;
+        c.window_steps = 20;
+        c.material_count = 2;
+        c.height_bins = 5;
+        c.z_min = 0.0;
+        c.z_max = 1.0;
+        c.cross_section_area = 0.01;
+        c.tasks = {"material_height_profile"};
+        AnalysisEngine engine(c, MPI_COMM_SELF, 1, 0, 1, {});
+        std::mt19937_64 rng(3);
+        const int slots = 3, bins = 5, n_steps = 4;
+        std::vector<double> vol(slots * bins), vz(slots * bins), rate_tar(slots * bins),
+            drag_z(slots * bins);
+        std::vector<std::int64_t> count(slots * bins);
+        double vol_scale = 0, rate_scale = 0, drag_scale = 0;
+        for (int s = 0; s < n_steps; ++s) {
+            const auto g = random_grains(rng, 0.1, 50);
+            engine.consume(sample_batch(10 * s, 0.1 + 1e-3 * s, 0, g));
+            for (const Grain& x : g) {
+                if (!(x.z >= 0.0 && x.z < 1.0)) continue;
+                const int k = std::min(static_cast<int>(x.z * bins), bins - 1);
+                const int m = x.m0 > 0 ? 1 : 0;
+                const double v = M_PI / 6 * x.d * x.d * x.d;
+                count[m * bins + k] += 1;
+                vol[m * bins + k] += v;
+                vz[m * bins + k] += x.vz;
+                rate_tar[m * bins + k] += x.rates[1];
+                drag_z[m * bins + k] += x.drag[2];
+                vol_scale = std::max(vol_scale, v);
+                rate_scale = std::max(rate_scale, std::fabs(x.rates[1]));
+                drag_scale = std::max(drag_scale, std::fabs(x.drag[2]));
+            }
         }
-    }
-    engine.finish();
-    const ResultFile f = engine.result_file();
-    const auto n = data_of<std::int64_t>(f, "material_height_profile", "total_count");
-    const auto frac = data_of<double>(f, "material_height_profile", "total_solid_fraction");
-    const auto mvz = data_of<double>(f, "material_height_profile", "total_mean_vz");
-    const auto rt = data_of<double>(f, "material_height_profile", "total_rate_tar");
-    REQUIRE(n.size() == static_cast<std::size_t>(slots * bins));
-    const double per = 1.0 / (n_steps * c.cross_section_area * 0.2); // per sample and m³
-    int checked = 0;
-    for (int i = 0; i < slots * bins; ++i) {
-        INFO("slot/bin " << i);
-        CHECK(n[i] == count[i]);
-        // quantized sums (2^-97 m³, 2^-65 m/s, 2^-97 kg/s per sample) against double sums of
-        // < 100 terms: 1e-13 of the largest sample (times the same factor) bounds both
-        CHECK(std::fabs(frac[i] - vol[i] * per) <= 1e-13 * vol_scale * per);
-        CHECK(std::fabs(rt[i] - rate_tar[i] * per) <= 1e-13 * rate_scale * per);
-        if (count[i] > 0) {
-            CHECK(std::fabs(mvz[i] - vz[i] / static_cast<double>(count[i])) <= 1e-14);
-            ++checked;
-        } else {
-            CHECK(std::isnan(mvz[i]));
+        engine.finish();
+        const ResultFile f = engine.result_file();
+        const auto n = data_of<std::int64_t>(f, "material_height_profile", "total_count");
+        const auto frac = data_of<double>(f, "material_height_profile", "total_solid_fraction");
+        const auto mvz = data_of<double>(f, "material_height_profile", "total_mean_vz");
+        const auto rt = data_of<double>(f, "material_height_profile", "total_rate_tar");
+        const auto fz = data_of<double>(f, "material_height_profile", "total_mean_drag_z");
+        // per window too: the two windows' drag means, weighted by their counts, give the total
+        const auto wn = data_of<std::int64_t>(f, "material_height_profile", "count");
+        const auto wfz = data_of<double>(f, "material_height_profile", "mean_drag_z");
+        REQUIRE(n.size() == static_cast<std::size_t>(slots * bins));
+        REQUIRE(fz.size() == n.size());
+        REQUIRE(wfz.size() == 2 * n.size());
+        const double per = 1.0 / (n_steps * c.cross_section_area * 0.2); // per sample and m³
+        int checked = 0, drag_checked = 0;
+        for (int i = 0; i < slots * bins; ++i) {
+            INFO("slot/bin " << i);
+            CHECK(n[i] == count[i]);
+            // quantized sums (2^-97 m³, 2^-65 m/s, 2^-97 kg/s per sample) against double sums
+            // of < 100 terms: 1e-13 of the largest sample (times the same factor) bounds both
+            CHECK(std::fabs(frac[i] - vol[i] * per) <= 1e-13 * vol_scale * per);
+            CHECK(std::fabs(rt[i] - rate_tar[i] * per) <= 1e-13 * rate_scale * per);
+            if (count[i] > 0) {
+                const double cnt = static_cast<double>(count[i]);
+                CHECK(std::fabs(mvz[i] - vz[i] / cnt) <= 1e-14);
+                // drag: 2^-81 N per sample quantization (4e-25) and < 100 double additions of
+                // terms below drag_scale (1e-16 each, relative): 1e-13 of the largest sample
+                const double want = gas ? drag_z[i] / cnt : 0.0;
+                CHECK(std::fabs(fz[i] - want) <= 1e-13 * drag_scale);
+                if (gas && std::fabs(want) > 1e-3 * drag_scale) ++drag_checked;
+                const auto w0 = static_cast<std::size_t>(i),
+                           w1 = static_cast<std::size_t>(slots * bins + i);
+                double recombined = 0.0;
+                for (const std::size_t w : {w0, w1})
+                    if (wn[w] > 0) recombined += wfz[w] * static_cast<double>(wn[w]);
+                CHECK(std::fabs(recombined / cnt - want) <= 1e-13 * drag_scale);
+                ++checked;
+            } else {
+                CHECK(std::isnan(mvz[i]));
+                CHECK(std::isnan(fz[i]));
+            }
         }
+        CHECK(checked >= 8); // both materials, most bins
+        if (gas) CHECK(drag_checked >= 8);
+        CHECK(count[2 * bins] == 0); // no "other" material
+        // the CSV carries the drag column
+        const auto csv = make_material_height_profile(c)->csv(engine.history(), 0);
+        CHECK(csv.substr(0, csv.find('\n')).ends_with(",mean_drag_z_n"));
     }
-    CHECK(checked >= 8);         // both materials, most bins
-    CHECK(count[2 * bins] == 0); // no "other" material
 }
 
 TEST_CASE("tar_field: time-averaged Y_tar and cracking per cell against brute force", "[unit]") {

@@ -103,6 +103,116 @@ TEST_CASE("live status JSON round trip", "[unit]") {
     CHECK_FALSE(is_final_state("running"));
 }
 
+namespace {
+
+/// A reacting run's status: the budget of its latest thermo line, RTD means and exits.
+LiveStatus reacting_sample() {
+    LiveStatus s = sample();
+    Yields y;
+    y.step = 11900;
+    y.time = 0.119;
+    y.yield_char = 0.02;
+    y.yield_tar = 0.5;
+    y.yield_gas = 0.08;
+    y.unconverted = 0.4; // per kg converted: char 0.0333, tar 0.8333, gas 0.1333
+    y.initial_solid_kg = 0.0;
+    y.fed_kg = 2.5e-5;
+    y.exited_kg = 1.25e-6;
+    y.converted_kg = 1.5e-5;
+    y.tar_out_kg = 4e-6;
+    y.gas_out_kg = 6e-7;
+    y.tar_out_kg_s = 3.125e-5;
+    y.gas_out_kg_s = 5e-6;
+    s.yields = y;
+    s.residence = {{"biomass", 0.512}, {"sand", 1.25}};
+    s.exited_particles = 1234;
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("live status with yields, RTD means and exits: JSON round trip, older files", "[unit]") {
+    const LiveStatus s = reacting_sample();
+    const nlohmann::json j = s;
+    CHECK(j.at("yields").at("yield_tar") == 0.5);
+    CHECK(j.at("yields").at("converted_kg") == 1.5e-5);
+    CHECK(j.at("yields").at("step") == 11900);
+    CHECK(j.at("residence").at(1).at("material") == "sand");
+    CHECK(j.at("residence").at(1).at("mean_s") == 1.25);
+    CHECK(j.at("exited_particles") == 1234);
+    CHECK(j.at("version") == 1); // new keys only: version 1 readers ignore them
+    CHECK(j.get<LiveStatus>() == s);
+    CHECK(parse_status(to_json_text(s), "x") == s);
+
+    // no budget, no exits: null, and back; NaN fluxes (no line before) are null and read as NaN
+    LiveStatus cold = sample();
+    const nlohmann::json jc = cold;
+    CHECK(jc.at("yields").is_null());
+    CHECK(jc.at("exited_particles").is_null());
+    CHECK(jc.at("residence").empty());
+    CHECK(jc.get<LiveStatus>() == cold);
+    LiveStatus first = s;
+    first.yields->tar_out_kg_s = std::nan("");
+    const nlohmann::json jf = first;
+    CHECK(jf.at("yields").at("tar_out_kg_s").is_null());
+    const LiveStatus back = parse_status(to_json_text(first), "x");
+    REQUIRE(back.yields);
+    CHECK(std::isnan(back.yields->tar_out_kg_s));
+    CHECK(back.yields->yield_tar == 0.5);
+
+    // a file of an older writer (version 1 without the new keys) reads with them empty
+    nlohmann::json old = s;
+    old.erase("yields");
+    old.erase("residence");
+    old.erase("exited_particles");
+    const LiveStatus o = parse_status(old.dump(), "old");
+    CHECK_FALSE(o.yields);
+    CHECK(o.residence.empty());
+    CHECK_FALSE(o.exited_particles);
+    CHECK(o.particles == s.particles);
+    // a yields object with only some keys: defaults for the rest
+    const LiveStatus part = parse_status(
+        R"({"version": 1, "state": "running", "yields": {"step": 7, "yield_tar": 0.25}})", "p");
+    REQUIRE(part.yields);
+    CHECK(part.yields->step == 7);
+    CHECK(part.yields->yield_tar == 0.25);
+    CHECK(part.yields->fed_kg == 0.0);
+    CHECK_THROWS_WITH(parse_status(R"({"version": 1, "state": "running", "residence": [{}]})", "r"),
+                      Catch::Contains("r: malformed live status"));
+}
+
+TEST_CASE("dashboard: yields per kg converted, RTD means, exits, particles per material",
+          "[unit]") {
+    const std::string frame = render_dashboard(reacting_sample(), 200, 3.0);
+    INFO(frame);
+    // yield / (1 - unconverted): 0.02 / 0.6, 0.5 / 0.6, 0.08 / 0.6 (%.4g)
+    CHECK(contains(frame, "yields       char 0.03333  tar 0.8333  gas 0.1333 per kg converted; "
+                          "converted 1.5e-05 of 2.5e-05 kg (fed 2.5e-05, exited 1.25e-06 kg); "
+                          "out tar 3.125e-05, gas 5e-06 kg/s"));
+    CHECK(contains(frame, "residence    RTD mean biomass 0.512 s, sand 1.25 s; 1234 exited"));
+    CHECK(contains(frame, "particles    13608 (biomass 608, sand 13000)"));
+    // the lines sit with the run's health, above the checkpoint and the task list
+    CHECK(frame.find("yields       ") < frame.find("checkpoint   "));
+    CHECK(frame.find("residence    ") < frame.find("-- rtd "));
+    // nothing converted yet: no yields per kg converted; no closed window with exits yet
+    LiveStatus early = reacting_sample();
+    early.yields->unconverted = 1.0;
+    early.residence.clear();
+    const std::string e = render_dashboard(early, 200);
+    CHECK(contains(e, "yields       char --  tar --  gas -- per kg converted"));
+    CHECK(contains(e, "residence    RTD mean -- (no exit in a closed window yet); 1234 exited"));
+    // a scene without a budget or exits has neither line
+    const std::string cold = render_dashboard(sample(), 200);
+    CHECK_FALSE(contains(cold, "yields       "));
+    CHECK_FALSE(contains(cold, "residence    "));
+    // narrow terminals cut the lines, never wrap them
+    std::istringstream lines(render_dashboard(reacting_sample(), 60));
+    std::string line;
+    std::size_t longest = 0;
+    while (std::getline(lines, line)) longest = std::max(longest, line.size());
+    CHECK(longest <= 60);
+}
+
 TEST_CASE("malformed status files are errors naming the file", "[unit]") {
     const fs::path dir = fresh("malformed");
     const std::string path = (dir / "status.json").string();

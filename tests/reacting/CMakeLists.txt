@@ -40,6 +40,12 @@ set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resu
 set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
   PASS_REGULAR_EXPRESSION "budget.csv: steps")
 
+# live/status.json's yields after the resume: budget.csv's last line (an analysis rank writes it)
+add_test(NAME cli_status_yields_reacting COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting)
+set_tests_properties(cli_status_yields_reacting PROPERTIES
+  FIXTURES_REQUIRED "reacting_run;reacting_resumed" PASS_REGULAR_EXPRESSION "equal budget.csv")
+
 # `pyrobed report` (tools/report.py) on a short run of the reactive demo: 40 ms, cellulose fed
 # from 20 ms (docs/report.md)
 add_test(NAME cli_run_demo_report COMMAND $<TARGET_FILE:pyrobed> run
@@ -53,3 +59,9 @@ add_test(NAME cli_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ch
   ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
 set_tests_properties(cli_report PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   FIXTURES_REQUIRED demo_report_run PASS_REGULAR_EXPRESSION "report: .* cold run refused")
+# the same on one rank (the simulation rank writes the status), with feeding and removal
+add_test(NAME cli_status_yields_demo COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report
+  --exits)
+set_tests_properties(cli_status_yields_demo PROPERTIES FIXTURES_REQUIRED demo_report_run
+  PASS_REGULAR_EXPRESSION "equal budget.csv")

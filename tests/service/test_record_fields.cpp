@@ -38,7 +38,8 @@ struct ResetKinds {
 
 } // namespace
 
-TEST_CASE("particle kinds from the registry: four extra sample columns with heat, none without",
+TEST_CASE("particle kinds from the registry: four extra sample columns with heat, the drag with "
+          "a gas, none without",
           "[unit]") {
     ResetKinds reset;
     const auto cold = service::particle_record_columns(load("tests/service/mixing_bed.toml"));
@@ -47,14 +48,16 @@ TEST_CASE("particle kinds from the registry: four extra sample columns with heat
     const std::vector<std::string> thermal = {"temperature", "heat_convection", "heat_contact",
                                               "heat_pfp"};
     CHECK(cold.sample.empty());
-    CHECK(gas.sample.empty()); // the coupling's fields are its inner state: not recorded
+    // the coupling's fields are its inner state, except the drag it applied (Vec3, N)
+    REQUIRE(names(gas.sample) == std::vector<std::string>{"drag_force"});
+    CHECK((gas.sample[0].components == 3 && gas.sample[0].unit == "N"));
     CHECK(names(hot.sample) == thermal);
     CHECK(hot.sample[0].unit == "K");
     CHECK(hot.sample[1].unit == "W");
     for (const auto& f : hot.sample) CHECK((f.type == insitu::FieldType::f64 && f.components == 1));
     // snapshots (VTK): the core's exported mass, then the thermal fields
     CHECK(names(cold.snapshot) == std::vector<std::string>{"mass"});
-    CHECK(names(gas.snapshot) == std::vector<std::string>{"mass"});
+    CHECK(names(gas.snapshot) == std::vector<std::string>{"mass", "drag_force"});
     std::vector<std::string> hot_snapshot = {"mass"};
     hot_snapshot.insert(hot_snapshot.end(), thermal.begin(), thermal.end());
     CHECK(names(hot.snapshot) == hot_snapshot);
