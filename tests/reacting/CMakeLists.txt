@@ -40,11 +40,22 @@ set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resu
 set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
   PASS_REGULAR_EXPRESSION "budget.csv: steps")
 
-# live/status.json's yields after the resume: budget.csv's last line (an analysis rank writes it)
+# live/status.json's yields: budget.csv's last line, after the resume above (simulation rank 0
+# writes the status) and of a run whose analysis rank writes it (the status record carries them)
 add_test(NAME cli_status_yields_reacting COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting)
 set_tests_properties(cli_status_yields_reacting PROPERTIES
   FIXTURES_REQUIRED "reacting_run;reacting_resumed" PASS_REGULAR_EXPRESSION "equal budget.csv")
+add_test(NAME cli_run_reacting_status COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3
+  $<TARGET_FILE:pyrobed> run ${PYROBED_REACTING_CASE} --overwrite --set time.steps=300
+  --set output.thermo_every=100 --analysis-ranks 1
+  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting_status)
+set_tests_properties(cli_run_reacting_status PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_SETUP reacting_status_run)
+add_test(NAME cli_status_yields_analysis_rank COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting_status)
+set_tests_properties(cli_status_yields_analysis_rank PROPERTIES
+  FIXTURES_REQUIRED reacting_status_run PASS_REGULAR_EXPRESSION "equal budget.csv")
 
 # `pyrobed report` (tools/report.py) on a short run of the reactive demo: 40 ms, cellulose fed
 # from 20 ms (docs/report.md)
