@@ -4,7 +4,7 @@
 usage: check_report.py PYROBED RUN COLD_CASE
 
 Runs `pyrobed report RUN --out RUN/report_test` and checks: every figure the run's tasks allow
-is written as PNG and CSV; table4.csv's yields per kg converted equal budget.csv's last line
+is written as PNG and CSV (Fig. 5 with its drag columns); table4.csv's yields per kg converted equal budget.csv's last line
 recomputed here (yield / (1 - unconverted), 1e-12 relative: one division each); its conversion
 and heat shares lie in [0, 1] and add to 1; fig08's CSV has every budget line. Then a run
 directory whose case has no chemistry: exit code 2 and a message that says why.
@@ -24,8 +24,8 @@ r = subprocess.run([pyrobed, "report", run, "--out", out], capture_output=True, 
 print(r.stdout, r.stderr)
 assert r.returncode == 0, r.returncode
 expected = ["table4.csv", "report.md"] + [f"{n}.{e}" for n in (
-    "fig04_diameter", "fig08_yields", "fig10_temperature_conversion", "fig11_heating",
-    "fig12_rates") for e in ("png", "csv")]
+    "fig04_diameter", "fig05_velocity", "fig08_yields", "fig10_temperature_conversion",
+    "fig11_heating", "fig12_rates") for e in ("png", "csv")]
 for name in expected:
     path = os.path.join(out, name)
     assert os.path.exists(path) and os.path.getsize(path) > 100, f"missing or empty: {name}"
@@ -36,6 +36,14 @@ assert len(prof) >= 10, len(prof)
 # (1 - (cellulose + active) / m0: round-off below 0 before any char forms)
 assert all(-1e-14 <= float(p["conversion_1"]) <= 1 for p in prof)
 assert float(prof[-1]["temperature_k"]) > float(prof[0]["temperature_k"])  # the fed grains heat
+
+# Fig. 5: velocity and drag against height per material (the demo has a gas: the drag panel)
+with open(os.path.join(out, "fig05_velocity.csv")) as f:
+    f5 = list(csv.DictReader(f))
+drag_cols = [k for k in f5[0] if k.startswith("drag_z_")]
+assert len(drag_cols) >= 2, list(f5[0])
+assert any(math.isfinite(float(r[k])) and float(r[k]) != 0 for r in f5 for k in drag_cols), \
+    "no drag in fig05_velocity.csv"
 
 with open(os.path.join(run, "budget.csv")) as f:
     rows = list(csv.DictReader(f))
