@@ -94,6 +94,34 @@ TEST_CASE("record kinds: index constants match the field tables", "[unit]") {
         CHECK(record_kinds()[static_cast<std::size_t>(k)].id == static_cast<KindId>(k));
 }
 
+TEST_CASE("status kind: the budget columns, and particles_by_material once configured", "[unit]") {
+    const std::uint64_t plain = record_kind(KindId::status).layout_hash();
+    CHECK(record_kind(KindId::status).find("particles_by_material") < 0);
+    CHECK(record_kind(KindId::status).index("budget_step") > status_field::max_overlap_ratio);
+    CHECK(record_kind(KindId::status).find("yield_tar") >= 0);
+    CHECK(record_kind(KindId::status).find("exited_particles") >= 0);
+    configure_status_kind(3);
+    const RecordKind& st = record_kind(KindId::status);
+    const int at = st.index("particles_by_material");
+    CHECK(st.fields[static_cast<std::size_t>(at)].components == 3);
+    CHECK(st.fields[static_cast<std::size_t>(at)].type == FieldType::i64);
+    CHECK(st.layout_hash() != plain); // a sender configured otherwise is refused
+    CHECK(st.index("step") == status_field::step);
+    RecordBatch b(KindId::status, 5, 1.5, 0, 1);
+    auto by = b.column<std::int64_t>("particles_by_material");
+    REQUIRE(by.size() == 3);
+    by[0] = 7, by[1] = 0, by[2] = 123456789012;
+    b.column<std::int64_t>("budget_step")[0] = -1;
+    b.column<double>("yield_tar")[0] = 0.625;
+    const RecordBatch back = decode_batch(encode_batch(b));
+    CHECK(back.column<std::int64_t>("particles_by_material")[2] == 123456789012);
+    CHECK(back.column<std::int64_t>("budget_step")[0] == -1);
+    CHECK(back.column<double>("yield_tar")[0] == 0.625);
+    configure_status_kind(0); // back to the table alone
+    CHECK(record_kind(KindId::status).layout_hash() == plain);
+    CHECK_THROWS_AS(configure_status_kind(-1), InternalError);
+}
+
 TEST_CASE("record batch: wrong column type is an internal error", "[unit]") {
     RecordBatch b(KindId::particle_sample, 0, 0.0, 0, 2);
     CHECK_THROWS_AS(b.column<double>(sample_field::id), InternalError);
