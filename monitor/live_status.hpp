@@ -105,7 +105,9 @@ struct LiveStatus {
     friend bool operator==(const LiveStatus&, const LiveStatus&) = default;
 };
 
-/// The JSON version written in "version"; readers accept this and older versions.
+/// The JSON version written in "version"; readers accept this and older versions. Keys that
+/// only add information stay within a version (readers take defaults for missing keys and
+/// ignore unknown ones): `yields`, `residence` and `exited_particles` were added within 1.
 inline constexpr int status_format_version = 1;
 
 /// "finished", "stopped..." and "failed..." end a run: the monitor exits on them.
