@@ -31,11 +31,29 @@ target_link_libraries(test_budget PRIVATE pyrobed::simulation pyrobed::service p
 add_test(NAME budget_unit COMMAND test_budget "[unit]")
 pyrobed_mpi_tests(budget test_budget "[mpi]")
 # budget.csv of the run above after its resume: one line per thermo line, none duplicated
-add_test(NAME cli_budget_reacting COMMAND /usr/bin/python3
-  ${CMAKE_CURRENT_SOURCE_DIR}/check_budget_csv.py ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting 0 300 400)
+pyrobed_cli_test(cli_budget_reacting EXIT 0 MATCH "budget.csv: steps"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_budget_csv.py
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting 0 300 400)
 set_tests_properties(cli_resume_reacting PROPERTIES FIXTURES_SETUP reacting_resumed)
-set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed"
-  PASS_REGULAR_EXPRESSION "budget.csv: steps")
+set_tests_properties(cli_budget_reacting PROPERTIES FIXTURES_REQUIRED "reacting_run;reacting_resumed")
+
+# live/status.json's yields: budget.csv's last line, after the resume above (simulation rank 0
+# writes the status) and of a run whose analysis rank writes it (the status record carries them)
+pyrobed_cli_test(cli_status_yields_reacting EXIT 0 MATCH "equal budget.csv"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting)
+set_tests_properties(cli_status_yields_reacting PROPERTIES
+  FIXTURES_REQUIRED "reacting_run;reacting_resumed")
+add_test(NAME cli_run_reacting_status COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3
+  $<TARGET_FILE:pyrobed> run ${PYROBED_REACTING_CASE} --overwrite --set time.steps=300
+  --set output.thermo_every=100 --analysis-ranks 1
+  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting_status)
+set_tests_properties(cli_run_reacting_status PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
+  FIXTURES_SETUP reacting_status_run)
+pyrobed_cli_test(cli_status_yields_analysis_rank EXIT 0 MATCH "equal budget.csv"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/reacting_status)
+set_tests_properties(cli_status_yields_analysis_rank PROPERTIES FIXTURES_REQUIRED reacting_status_run)
 
 # `pyrobed report` (tools/report.py) on a short run of the reactive demo: 40 ms, cellulose fed
 # from 20 ms (docs/report.md)
@@ -50,3 +68,8 @@ pyrobed_cli_test(cli_report EXIT 0 MATCH "report: .* cold run refused"
   $<TARGET_FILE:pyrobed> ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report
   ${PROJECT_SOURCE_DIR}/cases/hu2019/coldflow.toml)
 set_tests_properties(cli_report PROPERTIES FIXTURES_REQUIRED demo_report_run)
+# the same on one rank (the simulation rank writes the status), with feeding and removal
+pyrobed_cli_test(cli_status_yields_demo EXIT 0 MATCH "equal budget.csv"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_yields.py
+  ${CMAKE_CURRENT_BINARY_DIR}/runs/demo_report --exits)
+set_tests_properties(cli_status_yields_demo PROPERTIES FIXTURES_REQUIRED demo_report_run)
