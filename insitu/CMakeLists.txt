@@ -20,6 +20,7 @@ add_library(pyrobed_insitu
   exit_tasks.cpp
   pyrolysis_tasks.cpp
   record.cpp
+  residence_tasks.cpp
   record_sender.cpp
   result_file.cpp
   thermal_tasks.cpp

@@ -6,6 +6,7 @@
 
 #include "base/config.hpp"
 #include "base/error.hpp"
+#include "insitu/residence_tasks.hpp"
 #include "insitu/window_tasks.hpp"
 
 namespace pyrobed::insitu {
@@ -95,6 +96,7 @@ void validate(const AnalysisConfig& c) {
     in_range("rtd_bins", c.rtd_bins, 1, 1000000, "[1, 1e6]");
     if (!(c.rtd_max_s > 0.0) || !std::isfinite(c.rtd_max_s))
         bad("rtd_max_s", c.rtd_max_s, "allowed (0, inf) s");
+    validate_residence_keys(c); // residence_tasks.cpp
 }
 
 std::string fingerprint(const AnalysisConfig& c) {
@@ -119,6 +121,7 @@ std::string fingerprint(const AnalysisConfig& c) {
     if (has("residence_profile")) os << " age_bins=" << c.age_bins << " age_max_s=" << c.age_max_s;
     if (has("residence_time_distribution"))
         os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
+    os << residence_fingerprint(c); // residence_tasks.cpp
     return os.str();
 }
 
@@ -138,6 +141,7 @@ std::vector<std::string> default_tasks(const AnalysisConfig& c) {
     if (exit_kind_enabled()) { // scenes with feeders or removal
         t.push_back("exits");
         t.push_back("residence_time_distribution");
+        for (auto& r : residence_default_tasks(c)) t.push_back(r); // residence_tasks.cpp
     }
     return t;
 }

@@ -3,6 +3,7 @@
 // case file (section [analysis]); validate() names the key, the value and the allowed range.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,15 @@ struct AnalysisConfig {
     // residence_time_distribution (exit events): rtd_bins bins on [0, rtd_max_s) s + overflow.
     int rtd_bins = 50;
     double rtd_max_s = 10.0;
+    // dense_bed_residence (exit events; residence_tasks.hpp): the height (m) of the dense bed's
+    // surface (case key analysis.dense_bed_height_m); unset: the task is not available
+    std::optional<double> dense_bed_height_m;
+    // exit_position_residence (exit events): position_bins bins of x on [x_min, x_max) (m, the
+    // domain), position_rt_bins bins of the residence time on [0, rtd_max_s) + overflow
+    int position_bins = 20;
+    int position_rt_bins = 10;
+    double x_min = 0.0;
+    double x_max = 1.0;
 
     /// particle_snapshot records (for VTK) every vtk_every steps; 0 = never.
     std::int64_t vtk_every = 0;

@@ -10,6 +10,7 @@
 #include "insitu/exit_tasks.hpp"
 #include "insitu/gas_tasks.hpp"
 #include "insitu/pyrolysis_tasks.hpp"
+#include "insitu/residence_tasks.hpp"
 #include "insitu/task_output.hpp"
 #include "insitu/thermal_tasks.hpp"
 
@@ -346,6 +347,8 @@ const std::vector<Entry>& registry() {
         {"residence_time_distribution", make_residence_time_distribution},
         {"material_height_profile", make_material_height_profile},
         {"tar_field", make_tar_field},
+        {"dense_bed_residence", make_dense_bed_residence},
+        {"exit_position_residence", make_exit_position_residence},
     };
     return r;
 }

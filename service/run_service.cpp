@@ -80,6 +80,12 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
     a.age_max_s = an.age_max_s;
     a.rtd_bins = an.rtd_bins;
     a.rtd_max_s = an.rtd_max_s;
+    // the residence tasks (insitu/residence_tasks.hpp)
+    a.dense_bed_height_m = an.dense_bed_height_m;
+    a.position_bins = an.position_bins;
+    a.position_rt_bins = an.position_rt_bins;
+    a.x_min = c.domain.lo_m.x;
+    a.x_max = c.domain.hi_m.x;
     a.tasks = insitu::default_tasks(a);
     return a;
 }

@@ -67,6 +67,11 @@ struct AnalysisParams {
     double age_max_s = 4.0;
     int rtd_bins = 50; // residence_time_distribution: residence at exit on [0, rtd_max_s)
     double rtd_max_s = 10.0;
+    /// dense_bed_residence (docs/insitu.md): the height (m) above which a particle's centre has
+    /// left the dense bed; unset: no dense_bed_exit_time field and no such task
+    std::optional<double> dense_bed_height_m;
+    int position_bins = 20;    // exit_position_residence: bins across the domain in x
+    int position_rt_bins = 10; // ... and of the residence time on [0, rtd_max_s)
 };
 
 /// [gas]: the gas phase and its coupling (absent: model none).

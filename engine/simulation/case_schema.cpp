@@ -557,6 +557,21 @@ config::Schema build_schema() {
                          "residence_time_distribution task: upper end of the bins (longer "
                          "residence in an overflow bin)")
                .with_default("10.0"));
+    an.add(Key::floating("dense_bed_height_m", "m", "(0, inf)",
+                         "dense_bed_residence task (scenes with feeders or removal): the height "
+                         "of the dense bed's surface; a particle has left the dense bed when its "
+                         "centre first rises above it (the particle field dense_bed_exit_time); "
+                         "no default: unset, the field and the task are absent")
+               .required_when("the dense_bed_residence task runs"));
+    an.add(Key::integer("position_bins", "[1, 100000]",
+                        "exit_position_residence task (scenes with feeders or removal): bins "
+                        "of the exit and feed x across the domain")
+               .with_default("20"));
+    an.add(Key::integer("position_rt_bins", "[1, 100000]",
+                        "exit_position_residence task: bins of the residence time at exit on "
+                        "[0, rtd_max_s) in its 2D histograms (longer residence in an overflow "
+                        "bin)")
+               .with_default("10"));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -906,6 +921,10 @@ private:
         a.age_max_s = config::get_float(an, "age_max_s");
         a.rtd_bins = static_cast<int>(config::get_int(an, "rtd_bins"));
         a.rtd_max_s = config::get_float(an, "rtd_max_s");
+        if (const toml::node* h = an.get("dense_bed_height_m"))
+            a.dense_bed_height_m = *h->value<double>();
+        a.position_bins = static_cast<int>(config::get_int(an, "position_bins"));
+        a.position_rt_bins = static_cast<int>(config::get_int(an, "position_rt_bins"));
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +

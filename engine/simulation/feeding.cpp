@@ -9,6 +9,7 @@
 #include "base/log.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -125,10 +126,32 @@ void Simulation::insert_fed(const std::vector<particles::FeedChoice>& chosen) {
         m_p[*m_fields.birth_time].back() = m_feed_time;
         if (m_fields.thermal) m_p[m_fields.thermal->temperature].back() = f.temperature_k;
         init_new_particle(m_p.n_owned() - 1); // the engine's modules (the chemistry's masses)
+        if (m_fields.feed_x) {
+            m_p[*m_fields.feed_x].back() = x.x;
+            m_p[*m_fields.feed_y].back() = x.y;
+        }
     }
     // further initialisation of the new particles by the callers' hooks
     const std::size_t last = m_p.n_owned();
     for (const auto& hook : m_insert_hooks) hook(m_p, first, last);
+}
+
+void Simulation::init_feeding_fields(std::size_t i) {
+    const double unknown = std::numeric_limits<double>::quiet_NaN();
+    m_p[*m_fields.feed_x][i] = unknown;
+    m_p[*m_fields.feed_y][i] = unknown;
+    if (m_fields.dense_bed_exit_time)
+        m_p[*m_fields.dense_bed_exit_time][i] =
+            m_p.x[i].z > *m_case.analysis.dense_bed_height_m ? m_feed_time : -1.0;
+}
+
+void Simulation::mark_dense_bed_exits(double t) {
+    // one compare per particle: the first step whose drift takes the centre above the height
+    // (a particle that falls back keeps its first time)
+    const double h = *m_case.analysis.dense_bed_height_m;
+    auto& exit_time = m_p[*m_fields.dense_bed_exit_time];
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        if (exit_time[i] < 0.0 && m_p.x[i].z > h) exit_time[i] = t;
 }
 
 void Simulation::remove_exited(std::vector<std::array<std::int32_t, 2>>& owners,

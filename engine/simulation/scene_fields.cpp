@@ -1,6 +1,26 @@
 #include "simulation/scene_fields.hpp"
 
+#include <limits>
+
 namespace pyrobed::simulation {
+
+namespace {
+/// The residence-position fields of scenes with feeders or removal (docs/feeding.md): migrate,
+/// no ghosts, checkpointed, not exported, recorded (so they reach the exit events and samples).
+void declare_feeding_position_fields(particles::ParticleStore& p, const Case& c, SceneFields& f) {
+    const double unknown = std::numeric_limits<double>::quiet_NaN();
+    auto field = [&](const char* name, const char* unit, double restart_default) {
+        return p.declare<double>(particles::FieldInfo{name, unit, true, particles::GhostMode::none,
+                                                      true, false, true, restart_default,
+                                                      "feeding"});
+    };
+    f.feed_x = field("feed_x", "m", unknown);
+    f.feed_y = field("feed_y", "m", unknown);
+    // a checkpoint without it: the particles then present count as not yet out of the bed
+    if (c.analysis.dense_bed_height_m)
+        f.dense_bed_exit_time = field("dense_bed_exit_time", "s", -1.0);
+}
+} // namespace
 
 SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
     SceneFields f;
@@ -19,6 +39,7 @@ SceneFields declare_scene_fields(particles::ParticleStore& p, const Case& c) {
         particles::FieldInfo info{
             "birth_time", "s", true, particles::GhostMode::none, true, true, true, 0.0, "feeding"};
         f.birth_time = p.declare<double>(std::move(info));
+        declare_feeding_position_fields(p, c, f);
     }
     return f;
 }

@@ -226,6 +226,7 @@ void Simulation::init_new_particle(std::size_t i) {
     if (m_fields.chemistry)
         chemistry::init_new_particle(m_p, *m_fields.chemistry, i,
                                      m_p.material[i] == m_case.chemistry.material);
+    if (m_fields.feed_x) init_feeding_fields(i); // feeding.cpp
 }
 
 // ---------------------------------------------------------------- set-up
@@ -364,6 +365,7 @@ void Simulation::kick_drift() {
         m_need_rebuild =
             m_uniform ? kick_drift<true>(m_p, m_dt, g, lim) : kick_drift<false>(m_p, m_dt, g, lim);
     m_kick_pending = false;
+    if (m_fields.dense_bed_exit_time) mark_dense_bed_exits(m_time + m_dt); // feeding.cpp
 }
 
 void Simulation::vote() {

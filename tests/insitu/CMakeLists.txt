@@ -5,7 +5,8 @@ add_executable(test_insitu
   test_records.cpp
   test_analysis.cpp
   test_thermal_tasks.cpp
-  test_pyrolysis_tasks.cpp)
+  test_pyrolysis_tasks.cpp
+  test_residence_tasks.cpp)
 target_include_directories(test_insitu PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_insitu PRIVATE pyrobed::insitu Catch2::Catch2 pyrobed_warnings)
 add_test(NAME insitu_unit COMMAND test_insitu "[unit]")

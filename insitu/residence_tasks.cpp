@@ -1,0 +1,443 @@
+#include "insitu/residence_tasks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "base/error.hpp"
+#include "insitu/task_output.hpp"
+
+namespace pyrobed::insitu {
+
+namespace {
+
+using namespace task_output;
+
+inline constexpr int residence_bits = 64; // s: resolution 5.4e-20 s; rt² (s²) the same
+
+/// Bin of a residence time on [0, max) with `bins` bins; t >= max (and t < 0 or NaN, which a
+/// residence time never is) go to the overflow bin `bins`.
+std::size_t time_bin(double t, double max, int bins) {
+    if (!(t >= 0.0) || !(t < max)) return static_cast<std::size_t>(bins);
+    const auto k = static_cast<int>(t / max * bins);
+    return static_cast<std::size_t>(k < bins ? k : bins - 1);
+}
+
+/// Bin of x among `bins` equal bins of [lo, hi); outside: the nearest edge bin (a particle that
+/// leaves through an open x face has its centre just past it).
+std::size_t x_bin(double x, double lo, double hi, int bins) {
+    const double u = (x - lo) / (hi - lo) * bins;
+    if (!(u >= 0.0)) return 0;
+    const auto k = u < bins ? static_cast<int>(u) : bins - 1;
+    return static_cast<std::size_t>(k);
+}
+
+std::string material_label(std::size_t slot, std::size_t slots) {
+    return slot + 1 == slots ? std::string("other") : std::to_string(slot);
+}
+
+/// Count, mean and population variance of [n, Σ t, Σ t²] (NaN when n = 0).
+struct Moments {
+    std::int64_t n = 0;
+    double mean = nan, variance = nan;
+};
+Moments moments(std::int64_t n, Exact sum, Exact sum2) {
+    Moments r;
+    r.n = n;
+    if (n == 0) return r;
+    const auto dn = static_cast<double>(n);
+    r.mean = dequantize(sum, residence_bits) / dn;
+    r.variance = dequantize(sum2, residence_bits) / dn - r.mean * r.mean;
+    return r;
+}
+
+// ------------------------------------------------------------------ dense_bed_residence
+
+// Accumulator: per material slot (materials 0..M-1, then "other") [histogram: rtd_bins, then
+// overflow >= rtd_max] [Σ t_d, Σ t_d²] [exited without crossing]; t_d = dense_bed_exit_time -
+// birth_time; one set per window (the window of the exit event).
+class DenseBedResidence final : public WindowTask {
+public:
+    explicit DenseBedResidence(const AnalysisConfig& c)
+        : m_materials(c.material_count)
+        , m_bins(c.rtd_bins)
+        , m_max(c.rtd_max_s)
+        , m_height(c.dense_bed_height_m.value_or(nan)) {}
+
+    std::string name() const override { return "dense_bed_residence"; }
+    KindId consumes() const override { return KindId::exit_event; }
+    std::size_t accumulator_size() const override { return slots() * stride(); }
+
+    void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
+        const auto mat = b.column<std::int32_t>(exit_field::material);
+        const auto birth = b.column<double>(exit_field::birth_time);
+        const auto left = b.column<double>(dense_bed_exit_column);
+        for (std::size_t i = 0; i < b.size(); ++i) {
+            const std::int32_t m = mat[i];
+            const std::size_t s =
+                m >= 0 && m < m_materials ? static_cast<std::size_t>(m) : slots() - 1;
+            Exact* a = &acc[s * stride()];
+            if (!(left[i] >= 0.0)) { // -1: never rose above the height
+                a[hist() + 2] += 1;
+                continue;
+            }
+            const double t = left[i] - birth[i];
+            a[time_bin(t, m_max, m_bins)] += 1;
+            a[hist() + 0] += quantize(t, residence_bits);
+            a[hist() + 1] += quantize(t * t, residence_bits);
+        }
+    }
+
+    Moments slot_moments(const Exact* a) const {
+        std::int64_t n = 0;
+        for (std::size_t k = 0; k < hist(); ++k) n += to_i64(a[k]);
+        return moments(n, a[hist()], a[hist() + 1]);
+    }
+
+    ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
+        ResultGroup g{name(),
+                      {{"material_count", std::int64_t{m_materials}},
+                       {"dense_bed_height", m_height},
+                       {"rtd_max", m_max},
+                       {"rtd_bins", std::int64_t{m_bins}},
+                       {"columns", std::string("[w, m, k]: window w, material m < material_count "
+                                               "then other, bin k of dense_bed_exit_time - "
+                                               "birth_time on [0, rtd_max) then the overflow "
+                                               "bin; total_*: over all windows")}},
+                      {}};
+        add_window_datasets(g, windows);
+        std::vector<std::int64_t> count, crossed, never;
+        std::vector<double> mean;
+        for (const Window& w : windows)
+            for (std::size_t s = 0; s < slots(); ++s) {
+                const Exact* a = &w.acc[task][s * stride()];
+                for (std::size_t k = 0; k < hist(); ++k) count.push_back(to_i64(a[k]));
+                const Moments mo = slot_moments(a);
+                crossed.push_back(mo.n);
+                mean.push_back(mo.mean);
+                never.push_back(to_i64(a[hist() + 2]));
+            }
+        const std::vector<std::uint64_t> ws{windows.size(), slots()};
+        g.datasets.push_back(ints("count", {windows.size(), slots(), hist()}, count));
+        g.datasets.push_back(ints("crossed", ws, crossed));
+        g.datasets.push_back(ints("never_crossed", ws, never));
+        g.datasets.push_back(reals("mean", ws, mean, "s"));
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
+        std::vector<std::int64_t> tcount, tcrossed, tnever;
+        std::vector<double> pdf, tmean, tvar;
+        const double width = m_max / m_bins;
+        for (std::size_t s = 0; s < slots(); ++s) {
+            const Exact* a = &total[s * stride()];
+            const Moments mo = slot_moments(a);
+            tcrossed.push_back(mo.n);
+            tnever.push_back(to_i64(a[hist() + 2]));
+            tmean.push_back(mo.mean);
+            tvar.push_back(mo.variance);
+            for (std::size_t k = 0; k < hist(); ++k) {
+                tcount.push_back(to_i64(a[k]));
+                if (k < static_cast<std::size_t>(m_bins))
+                    pdf.push_back(mo.n > 0 ? static_cast<double>(to_i64(a[k])) /
+                                                 (static_cast<double>(mo.n) * width)
+                                           : nan);
+            }
+        }
+        g.datasets.push_back(ints("total_count", {slots(), hist()}, tcount));
+        g.datasets.push_back(
+            reals("total_pdf", {slots(), static_cast<std::uint64_t>(m_bins)}, pdf, "1/s"));
+        g.datasets.push_back(ints("total_crossed", {slots()}, tcrossed));
+        g.datasets.push_back(ints("total_never_crossed", {slots()}, tnever));
+        g.datasets.push_back(reals("total_mean", {slots()}, tmean, "s"));
+        g.datasets.push_back(reals("total_variance", {slots()}, tvar, "s^2"));
+        return g;
+    }
+
+    /// Per window and over all windows ("all"): per material the crossed count, the exited
+    /// ones that never crossed, mean and variance (the histogram: analysis.h5).
+    std::string csv(std::span<const Window> windows, std::size_t task) const override {
+        std::string out = "window,step_begin,step_end,n_samples,complete,material,crossed,"
+                          "never_crossed,mean_s,variance_s2\n";
+        auto rows = [&](const std::string& prefix, const Exact* acc) {
+            for (std::size_t s = 0; s < slots(); ++s) {
+                const Exact* a = &acc[s * stride()];
+                const Moments mo = slot_moments(a);
+                out += prefix + "," + material_label(s, slots()) + "," + std::to_string(mo.n) +
+                       "," + std::to_string(to_i64(a[hist() + 2])) + "," + fmt(mo.mean) + "," +
+                       fmt(mo.variance) + "\n";
+            }
+        };
+        for (const Window& w : windows) rows(window_csv_prefix(w), w.acc[task].data());
+        if (!windows.empty()) {
+            const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
+            std::size_t samples = 0;
+            bool complete = true;
+            for (const Window& w : windows) samples += w.samples.size(), complete &= w.complete;
+            rows("all," + std::to_string(windows.front().step_begin) + "," +
+                     std::to_string(windows.back().step_end) + "," + std::to_string(samples) + "," +
+                     (complete ? "1" : "0"),
+                 total.data());
+        }
+        return out;
+    }
+
+    TaskSummary summary(std::span<const Window> windows, std::size_t task) const override {
+        TaskSummary s;
+        s.name = name();
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
+        for (std::size_t m = 0; m + 1 < slots(); ++m) {
+            const Moments mo = slot_moments(&total[m * stride()]);
+            if (mo.n == 0) continue;
+            s.scalars.emplace_back("dense-bed residence mean, material " + std::to_string(m) +
+                                       " (s)",
+                                   fmt_short(mo.mean));
+        }
+        return s;
+    }
+
+private:
+    std::size_t slots() const { return static_cast<std::size_t>(m_materials) + 1; }
+    std::size_t hist() const { return static_cast<std::size_t>(m_bins) + 1; }
+    std::size_t stride() const { return hist() + 3; }
+    int m_materials, m_bins;
+    double m_max, m_height;
+};
+
+// ------------------------------------------------------------------ exit_position_residence
+
+// Accumulator: per material slot, two blocks (0: against the exit x, 1: against the feed x) of
+// position_bins x bins, each [histogram: position_rt_bins, then overflow >= rtd_max] [Σ rt,
+// Σ rt²]; then one cell: exited particles without a feed position (feed_x NaN: the initial
+// particles). rt = time - birth_time at exit; one set per window.
+class ExitPositionResidence final : public WindowTask {
+public:
+    explicit ExitPositionResidence(const AnalysisConfig& c)
+        : m_materials(c.material_count)
+        , m_xbins(c.position_bins)
+        , m_tbins(c.position_rt_bins)
+        , m_max(c.rtd_max_s)
+        , m_xlo(c.x_min)
+        , m_xhi(c.x_max) {}
+
+    std::string name() const override { return "exit_position_residence"; }
+    KindId consumes() const override { return KindId::exit_event; }
+    std::size_t accumulator_size() const override { return slots() * slot_size(); }
+
+    void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
+        const auto mat = b.column<std::int32_t>(exit_field::material);
+        const auto time = b.column<double>(exit_field::time);
+        const auto birth = b.column<double>(exit_field::birth_time);
+        const auto x = b.column<double>(exit_field::x);
+        const auto feed = b.column<double>(feed_x_column);
+        for (std::size_t i = 0; i < b.size(); ++i) {
+            const std::int32_t m = mat[i];
+            const std::size_t s =
+                m >= 0 && m < m_materials ? static_cast<std::size_t>(m) : slots() - 1;
+            Exact* a = &acc[s * slot_size()];
+            const double rt = time[i] - birth[i];
+            const Exact q = quantize(rt, residence_bits), q2 = quantize(rt * rt, residence_bits);
+            auto add = [&](int block, double position) {
+                Exact* c = cell(a, block, x_bin(position, m_xlo, m_xhi, m_xbins));
+                c[time_bin(rt, m_max, m_tbins)] += 1;
+                c[hist() + 0] += q;
+                c[hist() + 1] += q2;
+            };
+            add(0, x[3 * i]);
+            if (std::isnan(feed[i]))
+                a[2 * block_size()] += 1;
+            else
+                add(1, feed[i]);
+        }
+    }
+
+    ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
+        ResultGroup g{
+            name(),
+            {{"material_count", std::int64_t{m_materials}},
+             {"position_bins", std::int64_t{m_xbins}},
+             {"position_rt_bins", std::int64_t{m_tbins}},
+             {"x_min", m_xlo},
+             {"x_max", m_xhi},
+             {"rtd_max", m_max},
+             {"columns", std::string("exit_* against the x of the centre at exit, feed_* "
+                                     "against the x at insertion; [w, m, i(, k)]: window w, "
+                                     "material m < material_count then other, x bin i on "
+                                     "[x_min, x_max) (outside: the edge bins), residence bin "
+                                     "k on [0, rtd_max) then the overflow bin; total_*: over "
+                                     "all windows")}},
+            {}};
+        add_window_datasets(g, windows);
+        std::vector<double> xc, tc;
+        for (int i = 0; i < m_xbins; ++i)
+            xc.push_back(m_xlo + (i + 0.5) * (m_xhi - m_xlo) / m_xbins);
+        for (int k = 0; k < m_tbins; ++k) tc.push_back((k + 0.5) * m_max / m_tbins);
+        g.datasets.push_back(reals("x_center", {xc.size()}, xc, "m"));
+        g.datasets.push_back(reals("rt_center", {tc.size()}, tc, "s"));
+        const auto nx = static_cast<std::uint64_t>(m_xbins);
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
+        for (int block = 0; block < 2; ++block) {
+            const std::string p = block == 0 ? "exit_" : "feed_";
+            std::vector<std::int64_t> count, hist_w;
+            std::vector<double> mean;
+            for (const Window& w : windows)
+                for (std::size_t s = 0; s < slots(); ++s)
+                    for (std::size_t i = 0; i < nx; ++i) {
+                        const Exact* c = cell(&w.acc[task][s * slot_size()], block, i);
+                        const Moments mo = cell_moments(c);
+                        count.push_back(mo.n);
+                        mean.push_back(mo.mean);
+                        for (std::size_t k = 0; k < hist(); ++k) hist_w.push_back(to_i64(c[k]));
+                    }
+            g.datasets.push_back(ints(p + "count", {windows.size(), slots(), nx}, count));
+            g.datasets.push_back(reals(p + "mean", {windows.size(), slots(), nx}, mean, "s"));
+            g.datasets.push_back(
+                ints(p + "histogram", {windows.size(), slots(), nx, hist()}, hist_w));
+            std::vector<std::int64_t> tcount, thist;
+            std::vector<double> tmean, tvar;
+            for (std::size_t s = 0; s < slots(); ++s)
+                for (std::size_t i = 0; i < nx; ++i) {
+                    const Exact* c = cell(&total[s * slot_size()], block, i);
+                    const Moments mo = cell_moments(c);
+                    tcount.push_back(mo.n);
+                    tmean.push_back(mo.mean);
+                    tvar.push_back(mo.variance);
+                    for (std::size_t k = 0; k < hist(); ++k) thist.push_back(to_i64(c[k]));
+                }
+            g.datasets.push_back(ints("total_" + p + "count", {slots(), nx}, tcount));
+            g.datasets.push_back(reals("total_" + p + "mean", {slots(), nx}, tmean, "s"));
+            g.datasets.push_back(reals("total_" + p + "variance", {slots(), nx}, tvar, "s^2"));
+            g.datasets.push_back(ints("total_" + p + "histogram", {slots(), nx, hist()}, thist));
+        }
+        std::vector<std::int64_t> unfed;
+        for (std::size_t s = 0; s < slots(); ++s)
+            unfed.push_back(to_i64(total[s * slot_size() + 2 * block_size()]));
+        g.datasets.push_back(ints("total_no_feed_position", {slots()}, unfed));
+        return g;
+    }
+
+    /// The totals over all windows, one row per material, position (exit, feed) and x bin:
+    /// count, mean, variance, then the residence histogram n_rt_0 .. n_rt_{K-1}, n_rt_over.
+    std::string csv(std::span<const Window> windows, std::size_t task) const override {
+        std::string out = "material,position,x_bin,x_lo_m,x_hi_m,count,mean_s,variance_s2";
+        for (int k = 0; k < m_tbins; ++k) out += ",n_rt_" + std::to_string(k);
+        out += ",n_rt_over\n";
+        const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
+        const double dx = (m_xhi - m_xlo) / m_xbins;
+        for (std::size_t s = 0; s < slots(); ++s)
+            for (int block = 0; block < 2; ++block)
+                for (std::size_t i = 0; i < static_cast<std::size_t>(m_xbins); ++i) {
+                    const Exact* c = cell(&total[s * slot_size()], block, i);
+                    const Moments mo = cell_moments(c);
+                    out += material_label(s, slots()) + "," + (block == 0 ? "exit" : "feed") + "," +
+                           std::to_string(i) + "," + fmt(m_xlo + static_cast<double>(i) * dx) +
+                           "," + fmt(m_xlo + static_cast<double>(i + 1) * dx) + "," +
+                           std::to_string(mo.n) + "," + fmt(mo.mean) + "," + fmt(mo.variance);
+                    for (std::size_t k = 0; k < hist(); ++k)
+                        out += "," + std::to_string(to_i64(c[k]));
+                    out += "\n";
+                }
+        return out;
+    }
+
+    TaskSummary summary(std::span<const Window>, std::size_t) const override {
+        TaskSummary s;
+        s.name = name();
+        return s;
+    }
+
+private:
+    std::size_t slots() const { return static_cast<std::size_t>(m_materials) + 1; }
+    std::size_t hist() const { return static_cast<std::size_t>(m_tbins) + 1; }
+    std::size_t stride() const { return hist() + 2; }
+    std::size_t block_size() const { return static_cast<std::size_t>(m_xbins) * stride(); }
+    std::size_t slot_size() const { return 2 * block_size() + 1; }
+    Exact* cell(Exact* slot, int block, std::size_t i) const {
+        return slot + static_cast<std::size_t>(block) * block_size() + i * stride();
+    }
+    const Exact* cell(const Exact* slot, int block, std::size_t i) const {
+        return slot + static_cast<std::size_t>(block) * block_size() + i * stride();
+    }
+    Moments cell_moments(const Exact* c) const {
+        std::int64_t n = 0;
+        for (std::size_t k = 0; k < hist(); ++k) n += to_i64(c[k]);
+        return moments(n, c[hist()], c[hist() + 1]);
+    }
+    int m_materials, m_xbins, m_tbins;
+    double m_max, m_xlo, m_xhi;
+};
+
+bool has_task(const AnalysisConfig& c, const char* t) {
+    return std::find(c.tasks.begin(), c.tasks.end(), t) != c.tasks.end();
+}
+
+bool exit_has(const char* column) {
+    return exit_kind_enabled() && record_kind(KindId::exit_event).find(column) >= 0;
+}
+
+} // namespace
+
+std::unique_ptr<WindowTask> make_dense_bed_residence(const AnalysisConfig& c) {
+    return std::make_unique<DenseBedResidence>(c);
+}
+
+std::unique_ptr<WindowTask> make_exit_position_residence(const AnalysisConfig& c) {
+    return std::make_unique<ExitPositionResidence>(c);
+}
+
+std::vector<std::string> residence_default_tasks(const AnalysisConfig& c) {
+    std::vector<std::string> t;
+    if (c.dense_bed_height_m && exit_has(dense_bed_exit_column))
+        t.emplace_back("dense_bed_residence");
+    if (exit_has(feed_x_column)) t.emplace_back("exit_position_residence");
+    return t;
+}
+
+void validate_residence_keys(const AnalysisConfig& c) {
+    auto bad = [](const std::string& key, const std::string& value, const std::string& why) {
+        throw InputError("analysis." + key + " = " + value + ": " + why);
+    };
+    auto num = [](double v) {
+        std::ostringstream os;
+        os.precision(17);
+        os << v;
+        return os.str();
+    };
+    if (c.dense_bed_height_m &&
+        !(*c.dense_bed_height_m > 0.0 && std::isfinite(*c.dense_bed_height_m)))
+        bad("dense_bed_height_m", num(*c.dense_bed_height_m), "allowed (0, inf) m");
+    if (has_task(c, "dense_bed_residence")) {
+        if (!c.dense_bed_height_m)
+            throw InputError("analysis.tasks = \"dense_bed_residence\": needs "
+                             "analysis.dense_bed_height_m (m, allowed (0, inf)), the height of "
+                             "the dense bed's surface, which the case does not set");
+        if (!exit_has(dense_bed_exit_column))
+            bad("tasks", "\"dense_bed_residence\"",
+                "needs the exit events' column dense_bed_exit_time, which this scene does not "
+                "have (a scene with [[feeders]] or removal, and analysis.dense_bed_height_m)");
+    }
+    if (has_task(c, "exit_position_residence")) {
+        if (!exit_has(feed_x_column))
+            bad("tasks", "\"exit_position_residence\"",
+                "needs the exit events' column feed_x, which this scene does not have (a scene "
+                "with [[feeders]] or removal)");
+        if (!(c.position_bins >= 1 && c.position_bins <= 100000))
+            bad("position_bins", std::to_string(c.position_bins), "allowed [1, 100000]");
+        if (!(c.position_rt_bins >= 1 && c.position_rt_bins <= 100000))
+            bad("position_rt_bins", std::to_string(c.position_rt_bins), "allowed [1, 100000]");
+        if (!(c.x_max > c.x_min) || !std::isfinite(c.x_max - c.x_min))
+            bad("x_max", num(c.x_max), "must be finite and above x_min = " + num(c.x_min));
+    }
+}
+
+std::string residence_fingerprint(const AnalysisConfig& c) {
+    std::ostringstream os;
+    os.precision(17);
+    const bool dense = has_task(c, "dense_bed_residence");
+    const bool position = has_task(c, "exit_position_residence");
+    if (dense) os << " dense_bed_height_m=" << c.dense_bed_height_m.value_or(0.0);
+    if (dense || position) os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
+    if (position)
+        os << " position_bins=" << c.position_bins << " position_rt_bins=" << c.position_rt_bins
+           << " x_min=" << c.x_min << " x_max=" << c.x_max;
+    return os.str();
+}
+
+} // namespace pyrobed::insitu
