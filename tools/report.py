@@ -21,8 +21,11 @@ the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
 - fig05_velocity: mean vertical velocity against height per material (material_height_profile).
 - fig09_tar_field, fig09_tar_cracking: depth-averaged time-averaged Y_tar and cracking rate.
 - fig13_biomass_height: biomass solid fraction and k2 (tar) rate against height.
-The drag half of Fig. 5, Fig. 7 and Table 5 need tasks this build does not have; report.md says
-so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
+- table5.csv, table5.png: the mean dense-bed residence of the biomass (dense_bed_residence)
+  beside the paper's for the four patterns.
+- fig07_residence_exit_x, fig07_residence_feed_x: residence time at exit against the exit x and
+  the feed x (exit_position_residence): the 2D histogram as an image, the mean per x bin on top.
+The drag half of Fig. 5 needs a task this build does not have; report.md says so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
 """
 import argparse
 import csv
@@ -121,6 +124,107 @@ class Since:
         ok = np.isfinite(per_window)
         with np.errstate(invalid="ignore", divide="ignore"):
             return (np.where(ok, per_window, 0) * weight).sum(axis=0) / (weight * ok).sum(axis=0)
+
+
+def window_mask(group, t0, dt):
+    """The windows of a task group that begin at or after t0 (s; None: all)."""
+    begin = group["step_begin"][:] * dt
+    return begin >= t0 if t0 is not None else np.ones(begin.shape, bool)
+
+
+def weighted_mean(count, mean):
+    """Over the windows (axis 0): the mean of per-window means weighted by their counts (NaN
+    where no window has a count)."""
+    c = count.astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (c * np.nan_to_num(mean)).sum(axis=0) / c.sum(axis=0)
+
+
+def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figure, made, lines):
+    """Table 5 (dense_bed_residence) and Fig. 7 (exit_position_residence) of the biomass: the
+    tasks' exact totals, or with --since recombined from the windows (counts summed, means
+    weighted by their counts)."""
+    db = f["dense_bed_residence"] if "dense_bed_residence" in f else None
+    if db is not None:
+        w = window_mask(db, since, dt)
+        if since is None:
+            crossed = int(db["total_crossed"][mat])
+            never = int(db["total_never_crossed"][mat])
+            mean = float(db["total_mean"][mat])
+            sd = math.sqrt(max(float(db["total_variance"][mat]), 0.0)) if crossed else math.nan
+            hist = db["total_count"][mat]
+        else:
+            crossed = int(db["crossed"][:][w][:, mat].sum())
+            never = int(db["never_crossed"][:][w][:, mat].sum())
+            mean = float(weighted_mean(db["crossed"][:][w][:, mat], db["mean"][:][w][:, mat]))
+            sd = math.nan  # the per-window variances are not kept
+            hist = db["count"][:][w][:, mat].sum(axis=0)
+        p = paper[4] if paper else math.nan
+        height = float(db.attrs["dense_bed_height"])
+        write_csv(os.path.join(out, "table5.csv"),
+                  ["quantity", "run", "paper"],
+                  [["mean_dense_bed_residence_s", "std_dense_bed_residence_s", "crossed",
+                    "exited_never_crossed", "dense_bed_height_m"],
+                   [mean, sd, crossed, never, height], [p, math.nan, "", "", ""]])
+        made.append("table5.csv")
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        pats = [1, 2, 3, 4]
+        ax.bar([x - 0.2 for x in pats], [PAPER[k][4] for k in pats], width=0.4, color="0.6",
+               label="paper (Table 5)")
+        if crossed > 0 and pattern in PAPER:
+            ax.bar([pattern + 0.2], [mean], width=0.4, color="C0",
+                   label=f"run ({crossed} particles)")
+        ax.set_xticks(pats)
+        ax.set_xlabel("shrinkage pattern")
+        ax.set_ylabel("mean dense-bed residence (s)")
+        ax.set_title("Table 5: mean residence in the dense bed")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "table5.png"), dpi=110)
+        plt.close(fig)
+        made.append("table5.png")
+        nb, hi = int(db.attrs["rtd_bins"]), float(db.attrs["rtd_max"])
+        lines += ["", f"Table 5 (`table5.csv`, `table5.png`): mean residence of the biomass in "
+                  f"the dense bed (below z = {height} m, `analysis.dense_bed_height_m`), over the "
+                  f"{crossed} exited particles that rose above it ({never} exited without): "
+                  f"{mean:.4g} s" + (f"; paper {paper[4]} s" if paper else "") + "; the "
+                  f"histogram ({nb} bins on [0, {hi}) s + overflow): {list(map(int, hist))}.",
+                  ""]
+    ep = f["exit_position_residence"] if "exit_position_residence" in f else None
+    if ep is None:
+        return
+    w = window_mask(ep, since, dt)
+    xc, tc = ep["x_center"][:], ep["rt_center"][:]
+    nx, nk = len(xc), len(tc)
+    x_lo, x_hi = float(ep.attrs["x_min"]), float(ep.attrs["x_max"])
+    t_hi = float(ep.attrs["rtd_max"])
+    for where, label in (("exit", "at exit"), ("feed", "at feeding")):
+        if since is None:
+            h = ep[f"total_{where}_histogram"][mat]  # [nx, nk + 1]
+            n = ep[f"total_{where}_count"][mat]
+            m = ep[f"total_{where}_mean"][mat]
+        else:
+            h = ep[f"{where}_histogram"][:][w][:, mat].sum(axis=0)
+            n = ep[f"{where}_count"][:][w][:, mat].sum(axis=0)
+            m = weighted_mean(ep[f"{where}_count"][:][w][:, mat], ep[f"{where}_mean"][:][w][:, mat])
+
+        def draw(ax, h=h, m=m, n=n, label=label):
+            im = ax.imshow(h[:, :nk].T, origin="lower", aspect="auto", cmap="Blues",
+                           extent=(x_lo, x_hi, 0.0, t_hi), interpolation="nearest")
+            plt.colorbar(im, ax=ax, label=f"{mat_name} particles per bin")
+            ok = n > 0
+            ax.plot(xc[ok], m[ok], "o-", color="C3", label="mean per x bin")
+            ax.set_xlim(x_lo, x_hi)
+            ax.set_ylim(0.0, t_hi)
+            ax.set_xlabel(f"x {label} (m)")
+            ax.set_ylabel("residence time at exit (s)")
+        ii, kk = np.meshgrid(range(nx), range(nk + 1), indexing="ij")
+        rt_lo = np.concatenate([tc - 0.5 * t_hi / nk, [t_hi]])
+        figure(f"fig07_residence_{where}_x",
+               f"Fig. 7: residence time against x {label} ({int(n.sum())} exits)", draw,
+               ["x_center_m", "rt_lo_s", "count", "x_bin_count", "x_bin_mean_s"],
+               [xc[ii.ravel()], rt_lo[kk.ravel()], h.ravel(), n[ii.ravel()],
+                m[ii.ravel()]])
 
 
 def write_csv(path, header, columns):
@@ -353,6 +457,8 @@ def main():
             figure("fig09_tar_cracking", "Fig. 9: time-averaged tar-cracking rate", f9b,
                    ["x_m", "z_m", "tar_cracking_kg_m3_s"],
                    [xc[ii.ravel()], zc[kk.ravel()], r.ravel()])
+        table5_and_fig07(f, a.since, dt, mat, mat_name, paper, pattern, out, plt, figure, made,
+                         lines)
         if budget is not None and len(budget["time_s"]) > 1:
             def f8(ax):
                 for k in ("char", "tar", "gas"):
@@ -367,9 +473,8 @@ def main():
                    ["time_s", "char_1", "tar_1", "gas_1", "unconverted_1"],
                    [budget["time_s"], budget["yield_char_1"], budget["yield_tar_1"],
                     budget["yield_gas_1"], budget["unconverted_1"]])
-    lines += ["", "Not drawn by this build (their tasks do not exist yet): the drag half of "
-              "Fig. 5, Fig. 7 (residence against feed and exit position), Table 5 (dense-bed "
-              "residence)."]
+    lines += ["", "Not drawn by this build (its task does not exist yet): the drag half of "
+              "Fig. 5."]
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {len(made)} files and report.md into {out}")

@@ -562,7 +562,7 @@ config::Schema build_schema() {
                          "of the dense bed's surface; a particle has left the dense bed when its "
                          "centre first rises above it (the particle field dense_bed_exit_time); "
                          "no default: unset, the field and the task are absent")
-               .required_when("the dense_bed_residence task runs"));
+               .required_when("dense_bed_residence is wanted (no default)"));
     an.add(Key::integer("position_bins", "[1, 100000]",
                         "exit_position_residence task (scenes with feeders or removal): bins "
                         "of the exit and feed x across the domain")
