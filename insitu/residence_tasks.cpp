@@ -205,8 +205,8 @@ private:
 
 // Accumulator: per material slot, two blocks (0: against the exit x, 1: against the feed x) of
 // position_bins x bins, each [histogram: position_rt_bins, then overflow >= rtd_max] [Σ rt,
-// Σ rt²]; then one cell: exited particles without a feed position (feed_x NaN: the initial
-// particles). rt = time - birth_time at exit; one set per window.
+// Σ rt²]; then one cell: exited particles without a feed position (feed_x NaN: particles
+// of a checkpoint that predates the field). rt = time - birth_time at exit; one set per window.
 class ExitPositionResidence final : public WindowTask {
 public:
     explicit ExitPositionResidence(const AnalysisConfig& c)

@@ -9,7 +9,6 @@
 #include "base/log.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -126,10 +125,6 @@ void Simulation::insert_fed(const std::vector<particles::FeedChoice>& chosen) {
         m_p[*m_fields.birth_time].back() = m_feed_time;
         if (m_fields.thermal) m_p[m_fields.thermal->temperature].back() = f.temperature_k;
         init_new_particle(m_p.n_owned() - 1); // the engine's modules (the chemistry's masses)
-        if (m_fields.feed_x) {
-            m_p[*m_fields.feed_x].back() = x.x;
-            m_p[*m_fields.feed_y].back() = x.y;
-        }
     }
     // further initialisation of the new particles by the callers' hooks
     const std::size_t last = m_p.n_owned();
@@ -137,9 +132,9 @@ void Simulation::insert_fed(const std::vector<particles::FeedChoice>& chosen) {
 }
 
 void Simulation::init_feeding_fields(std::size_t i) {
-    const double unknown = std::numeric_limits<double>::quiet_NaN();
-    m_p[*m_fields.feed_x][i] = unknown;
-    m_p[*m_fields.feed_y][i] = unknown;
+    // where it entered: the feeder's candidate position, or an initial particle's start
+    m_p[*m_fields.feed_x][i] = m_p.x[i].x;
+    m_p[*m_fields.feed_y][i] = m_p.x[i].y;
     if (m_fields.dense_bed_exit_time)
         m_p[*m_fields.dense_bed_exit_time][i] =
             m_p.x[i].z > *m_case.analysis.dense_bed_height_m ? m_feed_time : -1.0;

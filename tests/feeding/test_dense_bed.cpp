@@ -95,7 +95,8 @@ TEST_CASE("dense_bed_exit_time: the first step above the height; feed_x at inser
     CHECK(all >= 8); // 10 at any rank count: the feed schedule is replicated
     CHECK(worst <= dt * (1 + 1e-6));
     // the particles still inside: -1 below the height, crossed above it (up to one step of
-    // drift since); the initial particle (z = 3 mm) has no feed position and never crossed
+    // drift since); the initial particle (z = 3 mm, at rest) has its start as feed position
+    // and never crossed
     const auto left = sim.gather_field("dense_bed_exit_time");
     const auto fx = sim.gather_field("feed_x");
     const auto g = sim.gather();
@@ -105,7 +106,7 @@ TEST_CASE("dense_bed_exit_time: the first step above the height; feed_x at inser
         for (std::size_t i = 0; i < g.id.size(); ++i) {
             const double z = g.x[i].z;
             if (g.id[i] == 1) {
-                CHECK(std::isnan(fx[i]));
+                CHECK(fx[i] == g.x[i].x);
                 CHECK(left[i] == -1.0);
                 continue;
             }

@@ -43,7 +43,7 @@ struct Exit {
     std::int64_t step;
     std::int32_t material;
     double time, birth, left; // left: dense_bed_exit_time (-1: never crossed)
-    double x, feed_x;         // feed_x NaN: an initial particle
+    double x, feed_x;         // feed_x NaN: from a checkpoint without it
 };
 
 constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();

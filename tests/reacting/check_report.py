@@ -6,8 +6,10 @@ usage: check_report.py PYROBED RUN COLD_CASE
 Runs `pyrobed report RUN --out RUN/report_test` and checks: every figure the run's tasks allow
 is written as PNG and CSV; table4.csv's yields per kg converted equal budget.csv's last line
 recomputed here (yield / (1 - unconverted), 1e-12 relative: one division each); its conversion
-and heat shares lie in [0, 1] and add to 1; fig08's CSV has every budget line. Then a run
-directory whose case has no chemistry: exit code 2 and a message that says why.
+and heat shares lie in [0, 1] and add to 1; fig08's CSV has every budget line; table5.csv and
+the two Fig. 7 files count the biomass exits of the exits task, and each x bin's count equals
+its row of the 2D histogram. Then a run directory whose case has no chemistry: exit code 2 and a
+message that says why.
 """
 import csv
 import math
@@ -56,6 +58,32 @@ with open(os.path.join(out, "fig08_yields.csv")) as f:
     n = sum(1 for _ in f) - 1
 assert n == len(rows), (n, len(rows))
 
+# Table 5 and Fig. 7 (dense_bed_residence, exit_position_residence; the demo sets
+# analysis.dense_bed_height_m): the counts agree with the exits task's for the biomass (material
+# 1), and each x bin's count with its row of the 2D histogram
+with open(os.path.join(run, "analysis", "exits.csv")) as f:
+    exited = sum(int(r["count"]) for r in csv.DictReader(f) if r["material"] == "1")
+t5 = {r["quantity"]: r["run"] for r in csv.DictReader(open(os.path.join(out, "table5.csv")))}
+assert int(t5["crossed"]) + int(t5["exited_never_crossed"]) == exited, (t5, exited)
+assert float(t5["dense_bed_height_m"]) == 0.016, t5
+assert (int(t5["crossed"]) == 0) == math.isnan(float(t5["mean_dense_bed_residence_s"])), t5
+assert os.path.getsize(os.path.join(out, "table5.png")) > 100
+fig7 = 0
+for where in ("exit", "feed"):
+    name = f"fig07_residence_{where}_x"
+    assert all(os.path.getsize(os.path.join(out, f"{name}.{e}")) > 100 for e in ("png", "csv"))
+    with open(os.path.join(out, f"{name}.csv")) as f:
+        rows7 = list(csv.DictReader(f))
+    per_bin = {}
+    for r in rows7:
+        per_bin.setdefault(r["x_center_m"], [0, int(r["x_bin_count"])])[0] += int(r["count"])
+    assert len(per_bin) == 20, len(per_bin)  # analysis.position_bins
+    assert all(h == n for h, n in per_bin.values()), per_bin
+    total = sum(n for _, n in per_bin.values())
+    assert total <= exited and (where == "feed" or total == exited), (where, total, exited)
+    fig7 += 1
+assert fig7 == 2
+
 # --since: the totals recombined from the per-window datasets equal the tasks' exact totals when
 # every window is taken (means weighted by counts or samples: a few roundings, 1e-13)
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
@@ -91,4 +119,4 @@ with tempfile.TemporaryDirectory() as d:
     assert r.returncode == 2, r.returncode
     assert "no reacting material" in r.stderr + r.stdout, r.stderr
 print(f"report: {len(expected)} files, yields agree with budget.csv, {compared} --since totals, "
-      "cold run refused")
+      f"Table 5 and Fig. 7 consistent with {exited} biomass exits, cold run refused")
