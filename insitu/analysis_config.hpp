@@ -57,6 +57,8 @@ struct AnalysisConfig {
     // dense_bed_residence (exit events; residence_tasks.hpp): the height (m) of the dense bed's
     // surface (case key analysis.dense_bed_height_m); unset: the task is not available
     std::optional<double> dense_bed_height_m;
+    // dense_bed_escapes: the DEM time step (s; 0 = unknown: the task is not available)
+    double dt_s = 0.0;
     // exit_position_residence (exit events): position_bins bins of x on [x_min, x_max) (m, the
     // domain), position_rt_bins bins of the residence time on [0, rtd_max_s) + overflow
     int position_bins = 20;

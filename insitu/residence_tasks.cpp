@@ -55,29 +55,47 @@ Moments moments(std::int64_t n, Exact sum, Exact sum2) {
 
 // Accumulator: per material slot (materials 0..M-1, then "other") [histogram: rtd_bins, then
 // overflow >= rtd_max] [Σ t_d, Σ t_d²] [exited without crossing]; t_d = dense_bed_exit_time -
-// birth_time; one set per window (the window of the exit event).
+// birth_time; one set per window. Two tasks share it:
+// - dense_bed_residence counts each particle at its exit event (the window of the exit);
+// - dense_bed_escapes counts each particle at the first particle sample at or after its
+//   crossing: the sample at time t_s counts the crossings in (t_s - Δ, t_s], Δ = sample_every
+//   dt (a crossing time is the end time of a step, so half a step of margin on both ends makes
+//   the test immune to the round-off of the accumulated times); its last cell stays zero.
 class DenseBedResidence final : public WindowTask {
 public:
-    explicit DenseBedResidence(const AnalysisConfig& c)
+    DenseBedResidence(const AnalysisConfig& c, bool at_samples)
         : m_materials(c.material_count)
         , m_bins(c.rtd_bins)
         , m_max(c.rtd_max_s)
-        , m_height(c.dense_bed_height_m.value_or(nan)) {}
+        , m_height(c.dense_bed_height_m.value_or(nan))
+        , m_at_samples(at_samples)
+        , m_dt(c.dt_s)
+        , m_interval(static_cast<double>(c.sample_every) * c.dt_s) {}
 
-    std::string name() const override { return "dense_bed_residence"; }
-    KindId consumes() const override { return KindId::exit_event; }
+    std::string name() const override {
+        return m_at_samples ? "dense_bed_escapes" : "dense_bed_residence";
+    }
+    KindId consumes() const override {
+        return m_at_samples ? KindId::particle_sample : KindId::exit_event;
+    }
     std::size_t accumulator_size() const override { return slots() * stride(); }
 
     void accumulate(const RecordBatch& b, std::int64_t, std::span<Exact> acc) const override {
-        const auto mat = b.column<std::int32_t>(exit_field::material);
-        const auto birth = b.column<double>(exit_field::birth_time);
+        const auto mat =
+            b.column<std::int32_t>(m_at_samples ? sample_field::material : exit_field::material);
+        const auto birth = m_at_samples ? b.column<double>("birth_time")
+                                        : b.column<double>(exit_field::birth_time);
         const auto left = b.column<double>(dense_bed_exit_column);
+        // dense_bed_escapes: the crossings since the previous sample step
+        const double since = b.time() - m_interval + 0.5 * m_dt, until = b.time() + 0.5 * m_dt;
         for (std::size_t i = 0; i < b.size(); ++i) {
             const std::int32_t m = mat[i];
             const std::size_t s =
                 m >= 0 && m < m_materials ? static_cast<std::size_t>(m) : slots() - 1;
             Exact* a = &acc[s * stride()];
-            if (!(left[i] >= 0.0)) { // -1: never rose above the height
+            if (m_at_samples) {
+                if (!(left[i] >= 0.0 && left[i] > since && left[i] <= until)) continue;
+            } else if (!(left[i] >= 0.0)) { // -1: never rose above the height
                 a[hist() + 2] += 1;
                 continue;
             }
@@ -100,6 +118,9 @@ public:
                        {"dense_bed_height", m_height},
                        {"rtd_max", m_max},
                        {"rtd_bins", std::int64_t{m_bins}},
+                       {"counted", std::string(m_at_samples ? "at the first particle sample at "
+                                                              "or after the crossing"
+                                                            : "at the exit event")},
                        {"columns", std::string("[w, m, k]: window w, material m < material_count "
                                                "then other, bin k of dense_bed_exit_time - "
                                                "birth_time on [0, rtd_max) then the overflow "
@@ -120,7 +141,7 @@ public:
         const std::vector<std::uint64_t> ws{windows.size(), slots()};
         g.datasets.push_back(ints("count", {windows.size(), slots(), hist()}, count));
         g.datasets.push_back(ints("crossed", ws, crossed));
-        g.datasets.push_back(ints("never_crossed", ws, never));
+        if (!m_at_samples) g.datasets.push_back(ints("never_crossed", ws, never));
         g.datasets.push_back(reals("mean", ws, mean, "s"));
         const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         std::vector<std::int64_t> tcount, tcrossed, tnever;
@@ -145,7 +166,7 @@ public:
         g.datasets.push_back(
             reals("total_pdf", {slots(), static_cast<std::uint64_t>(m_bins)}, pdf, "1/s"));
         g.datasets.push_back(ints("total_crossed", {slots()}, tcrossed));
-        g.datasets.push_back(ints("total_never_crossed", {slots()}, tnever));
+        if (!m_at_samples) g.datasets.push_back(ints("total_never_crossed", {slots()}, tnever));
         g.datasets.push_back(reals("total_mean", {slots()}, tmean, "s"));
         g.datasets.push_back(reals("total_variance", {slots()}, tvar, "s^2"));
         return g;
@@ -154,15 +175,16 @@ public:
     /// Per window and over all windows ("all"): per material the crossed count, the exited
     /// ones that never crossed, mean and variance (the histogram: analysis.h5).
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
-        std::string out = "window,step_begin,step_end,n_samples,complete,material,crossed,"
-                          "never_crossed,mean_s,variance_s2\n";
+        std::string out = std::string("window,step_begin,step_end,n_samples,complete,material,"
+                                      "crossed,") +
+                          (m_at_samples ? "" : "never_crossed,") + "mean_s,variance_s2\n";
         auto rows = [&](const std::string& prefix, const Exact* acc) {
             for (std::size_t s = 0; s < slots(); ++s) {
                 const Exact* a = &acc[s * stride()];
                 const Moments mo = slot_moments(a);
                 out += prefix + "," + material_label(s, slots()) + "," + std::to_string(mo.n) +
-                       "," + std::to_string(to_i64(a[hist() + 2])) + "," + fmt(mo.mean) + "," +
-                       fmt(mo.variance) + "\n";
+                       "," + (m_at_samples ? "" : std::to_string(to_i64(a[hist() + 2])) + ",") +
+                       fmt(mo.mean) + "," + fmt(mo.variance) + "\n";
             }
         };
         for (const Window& w : windows) rows(window_csv_prefix(w), w.acc[task].data());
@@ -186,8 +208,10 @@ public:
         for (std::size_t m = 0; m + 1 < slots(); ++m) {
             const Moments mo = slot_moments(&total[m * stride()]);
             if (mo.n == 0) continue;
-            s.scalars.emplace_back("dense-bed residence mean, material " + std::to_string(m) +
-                                       " (s)",
+            s.scalars.emplace_back(std::string(m_at_samples ? "dense-bed escapes"
+                                                            : "dense-bed "
+                                                              "residence") +
+                                       " mean, material " + std::to_string(m) + " (s)",
                                    fmt_short(mo.mean));
         }
         return s;
@@ -199,6 +223,8 @@ private:
     std::size_t stride() const { return hist() + 3; }
     int m_materials, m_bins;
     double m_max, m_height;
+    bool m_at_samples;
+    double m_dt, m_interval;
 };
 
 // ------------------------------------------------------------------ exit_position_residence
@@ -372,10 +398,19 @@ bool exit_has(const char* column) {
     return exit_kind_enabled() && record_kind(KindId::exit_event).find(column) >= 0;
 }
 
+bool sample_has(const char* column) {
+    return record_kind(KindId::particle_sample).find(column) >= 0 &&
+           record_kind(KindId::particle_sample).find("birth_time") >= 0;
+}
+
 } // namespace
 
 std::unique_ptr<WindowTask> make_dense_bed_residence(const AnalysisConfig& c) {
-    return std::make_unique<DenseBedResidence>(c);
+    return std::make_unique<DenseBedResidence>(c, false);
+}
+
+std::unique_ptr<WindowTask> make_dense_bed_escapes(const AnalysisConfig& c) {
+    return std::make_unique<DenseBedResidence>(c, true);
 }
 
 std::unique_ptr<WindowTask> make_exit_position_residence(const AnalysisConfig& c) {
@@ -384,8 +419,10 @@ std::unique_ptr<WindowTask> make_exit_position_residence(const AnalysisConfig& c
 
 std::vector<std::string> residence_default_tasks(const AnalysisConfig& c) {
     std::vector<std::string> t;
-    if (c.dense_bed_height_m && exit_has(dense_bed_exit_column))
+    if (c.dense_bed_height_m && exit_has(dense_bed_exit_column)) {
         t.emplace_back("dense_bed_residence");
+        if (c.dt_s > 0 && sample_has(dense_bed_exit_column)) t.emplace_back("dense_bed_escapes");
+    }
     if (exit_has(feed_x_column)) t.emplace_back("exit_position_residence");
     return t;
 }
@@ -413,6 +450,21 @@ void validate_residence_keys(const AnalysisConfig& c) {
                 "needs the exit events' column dense_bed_exit_time, which this scene does not "
                 "have (a scene with [[feeders]] or removal, and analysis.dense_bed_height_m)");
     }
+    if (has_task(c, "dense_bed_escapes")) {
+        if (!c.dense_bed_height_m)
+            throw InputError("analysis.tasks = \"dense_bed_escapes\": needs "
+                             "analysis.dense_bed_height_m (m, allowed (0, inf)), the height of "
+                             "the dense bed's surface, which the case does not set");
+        if (!sample_has(dense_bed_exit_column))
+            bad("tasks", "\"dense_bed_escapes\"",
+                "needs the particle records' columns birth_time and dense_bed_exit_time, which "
+                "this scene does not have (a scene with [[feeders]] or removal, and "
+                "analysis.dense_bed_height_m)");
+        if (!(c.dt_s > 0.0 && std::isfinite(c.dt_s)))
+            bad("dt_s", num(c.dt_s),
+                "dense_bed_escapes needs the DEM time step (the run service sets it), allowed "
+                "(0, inf) s");
+    }
     if (has_task(c, "exit_position_residence")) {
         if (!exit_has(feed_x_column))
             bad("tasks", "\"exit_position_residence\"",
@@ -430,9 +482,11 @@ void validate_residence_keys(const AnalysisConfig& c) {
 std::string residence_fingerprint(const AnalysisConfig& c) {
     std::ostringstream os;
     os.precision(17);
-    const bool dense = has_task(c, "dense_bed_residence");
+    const bool escapes = has_task(c, "dense_bed_escapes");
+    const bool dense = has_task(c, "dense_bed_residence") || escapes;
     const bool position = has_task(c, "exit_position_residence");
     if (dense) os << " dense_bed_height_m=" << c.dense_bed_height_m.value_or(0.0);
+    if (escapes) os << " dt_s=" << c.dt_s;
     if (dense || position) os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
     if (position)
         os << " position_bins=" << c.position_bins << " position_rt_bins=" << c.position_rt_bins

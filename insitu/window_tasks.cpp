@@ -348,6 +348,7 @@ const std::vector<Entry>& registry() {
         {"material_height_profile", make_material_height_profile},
         {"tar_field", make_tar_field},
         {"dense_bed_residence", make_dense_bed_residence},
+        {"dense_bed_escapes", make_dense_bed_escapes},
         {"exit_position_residence", make_exit_position_residence},
     };
     return r;

@@ -82,6 +82,7 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
     a.rtd_max_s = an.rtd_max_s;
     // the residence tasks (insitu/residence_tasks.hpp)
     a.dense_bed_height_m = an.dense_bed_height_m;
+    a.dt_s = c.time.dt_s;
     a.position_bins = an.position_bins;
     a.position_rt_bins = an.position_rt_bins;
     a.x_min = c.domain.lo_m.x;

@@ -161,19 +161,31 @@ def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figu
             hist = db["count"][:][w][:, mat].sum(axis=0)
         p = paper[4] if paper else math.nan
         height = float(db.attrs["dense_bed_height"])
+        # dense_bed_escapes: the same counted when the particles leave the dense bed
+        es = f["dense_bed_escapes"] if "dense_bed_escapes" in f else None
+        escaped, escape_mean = 0, math.nan
+        if es is not None:
+            we = window_mask(es, since, dt)
+            escaped = int(es["crossed"][:][we][:, mat].sum())
+            escape_mean = float(weighted_mean(es["crossed"][:][we][:, mat],
+                                              es["mean"][:][we][:, mat]))
         write_csv(os.path.join(out, "table5.csv"),
                   ["quantity", "run", "paper"],
                   [["mean_dense_bed_residence_s", "std_dense_bed_residence_s", "crossed",
-                    "exited_never_crossed", "dense_bed_height_m"],
-                   [mean, sd, crossed, never, height], [p, math.nan, "", "", ""]])
+                    "exited_never_crossed", "dense_bed_height_m", "escapes_mean_s", "escaped"],
+                   [mean, sd, crossed, never, height, escape_mean, escaped],
+                   [p, math.nan, "", "", "", p, ""]])
         made.append("table5.csv")
         fig, ax = plt.subplots(figsize=(4.5, 3.6))
         pats = [1, 2, 3, 4]
         ax.bar([x - 0.2 for x in pats], [PAPER[k][4] for k in pats], width=0.4, color="0.6",
                label="paper (Table 5)")
         if crossed > 0 and pattern in PAPER:
-            ax.bar([pattern + 0.2], [mean], width=0.4, color="C0",
-                   label=f"run ({crossed} particles)")
+            ax.bar([pattern + 0.2], [mean], width=0.2, color="C0",
+                   label=f"run, at exit ({crossed})")
+        if escaped > 0 and pattern in PAPER:
+            ax.bar([pattern + 0.4], [escape_mean], width=0.2, color="C1",
+                   label=f"run, at escape ({escaped})")
         ax.set_xticks(pats)
         ax.set_xlabel("shrinkage pattern")
         ax.set_ylabel("mean dense-bed residence (s)")
@@ -187,7 +199,9 @@ def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figu
         lines += ["", f"Table 5 (`table5.csv`, `table5.png`): mean residence of the biomass in "
                   f"the dense bed (below z = {height} m, `analysis.dense_bed_height_m`), over the "
                   f"{crossed} exited particles that rose above it ({never} exited without): "
-                  f"{mean:.4g} s" + (f"; paper {paper[4]} s" if paper else "") + "; the "
+                  f"{mean:.4g} s" + (f"; paper {paper[4]} s" if paper else "") +
+                  (f"; over the {escaped} particles that rose above it, counted as they did "
+                   f"(dense_bed_escapes): {escape_mean:.4g} s" if es is not None else "") + "; the "
                   f"histogram ({nb} bins on [0, {hi}) s + overflow): {list(map(int, hist))}.",
                   ""]
     ep = f["exit_position_residence"] if "exit_position_residence" in f else None

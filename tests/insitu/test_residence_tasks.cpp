@@ -216,6 +216,101 @@ TEST_CASE("dense_bed_residence: histogram, mean and variance against brute force
           Approx(static_cast<double>(count[1 * hist + 2]) / (crossed[1] * 0.5)).epsilon(1e-15));
 }
 
+TEST_CASE("dense_bed_escapes: each crossing counted once, at the first sample after it", "[unit]") {
+    // the particle_sample records carry birth_time and dense_bed_exit_time
+    struct SampleKind {
+        SampleKind() {
+            ParticleKindColumns cols;
+            cols.sample.push_back({"birth_time", FieldType::f64, 1, "s"});
+            cols.sample.push_back({"dense_bed_exit_time", FieldType::f64, 1, "s"});
+            configure_particle_kinds(cols);
+        }
+        ~SampleKind() { configure_particle_kinds({}); }
+        SampleKind(const SampleKind&) = delete;
+        SampleKind& operator=(const SampleKind&) = delete;
+    } sample_kind;
+    ExitKind kind;
+    AnalysisConfig c = residence_config();
+    c.dt_s = 1e-3;
+    c.rtd_max_s = 0.2;
+    c.tasks = {"dense_bed_escapes"};
+    const std::int64_t steps = 200; // samples at 0, 10, ..., 190; four windows
+    // 120 particles of two materials, born at random steps, crossing at a random later step
+    // or never; the times are step end times accumulated as the simulation does (t += dt), so
+    // the half-step margins are exercised against round-off
+    std::vector<double> time(steps + 1, 0.0);
+    for (std::int64_t k = 1; k <= steps; ++k) time[k] = time[k - 1] + c.dt_s;
+    std::mt19937_64 rng(14);
+    std::uniform_int_distribution<int> step_of(0, static_cast<int>(steps) - 1);
+    struct P {
+        int material, born, crossed; // crossed: step, -1 never
+    };
+    std::vector<P> ps;
+    for (int i = 0; i < 120; ++i) {
+        const int b = step_of(rng) / 2, x = step_of(rng);
+        ps.push_back({i % 3 == 0 ? 0 : 1, b, x % 5 == 0 ? -1 : b + x / 2});
+    }
+    AnalysisEngine engine(c, MPI_COMM_SELF, 2, 0, 1, {});
+    for (std::int64_t s = 0; s < steps; s += c.sample_every) {
+        // every particle born by now, split over two sources, the second first
+        for (int src = 1; src >= 0; --src) {
+            std::vector<const P*> mine;
+            for (std::size_t i = 0; i < ps.size(); ++i)
+                if (ps[i].born <= s && static_cast<int>(i % 2) == src) mine.push_back(&ps[i]);
+            RecordBatch b(KindId::particle_sample, s, time[s], src, mine.size());
+            for (std::size_t i = 0; i < mine.size(); ++i) {
+                b.column<std::int32_t>(sample_field::material)[i] = mine[i]->material;
+                b.column<double>("birth_time")[i] = time[mine[i]->born];
+                b.column<double>("dense_bed_exit_time")[i] =
+                    mine[i]->crossed >= 0 && mine[i]->crossed <= s ? time[mine[i]->crossed] : -1.0;
+            }
+            engine.consume(b);
+        }
+    }
+    engine.finish();
+    // brute force: a particle crossing at step k is counted at sample step ceil(k / 10) 10, if
+    // that is < steps
+    const int hist = c.rtd_bins + 1;
+    std::vector<std::int64_t> count(3 * hist, 0), crossed_w(4 * 3, 0);
+    std::vector<double> sum(3, 0.0);
+    int counted = 0;
+    for (const P& p : ps) {
+        if (p.crossed < 0) continue;
+        const std::int64_t at = (p.crossed + 9) / 10 * 10;
+        if (at >= steps) continue;
+        const double t = time[p.crossed] - time[p.born];
+        ++count[p.material * hist + bin_of(t, c.rtd_max_s, c.rtd_bins)];
+        ++crossed_w[(at / c.window_steps) * 3 + p.material];
+        sum[p.material] += t;
+        ++counted;
+    }
+    REQUIRE(counted > 50);
+    const ResultFile f = engine.result_file();
+    CHECK(data_of<std::int64_t>(f, "dense_bed_escapes", "total_count") == count);
+    CHECK(data_of<std::int64_t>(f, "dense_bed_escapes", "crossed") == crossed_w);
+    const auto mean = data_of<double>(f, "dense_bed_escapes", "total_mean");
+    const auto n = data_of<std::int64_t>(f, "dense_bed_escapes", "total_crossed");
+    for (int m = 0; m < 2; ++m) {
+        REQUIRE(n[m] > 10);
+        // < 120 double additions of times < 0.2 s: 1e-15 s; quantization 2^-65 s
+        CHECK(std::fabs(mean[m] - sum[m] / static_cast<double>(n[m])) <= 1e-15);
+    }
+    const ResultGroup* g = f.find("dense_bed_escapes");
+    REQUIRE(g != nullptr);
+    CHECK(g->find("total_never_crossed") == nullptr); // only the exit-based task has it
+    // offered with these columns, the height and the time step; refused without the time step
+    AnalysisConfig d;
+    d.dense_bed_height_m = 0.08;
+    d.dt_s = 1e-6;
+    auto t = default_tasks(d);
+    CHECK(std::find(t.begin(), t.end(), "dense_bed_escapes") != t.end());
+    d.dt_s = 0.0;
+    t = default_tasks(d);
+    CHECK(std::find(t.begin(), t.end(), "dense_bed_escapes") == t.end());
+    d.tasks = {"dense_bed_escapes"};
+    CHECK_THROWS_WITH(validate(d), Catch::Contains("analysis.dt_s = 0"));
+}
+
 TEST_CASE("exit_position_residence: residence per exit and feed x bin against brute force",
           "[unit]") {
     ExitKind kind;
@@ -343,6 +438,10 @@ TEST_CASE("residence tasks: offered with their columns; bad inputs name the key"
         c.dense_bed_height_m = 0.08;
         d = default_tasks(c);
         CHECK(std::find(d.begin(), d.end(), "dense_bed_residence") != d.end());
+        // dense_bed_escapes needs the sample columns and the time step
+        CHECK(std::find(d.begin(), d.end(), "dense_bed_escapes") == d.end());
+        c.tasks = {"dense_bed_escapes"};
+        CHECK_THROWS_WITH(validate(c), Catch::Contains("birth_time and dense_bed_exit_time"));
         c.tasks = d;
         CHECK_NOTHROW(validate(c));
         for (double bad : {0.0, -0.1, std::numeric_limits<double>::infinity()}) {
