@@ -84,6 +84,56 @@ for where in ("exit", "feed"):
     fig7 += 1
 assert fig7 == 2
 
+# the same files from hand-filled totals (a copy of the run; in 40 ms no biomass exits): the
+# report's Table 5 values and its Fig. 7 histogram and means are the injected ones, cell by cell
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+with tempfile.TemporaryDirectory() as d:
+    fake = os.path.join(d, "run")
+    shutil.copytree(run, fake, ignore=shutil.ignore_patterns("report_test*", "checkpoints"))
+    rng = np.random.default_rng(7)
+    with h5py.File(os.path.join(fake, "analysis", "analysis.h5"), "r+") as f:
+        g = f["exit_position_residence"]
+        shape = g["total_exit_histogram"].shape  # [M+1, nx, nk+1]
+        injected = {}
+        for where in ("exit", "feed"):
+            h = np.zeros(shape, np.int64)
+            h[1] = rng.integers(0, 9, size=shape[1:])
+            n = h.sum(axis=2)
+            m = np.where(n > 0, rng.uniform(0.5, 5.0, size=n.shape), np.nan)
+            for k, v in (("histogram", h), ("count", n), ("mean", m)):
+                del g[f"total_{where}_{k}"]
+                g[f"total_{where}_{k}"] = v
+            injected[where] = (h[1], n[1], m[1])
+        db = f["dense_bed_residence"]
+        for k, v in (("total_crossed", 37), ("total_never_crossed", 4), ("total_mean", 1.25),
+                     ("total_variance", 0.09)):
+            a = db[k][()]
+            a[1] = v
+            del db[k]
+            db[k] = a
+    r = subprocess.run([pyrobed, "report", fake, "--out", os.path.join(fake, "rep")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    t5 = {r["quantity"]: r["run"] for r in csv.DictReader(open(os.path.join(fake, "rep",
+                                                                              "table5.csv")))}
+    assert float(t5["mean_dense_bed_residence_s"]) == 1.25, t5
+    assert abs(float(t5["std_dense_bed_residence_s"]) - 0.3) < 1e-15, t5
+    assert int(t5["crossed"]) == 37 and int(t5["exited_never_crossed"]) == 4, t5
+    cells = 0
+    for where in ("exit", "feed"):
+        h, n, m = injected[where]
+        with open(os.path.join(fake, "rep", f"fig07_residence_{where}_x.csv")) as f:
+            rows7 = list(csv.DictReader(f))
+        assert len(rows7) == h.size, (len(rows7), h.shape)
+        for j, r7 in enumerate(rows7):  # rows: x bin major, residence bin minor
+            i, k = divmod(j, h.shape[1])
+            assert int(r7["count"]) == h[i, k] and int(r7["x_bin_count"]) == n[i], (where, j)
+            mm = float(r7["x_bin_mean_s"])
+            assert (math.isnan(mm) and math.isnan(m[i])) or mm == m[i], (where, j)
+            cells += 1
+    assert cells == 2 * h.size
+
 # --since: the totals recombined from the per-window datasets equal the tasks' exact totals when
 # every window is taken (means weighted by counts or samples: a few roundings, 1e-13)
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
@@ -119,4 +169,5 @@ with tempfile.TemporaryDirectory() as d:
     assert r.returncode == 2, r.returncode
     assert "no reacting material" in r.stderr + r.stdout, r.stderr
 print(f"report: {len(expected)} files, yields agree with budget.csv, {compared} --since totals, "
-      f"Table 5 and Fig. 7 consistent with {exited} biomass exits, cold run refused")
+      f"Table 5 and Fig. 7 consistent with {exited} biomass exits and with {cells} hand-filled "
+      "cells, cold run refused")
