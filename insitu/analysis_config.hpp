@@ -65,6 +65,11 @@ struct AnalysisConfig {
     int position_rt_bins = 10;
     double x_min = 0.0;
     double x_max = 1.0;
+    // ... and its feed-position bins: position_bins bins of the feed coordinate on axis feed_axis
+    // (0, 1, 2 = x, y, z) over [feed_min, feed_max) (m; the feeders' ports along it)
+    int feed_axis = 0;
+    double feed_min = 0.0;
+    double feed_max = 1.0;
 
     /// particle_snapshot records (for VTK) every vtk_every steps; 0 = never.
     std::int64_t vtk_every = 0;

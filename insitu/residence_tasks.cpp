@@ -241,7 +241,10 @@ public:
         , m_tbins(c.position_rt_bins)
         , m_max(c.rtd_max_s)
         , m_xlo(c.x_min)
-        , m_xhi(c.x_max) {}
+        , m_xhi(c.x_max)
+        , m_feed_axis(c.feed_axis)
+        , m_flo(c.feed_min)
+        , m_fhi(c.feed_max) {}
 
     std::string name() const override { return "exit_position_residence"; }
     KindId consumes() const override { return KindId::exit_event; }
@@ -252,7 +255,7 @@ public:
         const auto time = b.column<double>(exit_field::time);
         const auto birth = b.column<double>(exit_field::birth_time);
         const auto x = b.column<double>(exit_field::x);
-        const auto feed = b.column<double>(feed_x_column);
+        const auto feed = b.column<double>(feed_column(m_feed_axis));
         for (std::size_t i = 0; i < b.size(); ++i) {
             const std::int32_t m = mat[i];
             const std::size_t s =
@@ -261,7 +264,9 @@ public:
             const double rt = time[i] - birth[i];
             const Exact q = quantize(rt, residence_bits), q2 = quantize(rt * rt, residence_bits);
             auto add = [&](int block, double position) {
-                Exact* c = cell(a, block, x_bin(position, m_xlo, m_xhi, m_xbins));
+                Exact* c = cell(a, block,
+                                block == 0 ? x_bin(position, m_xlo, m_xhi, m_xbins)
+                                           : x_bin(position, m_flo, m_fhi, m_xbins));
                 c[time_bin(rt, m_max, m_tbins)] += 1;
                 c[hist() + 0] += q;
                 c[hist() + 1] += q2;
@@ -282,11 +287,16 @@ public:
              {"position_rt_bins", std::int64_t{m_tbins}},
              {"x_min", m_xlo},
              {"x_max", m_xhi},
+             {"feed_axis", std::string(1, "xyz"[m_feed_axis])},
+             {"feed_min", m_flo},
+             {"feed_max", m_fhi},
              {"rtd_max", m_max},
              {"columns", std::string("exit_* against the x of the centre at exit, feed_* "
-                                     "against the x at insertion; [w, m, i(, k)]: window w, "
-                                     "material m < material_count then other, x bin i on "
-                                     "[x_min, x_max) (outside: the edge bins), residence bin "
+                                     "against its feed_axis coordinate at insertion; [w, m, "
+                                     "i(, k)]: window w, material m < material_count then "
+                                     "other, position bin i on [x_min, x_max) (feed: "
+                                     "[feed_min, feed_max); outside: the edge bins), "
+                                     "residence bin "
                                      "k on [0, rtd_max) then the overflow bin; total_*: over "
                                      "all windows")}},
             {}};
@@ -296,6 +306,10 @@ public:
             xc.push_back(m_xlo + (i + 0.5) * (m_xhi - m_xlo) / m_xbins);
         for (int k = 0; k < m_tbins; ++k) tc.push_back((k + 0.5) * m_max / m_tbins);
         g.datasets.push_back(reals("x_center", {xc.size()}, xc, "m"));
+        std::vector<double> fc;
+        for (int i = 0; i < m_xbins; ++i)
+            fc.push_back(m_flo + (i + 0.5) * (m_fhi - m_flo) / m_xbins);
+        g.datasets.push_back(reals("feed_center", {fc.size()}, fc, "m"));
         g.datasets.push_back(reals("rt_center", {tc.size()}, tc, "s"));
         const auto nx = static_cast<std::uint64_t>(m_xbins);
         const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
@@ -342,20 +356,22 @@ public:
     /// The totals over all windows, one row per material, position (exit, feed) and x bin:
     /// count, mean, variance, then the residence histogram n_rt_0 .. n_rt_{K-1}, n_rt_over.
     std::string csv(std::span<const Window> windows, std::size_t task) const override {
-        std::string out = "material,position,x_bin,x_lo_m,x_hi_m,count,mean_s,variance_s2";
+        std::string out = "material,position,bin,lo_m,hi_m,count,mean_s,variance_s2";
         for (int k = 0; k < m_tbins; ++k) out += ",n_rt_" + std::to_string(k);
         out += ",n_rt_over\n";
         const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
-        const double dx = (m_xhi - m_xlo) / m_xbins;
+        const std::string feed = std::string("feed_") + "xyz"[m_feed_axis];
         for (std::size_t s = 0; s < slots(); ++s)
             for (int block = 0; block < 2; ++block)
                 for (std::size_t i = 0; i < static_cast<std::size_t>(m_xbins); ++i) {
                     const Exact* c = cell(&total[s * slot_size()], block, i);
                     const Moments mo = cell_moments(c);
-                    out += material_label(s, slots()) + "," + (block == 0 ? "exit" : "feed") + "," +
-                           std::to_string(i) + "," + fmt(m_xlo + static_cast<double>(i) * dx) +
-                           "," + fmt(m_xlo + static_cast<double>(i + 1) * dx) + "," +
-                           std::to_string(mo.n) + "," + fmt(mo.mean) + "," + fmt(mo.variance);
+                    const double lo = block == 0 ? m_xlo : m_flo, hi = block == 0 ? m_xhi : m_fhi;
+                    const double d = (hi - lo) / m_xbins;
+                    out += material_label(s, slots()) + "," + (block == 0 ? "exit_x" : feed) + "," +
+                           std::to_string(i) + "," + fmt(lo + static_cast<double>(i) * d) + "," +
+                           fmt(lo + static_cast<double>(i + 1) * d) + "," + std::to_string(mo.n) +
+                           "," + fmt(mo.mean) + "," + fmt(mo.variance);
                     for (std::size_t k = 0; k < hist(); ++k)
                         out += "," + std::to_string(to_i64(c[k]));
                     out += "\n";
@@ -388,6 +404,8 @@ private:
     }
     int m_materials, m_xbins, m_tbins;
     double m_max, m_xlo, m_xhi;
+    int m_feed_axis;
+    double m_flo, m_fhi;
 };
 
 bool has_task(const AnalysisConfig& c, const char* t) {
@@ -423,7 +441,8 @@ std::vector<std::string> residence_default_tasks(const AnalysisConfig& c) {
         t.emplace_back("dense_bed_residence");
         if (c.dt_s > 0 && sample_has(dense_bed_exit_column)) t.emplace_back("dense_bed_escapes");
     }
-    if (exit_has(feed_x_column)) t.emplace_back("exit_position_residence");
+    if (c.feed_axis >= 0 && c.feed_axis < 3 && exit_has(feed_column(c.feed_axis)))
+        t.emplace_back("exit_position_residence");
     return t;
 }
 
@@ -466,10 +485,15 @@ void validate_residence_keys(const AnalysisConfig& c) {
                 "(0, inf) s");
     }
     if (has_task(c, "exit_position_residence")) {
-        if (!exit_has(feed_x_column))
+        if (!(c.feed_axis >= 0 && c.feed_axis < 3))
+            bad("feed_axis", std::to_string(c.feed_axis), "allowed 0, 1, 2 (x, y, z)");
+        if (!exit_has(feed_column(c.feed_axis)))
             bad("tasks", "\"exit_position_residence\"",
-                "needs the exit events' column feed_x, which this scene does not have (a scene "
-                "with [[feeders]] or removal)");
+                std::string("needs the exit events' column ") + feed_column(c.feed_axis) +
+                    ", which this scene does not have (a scene with [[feeders]] or removal)");
+        if (!(c.feed_max > c.feed_min) || !std::isfinite(c.feed_max - c.feed_min))
+            bad("feed_max", num(c.feed_max),
+                "must be finite and above feed_min = " + num(c.feed_min));
         if (!(c.position_bins >= 1 && c.position_bins <= 100000))
             bad("position_bins", std::to_string(c.position_bins), "allowed [1, 100000]");
         if (!(c.position_rt_bins >= 1 && c.position_rt_bins <= 100000))
@@ -490,7 +514,8 @@ std::string residence_fingerprint(const AnalysisConfig& c) {
     if (dense || position) os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
     if (position)
         os << " position_bins=" << c.position_bins << " position_rt_bins=" << c.position_rt_bins
-           << " x_min=" << c.x_min << " x_max=" << c.x_max;
+           << " x_min=" << c.x_min << " x_max=" << c.x_max << " feed_axis=" << c.feed_axis
+           << " feed_min=" << c.feed_min << " feed_max=" << c.feed_max;
     return os.str();
 }
 

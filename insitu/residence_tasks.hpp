@@ -11,8 +11,9 @@
 //   counted at the first sample at or after its crossing (so also the particles that have
 //   left the dense bed but not yet the reactor); needs c.dt_s.
 // - exit_position_residence (Fig. 7): per material the residence time at exit against the exit
-//   x and against the feed x (the feed_x field): per x bin (position_bins across the domain) the
-//   count, mean and variance, and the 2D histogram (x bin, residence bin: position_rt_bins on
+//   x and against the feed position along c.feed_axis (the feed_x/y/z field): per position bin
+//   (position_bins across the domain, and across [feed_min, feed_max)) the count, mean and
+//   variance, and the 2D histogram (position bin, residence bin: position_rt_bins on
 //   [0, rtd_max_s) + overflow).
 // All keep exact fixed-point sums per window (exact.hpp), and report the totals over all closed
 // windows besides the windows.
@@ -30,11 +31,15 @@ std::unique_ptr<WindowTask> make_exit_position_residence(const AnalysisConfig& c
 
 /// The exit_event columns each task reads beyond the core ones.
 inline constexpr const char* dense_bed_exit_column = "dense_bed_exit_time";
-inline constexpr const char* feed_x_column = "feed_x";
+/// The feed-position column of axis 0, 1, 2: feed_x, feed_y, feed_z.
+inline const char* feed_column(int axis) {
+    return axis == 1 ? "feed_y" : (axis == 2 ? "feed_z" : "feed_x");
+}
 
 /// The residence tasks that apply by default (scenes with exit events): exit_position_residence
-/// when the exit events carry feed_x, dense_bed_residence when c.dense_bed_height_m is set too,
-/// and dense_bed_escapes when also the samples carry the field and c.dt_s > 0.
+/// when the exit events carry the feed column of c.feed_axis, dense_bed_residence when
+/// c.dense_bed_height_m is set too, and dense_bed_escapes when also the samples carry the field and
+/// c.dt_s > 0.
 std::vector<std::string> residence_default_tasks(const AnalysisConfig& c);
 /// validate()'s part for these tasks: the keys, and the task without the key or the columns.
 void validate_residence_keys(const AnalysisConfig& c);

@@ -21,6 +21,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -50,6 +51,37 @@ std::string fmt(const char* f, double v) {
     char b[64];
     std::snprintf(b, sizeof b, f, v);
     return b;
+}
+
+/// exit_position_residence's feed-position bins (docs/insitu.md): the axis (the case key, or
+/// for "auto" the first of x, z, y that no feeder's face is normal to) and the range of the
+/// feeders' ports along it (the domain's when a feeder's face is normal to it or the range is
+/// empty).
+void feed_position_bins(const simulation::Case& c, insitu::AnalysisConfig& a) {
+    const std::string& key = c.analysis.feed_position_axis;
+    auto normal_to = [&](int axis) {
+        return std::any_of(c.feeders.begin(), c.feeders.end(),
+                           [&](const particles::FeederParams& f) { return f.axis == axis; });
+    };
+    int axis = key == "y" ? 1 : (key == "z" ? 2 : 0);
+    if (key == "auto")
+        for (const int candidate : {0, 2, 1})
+            if (!normal_to(candidate)) {
+                axis = candidate;
+                break;
+            }
+    a.feed_axis = axis;
+    a.feed_min = c.domain.lo_m[axis];
+    a.feed_max = c.domain.hi_m[axis];
+    if (c.feeders.empty() || normal_to(axis)) return;
+    double lo = c.domain.hi_m[axis], hi = c.domain.lo_m[axis];
+    for (const auto& f : c.feeders) {
+        // the port's coordinates: the two axes other than the face's, in axis order
+        const int k = axis < f.axis ? axis : axis - 1;
+        lo = std::min(lo, f.lo_m[static_cast<std::size_t>(k)]);
+        hi = std::max(hi, f.hi_m[static_cast<std::size_t>(k)]);
+    }
+    if (hi > lo) a.feed_min = lo, a.feed_max = hi;
 }
 
 insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::string& run_dir,
@@ -87,6 +119,7 @@ insitu::AnalysisConfig analysis_config(const simulation::Case& c, const std::str
     a.position_rt_bins = an.position_rt_bins;
     a.x_min = c.domain.lo_m.x;
     a.x_max = c.domain.hi_m.x;
+    feed_position_bins(c, a);
     a.tasks = insitu::default_tasks(a);
     return a;
 }

@@ -23,8 +23,8 @@ the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
 - fig13_biomass_height: biomass solid fraction and k2 (tar) rate against height.
 - table5.csv, table5.png: the mean dense-bed residence of the biomass (dense_bed_residence)
   beside the paper's for the four patterns.
-- fig07_residence_exit_x, fig07_residence_feed_x: residence time at exit against the exit x and
-  the feed x (exit_position_residence): the 2D histogram as an image, the mean per x bin on top.
+- fig07_residence_exit_x, fig07_residence_feed_position: residence time at exit against the
+  exit x and the feed position (exit_position_residence; along analysis.feed_position_axis): the 2D histogram as an image, the mean per x bin on top.
 The drag half of Fig. 5 needs a task this build does not have; report.md says so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
 """
 import argparse
@@ -208,11 +208,16 @@ def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figu
     if ep is None:
         return
     w = window_mask(ep, since, dt)
-    xc, tc = ep["x_center"][:], ep["rt_center"][:]
-    nx, nk = len(xc), len(tc)
-    x_lo, x_hi = float(ep.attrs["x_min"]), float(ep.attrs["x_max"])
+    tc = ep["rt_center"][:]
+    nk = len(tc)
     t_hi = float(ep.attrs["rtd_max"])
-    for where, label in (("exit", "at exit"), ("feed", "at feeding")):
+    feed_axis = ep.attrs["feed_axis"]
+    feed_axis = feed_axis.decode() if isinstance(feed_axis, bytes) else str(feed_axis)
+    for where, label, centre, lo, hi in (
+            ("exit", "x at exit", ep["x_center"][:], ep.attrs["x_min"], ep.attrs["x_max"]),
+            ("feed", f"{feed_axis} at feeding", ep["feed_center"][:], ep.attrs["feed_min"],
+             ep.attrs["feed_max"])):
+        nx, lo, hi = len(centre), float(lo), float(hi)
         if since is None:
             h = ep[f"total_{where}_histogram"][mat]  # [nx, nk + 1]
             n = ep[f"total_{where}_count"][mat]
@@ -222,22 +227,22 @@ def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figu
             n = ep[f"{where}_count"][:][w][:, mat].sum(axis=0)
             m = weighted_mean(ep[f"{where}_count"][:][w][:, mat], ep[f"{where}_mean"][:][w][:, mat])
 
-        def draw(ax, h=h, m=m, n=n, label=label):
+        def draw(ax, h=h, m=m, n=n, label=label, centre=centre, lo=lo, hi=hi):
             im = ax.imshow(h[:, :nk].T, origin="lower", aspect="auto", cmap="Blues",
-                           extent=(x_lo, x_hi, 0.0, t_hi), interpolation="nearest")
+                           extent=(lo, hi, 0.0, t_hi), interpolation="nearest")
             plt.colorbar(im, ax=ax, label=f"{mat_name} particles per bin")
             ok = n > 0
-            ax.plot(xc[ok], m[ok], "o-", color="C3", label="mean per x bin")
-            ax.set_xlim(x_lo, x_hi)
+            ax.plot(centre[ok], m[ok], "o-", color="C3", label="mean per bin")
+            ax.set_xlim(lo, hi)
             ax.set_ylim(0.0, t_hi)
-            ax.set_xlabel(f"x {label} (m)")
+            ax.set_xlabel(f"{label} (m)")
             ax.set_ylabel("residence time at exit (s)")
         ii, kk = np.meshgrid(range(nx), range(nk + 1), indexing="ij")
         rt_lo = np.concatenate([tc - 0.5 * t_hi / nk, [t_hi]])
-        figure(f"fig07_residence_{where}_x",
-               f"Fig. 7: residence time against x {label} ({int(n.sum())} exits)", draw,
-               ["x_center_m", "rt_lo_s", "count", "x_bin_count", "x_bin_mean_s"],
-               [xc[ii.ravel()], rt_lo[kk.ravel()], h.ravel(), n[ii.ravel()],
+        figure(f"fig07_residence_{where}_{'x' if where == 'exit' else 'position'}",
+               f"Fig. 7: residence time against {label} ({int(n.sum())} exits)", draw,
+               ["position_center_m", "rt_lo_s", "count", "bin_count", "bin_mean_s"],
+               [centre[ii.ravel()], rt_lo[kk.ravel()], h.ravel(), n[ii.ravel()],
                 m[ii.ravel()]])
 
 

@@ -70,8 +70,9 @@ struct AnalysisParams {
     /// dense_bed_residence (docs/insitu.md): the height (m) above which a particle's centre has
     /// left the dense bed; unset: no dense_bed_exit_time field and no such task
     std::optional<double> dense_bed_height_m;
-    int position_bins = 20;    // exit_position_residence: bins across the domain in x
-    int position_rt_bins = 10; // ... and of the residence time on [0, rtd_max_s)
+    int position_bins = 20;                  // exit_position_residence: bins across the domain in x
+    int position_rt_bins = 10;               // ... and of the residence time on [0, rtd_max_s)
+    std::string feed_position_axis = "auto"; // ... and the axis of its feed-position bins
 };
 
 /// [gas]: the gas phase and its coupling (absent: model none).

@@ -572,6 +572,12 @@ config::Schema build_schema() {
                         "[0, rtd_max_s) in its 2D histograms (longer residence in an overflow "
                         "bin)")
                .with_default("10"));
+    an.add(Key::enumeration("feed_position_axis", {"auto", "x", "y", "z"},
+                            "exit_position_residence task: the axis of the feed position it bins "
+                            "the residence against (bins over the feeders' ports along it); "
+                            "auto: the first of x, z, y that no feeder's face is normal to (a "
+                            "side-fed bed: z, a bottom-fed one: x)")
+               .with_default("\"auto\""));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -925,6 +931,7 @@ private:
             a.dense_bed_height_m = *h->value<double>();
         a.position_bins = static_cast<int>(config::get_int(an, "position_bins"));
         a.position_rt_bins = static_cast<int>(config::get_int(an, "position_rt_bins"));
+        a.feed_position_axis = config::get_string(an, "feed_position_axis");
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +

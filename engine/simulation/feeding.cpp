@@ -135,6 +135,7 @@ void Simulation::init_feeding_fields(std::size_t i) {
     // where it entered: the feeder's candidate position, or an initial particle's start
     m_p[*m_fields.feed_x][i] = m_p.x[i].x;
     m_p[*m_fields.feed_y][i] = m_p.x[i].y;
+    m_p[*m_fields.feed_z][i] = m_p.x[i].z;
     if (m_fields.dense_bed_exit_time)
         m_p[*m_fields.dense_bed_exit_time][i] =
             m_p.x[i].z > *m_case.analysis.dense_bed_height_m ? m_feed_time : -1.0;

@@ -16,6 +16,7 @@ void declare_feeding_position_fields(particles::ParticleStore& p, const Case& c,
     };
     f.feed_x = field("feed_x", "m", unknown);
     f.feed_y = field("feed_y", "m", unknown);
+    f.feed_z = field("feed_z", "m", unknown);
     // a checkpoint without it: the particles then present count as not yet out of the bed
     if (c.analysis.dense_bed_height_m)
         f.dense_bed_exit_time = field("dense_bed_exit_time", "s", -1.0);

@@ -22,10 +22,10 @@ struct SceneFields {
     /// birth_time (s), the time a particle entered the domain: scenes with feeders or removal
     /// (docs/feeding.md); 0 for the initial particles and in checkpoints that predate it.
     std::optional<particles::FieldId<double>> birth_time;
-    /// feed_x, feed_y (m): the horizontal centre at insertion (fed particles: at the port;
+    /// feed_x, feed_y, feed_z (m): the centre at insertion (fed particles: at the port;
     /// initial ones: where they started); NaN in checkpoints that predate the fields; with
     /// birth_time.
-    std::optional<particles::FieldId<double>> feed_x, feed_y;
+    std::optional<particles::FieldId<double>> feed_x, feed_y, feed_z;
     /// dense_bed_exit_time (s): the time its centre first rose above analysis.dense_bed_height_m,
     /// -1 until then; with birth_time when that key is set (docs/feeding.md).
     std::optional<particles::FieldId<double>> dense_bed_exit_time;

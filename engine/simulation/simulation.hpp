@@ -337,9 +337,9 @@ private:
     void insert_fed(const std::vector<particles::FeedChoice>& chosen);
     /// The feeding state of a checkpoint (next id, feeders, exit count).
     void resume_feeding(const ResumeState& r);
-    /// A new particle's residence-position fields (fed or initial): feed_x, feed_y = its x and
-    /// y, dense_bed_exit_time = m_feed_time if its centre is above analysis.dense_bed_height_m,
-    /// else -1.
+    /// A new particle's residence-position fields (fed or initial): feed_x, feed_y, feed_z =
+    /// its centre, dense_bed_exit_time = m_feed_time if its centre is above
+    /// analysis.dense_bed_height_m, else -1.
     void init_feeding_fields(std::size_t i);
     /// After the drift to time `t` (s): dense_bed_exit_time = t for every owned particle still
     /// at -1 whose centre is now above analysis.dense_bed_height_m (docs/feeding.md).

@@ -63,9 +63,11 @@ TEST_CASE("dense_bed_exit_time: the first step above the height; feed_x at inser
     const auto& names = sim.exit_event_fields();
     const int at_left = index_of(names, "dense_bed_exit_time");
     const int at_fx = index_of(names, "feed_x"), at_fy = index_of(names, "feed_y");
+    const int at_fz = index_of(names, "feed_z");
     REQUIRE(at_left >= 0);
     REQUIRE(at_fx >= 0);
     REQUIRE(at_fy >= 0);
+    REQUIRE(at_fz >= 0);
     // the centre enters at z = r and rises by v Δt per step: the crossing comes at the first
     // step with r + v (t - t_b) > h, so t_cross - t_b lies in [τ, τ + Δt], τ = (h - r)/v, to
     // the round-off of the step sums (1e-9 τ)
@@ -85,6 +87,8 @@ TEST_CASE("dense_bed_exit_time: the first step above the height; feed_x at inser
             // straight up: x and y as at insertion, exactly (v_x = v_y = 0)
             CHECK(e.recorded[static_cast<std::size_t>(at_fx)] == e.x.x);
             CHECK(e.recorded[static_cast<std::size_t>(at_fy)] == e.x.y);
+            // entered touching the floor: z = r
+            CHECK(e.recorded[static_cast<std::size_t>(at_fz)] == 0.5 * d_p);
             CHECK(e.x.x >= 0.5 * d_p);
             CHECK(e.x.x <= 2e-3 - 0.5 * d_p);
             ++checked;

@@ -30,6 +30,7 @@ struct ExitKind {
         if (feed) {
             extra.push_back({"feed_x", FieldType::f64, 1, "m"});
             extra.push_back({"feed_y", FieldType::f64, 1, "m"});
+            extra.push_back({"feed_z", FieldType::f64, 1, "m"});
         }
         if (dense) extra.push_back({"dense_bed_exit_time", FieldType::f64, 1, "s"});
         configure_exit_kind(true, std::move(extra));
@@ -78,7 +79,9 @@ RecordBatch exit_batch(const std::vector<Exit>& ex, std::int64_t step, int sourc
         b.column<double>(exit_field::time)[i] = ex[i].time;
         b.column<double>(exit_field::birth_time)[i] = ex[i].birth;
         b.column<double>(exit_field::x)[3 * i] = ex[i].x;
-        if (b.kind().find("feed_x") >= 0) b.column<double>("feed_x")[i] = ex[i].feed_x;
+        // the feed position along z (the tasks' feed_axis); x a value outside every bin range
+        if (b.kind().find("feed_z") >= 0) b.column<double>("feed_z")[i] = ex[i].feed_x;
+        if (b.kind().find("feed_x") >= 0) b.column<double>("feed_x")[i] = 99.0;
         if (b.kind().find("dense_bed_exit_time") >= 0)
             b.column<double>("dense_bed_exit_time")[i] = ex[i].left;
     }
@@ -97,6 +100,9 @@ AnalysisConfig residence_config() {
     c.position_rt_bins = 5;
     c.x_min = 0.0;
     c.x_max = 0.038;
+    c.feed_axis = 2; // the feed position binned along z ...
+    c.feed_min = 0.0;
+    c.feed_max = 0.038; // ... over this range
     c.tasks = {"dense_bed_residence", "exit_position_residence"};
     return c;
 }
@@ -456,6 +462,12 @@ TEST_CASE("residence tasks: offered with their columns; bad inputs name the key"
         c.x_max = c.x_min;
         CHECK_THROWS_WITH(validate(c), Catch::Contains("analysis.x_max"));
         c.x_max = 1.0;
+        c.feed_max = c.feed_min;
+        CHECK_THROWS_WITH(validate(c), Catch::Contains("analysis.feed_max"));
+        c.feed_max = 1.0;
+        c.feed_axis = 3;
+        CHECK_THROWS_WITH(validate(c), Catch::Contains("analysis.feed_axis = 3"));
+        c.feed_axis = 2;
         // the fingerprint names the keys that fix the accumulators
         CHECK_THAT(fingerprint(c), Catch::Contains("dense_bed_height_m=0.08") &&
                                        Catch::Contains("position_bins=20"));

@@ -69,20 +69,28 @@ assert float(t5["dense_bed_height_m"]) == 0.016, t5
 assert (int(t5["crossed"]) == 0) == math.isnan(float(t5["mean_dense_bed_residence_s"])), t5
 assert os.path.getsize(os.path.join(out, "table5.png")) > 100
 fig7 = 0
-for where in ("exit", "feed"):
-    name = f"fig07_residence_{where}_x"
+for where in ("exit_x", "feed_position"):
+    name = f"fig07_residence_{where}"
     assert all(os.path.getsize(os.path.join(out, f"{name}.{e}")) > 100 for e in ("png", "csv"))
     with open(os.path.join(out, f"{name}.csv")) as f:
         rows7 = list(csv.DictReader(f))
     per_bin = {}
     for r in rows7:
-        per_bin.setdefault(r["x_center_m"], [0, int(r["x_bin_count"])])[0] += int(r["count"])
+        per_bin.setdefault(r["position_center_m"], [0, int(r["bin_count"])])[0] += int(r["count"])
     assert len(per_bin) == 20, len(per_bin)  # analysis.position_bins
     assert all(h == n for h, n in per_bin.values()), per_bin
     total = sum(n for _, n in per_bin.values())
-    assert total <= exited and (where == "feed" or total == exited), (where, total, exited)
+    assert total <= exited and (where != "exit_x" or total == exited), (where, total, exited)
     fig7 += 1
 assert fig7 == 2
+
+# the feed positions are binned along z over the demo's port (z = 5-10 mm on the x_lo wall:
+# analysis.feed_position_axis = "auto" takes z, the first of x, z, y no feeder face is normal to)
+import h5py  # noqa: E402
+with h5py.File(os.path.join(run, "analysis", "analysis.h5"), "r") as f:
+    ep = f["exit_position_residence"].attrs
+    axis = ep["feed_axis"].decode() if isinstance(ep["feed_axis"], bytes) else str(ep["feed_axis"])
+    assert axis == "z" and ep["feed_min"] == 0.005 and ep["feed_max"] == 0.010, dict(ep)
 
 # the same files from hand-filled totals (a copy of the run; in 40 ms no biomass exits): the
 # report's Table 5 values and its Fig. 7 histogram and means are the injected ones, cell by cell
@@ -123,13 +131,14 @@ with tempfile.TemporaryDirectory() as d:
     cells = 0
     for where in ("exit", "feed"):
         h, n, m = injected[where]
-        with open(os.path.join(fake, "rep", f"fig07_residence_{where}_x.csv")) as f:
+        name = "fig07_residence_" + ("exit_x" if where == "exit" else "feed_position")
+        with open(os.path.join(fake, "rep", name + ".csv")) as f:
             rows7 = list(csv.DictReader(f))
         assert len(rows7) == h.size, (len(rows7), h.shape)
         for j, r7 in enumerate(rows7):  # rows: x bin major, residence bin minor
             i, k = divmod(j, h.shape[1])
-            assert int(r7["count"]) == h[i, k] and int(r7["x_bin_count"]) == n[i], (where, j)
-            mm = float(r7["x_bin_mean_s"])
+            assert int(r7["count"]) == h[i, k] and int(r7["bin_count"]) == n[i], (where, j)
+            mm = float(r7["bin_mean_s"])
             assert (math.isnan(mm) and math.isnan(m[i])) or mm == m[i], (where, j)
             cells += 1
     assert cells == 2 * h.size
