@@ -558,14 +558,16 @@ config::Schema build_schema() {
                          "residence in an overflow bin)")
                .with_default("10.0"));
     an.add(Key::floating("dense_bed_height_m", "m", "(0, inf)",
-                         "dense_bed_residence task (scenes with feeders or removal): the height "
-                         "of the dense bed's surface; a particle has left the dense bed when its "
-                         "centre first rises above it (the particle field dense_bed_exit_time); "
-                         "no default: unset, the field and the task are absent")
+                         "dense_bed_residence and dense_bed_escapes tasks (scenes with feeders "
+                         "or removal): the height of the dense bed's surface; a particle has "
+                         "left the dense bed when its centre first rises above it (the particle "
+                         "field dense_bed_exit_time); no default: unset, the field and the "
+                         "tasks are absent")
                .required_when("dense_bed_residence is wanted (no default)"));
     an.add(Key::integer("position_bins", "[1, 100000]",
                         "exit_position_residence task (scenes with feeders or removal): bins "
-                        "of the exit and feed x across the domain")
+                        "of the exit x across the domain, and of the feed position across the "
+                        "feeders' ports")
                .with_default("20"));
     an.add(Key::integer("position_rt_bins", "[1, 100000]",
                         "exit_position_residence task: bins of the residence time at exit on "
