@@ -6,6 +6,7 @@
 
 #include "base/config.hpp"
 #include "base/error.hpp"
+#include "insitu/residence_tasks.hpp"
 #include "insitu/window_tasks.hpp"
 
 namespace pyrobed::insitu {
@@ -73,6 +74,7 @@ void validate(const AnalysisConfig& c) {
     in_range("rtd_bins", c.rtd_bins, 1, 1000000, "[1, 1e6]");
     if (!(c.rtd_max_s > 0.0) || !std::isfinite(c.rtd_max_s))
         bad("rtd_max_s", c.rtd_max_s, "allowed (0, inf) s");
+    validate_residence_keys(c); // residence_tasks.cpp
 }
 
 std::string task_problem(const std::string& t, const AnalysisConfig& c) {
@@ -83,6 +85,9 @@ std::string task_problem(const std::string& t, const AnalysisConfig& c) {
         return "unknown task" + config::did_you_mean(t, names) + "; allowed: " + allowed +
                ", or \"default\" for the scene's default set";
     }
+    if ((t == "dense_bed_residence" || t == "dense_bed_escapes") && !c.dense_bed_height_m)
+        return "needs analysis.dense_bed_height_m (m, allowed (0, inf)), the height of the dense "
+               "bed's surface, which the case does not set";
     const auto gas_tasks = gas_task_names();
     if (!c.gas.enabled && std::find(gas_tasks.begin(), gas_tasks.end(), t) != gas_tasks.end())
         return "needs a gas phase (gas.model = \"isothermal\" or \"thermal\")";
@@ -144,6 +149,7 @@ std::string fingerprint(const AnalysisConfig& c) {
     if (has("residence_profile")) os << " age_bins=" << c.age_bins << " age_max_s=" << c.age_max_s;
     if (has("residence_time_distribution"))
         os << " rtd_bins=" << c.rtd_bins << " rtd_max_s=" << c.rtd_max_s;
+    os << residence_fingerprint(c); // residence_tasks.cpp
     return os.str();
 }
 
@@ -163,6 +169,7 @@ std::vector<std::string> default_tasks(const AnalysisConfig& c) {
     if (exit_kind_enabled()) { // scenes with feeders or removal
         t.push_back("exits");
         t.push_back("residence_time_distribution");
+        for (auto& r : residence_default_tasks(c)) t.push_back(r); // residence_tasks.cpp
     }
     return t;
 }

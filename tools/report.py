@@ -22,7 +22,14 @@ the paper's values (Hu et al. 2019; PHYSICS.md §4) beside the run's:
   (material_height_profile; the drag panel when the run's records carry drag_force).
 - fig09_tar_field, fig09_tar_cracking: depth-averaged time-averaged Y_tar and cracking rate.
 - fig13_biomass_height: biomass solid fraction and k2 (tar) rate against height.
-Fig. 7 and Table 5 need tasks this build does not have; report.md says so. h5py, numpy and matplotlib (Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
+- table5.csv, table5.png: the mean dense-bed residence of the biomass (dense_bed_residence)
+  beside the paper's for the four patterns.
+- fig07_residence_exit_x, fig07_residence_feed_position: residence time at exit against the
+  exit x and the feed position (exit_position_residence; along analysis.feed_position_axis): the
+  2D histogram as an image, the mean per x bin on top.
+A figure whose task the run does not have (an older build's run, or Table 5 without
+analysis.dense_bed_height_m) is left out and report.md names it. h5py, numpy and matplotlib
+(Debian's python3-h5py, python3-matplotlib): /usr/bin/python3.
 """
 import argparse
 import csv
@@ -121,6 +128,126 @@ class Since:
         ok = np.isfinite(per_window)
         with np.errstate(invalid="ignore", divide="ignore"):
             return (np.where(ok, per_window, 0) * weight).sum(axis=0) / (weight * ok).sum(axis=0)
+
+
+def window_mask(group, t0, dt):
+    """The windows of a task group that begin at or after t0 (s; None: all)."""
+    begin = group["step_begin"][:] * dt
+    return begin >= t0 if t0 is not None else np.ones(begin.shape, bool)
+
+
+def weighted_mean(count, mean):
+    """Over the windows (axis 0): the mean of per-window means weighted by their counts (NaN
+    where no window has a count)."""
+    c = count.astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (c * np.nan_to_num(mean)).sum(axis=0) / c.sum(axis=0)
+
+
+def table5_and_fig07(f, since, dt, mat, mat_name, paper, pattern, out, plt, figure, made, lines):
+    """Table 5 (dense_bed_residence) and Fig. 7 (exit_position_residence) of the biomass: the
+    tasks' exact totals, or with --since recombined from the windows (counts summed, means
+    weighted by their counts)."""
+    db = f["dense_bed_residence"] if "dense_bed_residence" in f else None
+    if db is not None:
+        w = window_mask(db, since, dt)
+        if since is None:
+            crossed = int(db["total_crossed"][mat])
+            never = int(db["total_never_crossed"][mat])
+            mean = float(db["total_mean"][mat])
+            sd = math.sqrt(max(float(db["total_variance"][mat]), 0.0)) if crossed else math.nan
+            hist = db["total_count"][mat]
+        else:
+            crossed = int(db["crossed"][:][w][:, mat].sum())
+            never = int(db["never_crossed"][:][w][:, mat].sum())
+            mean = float(weighted_mean(db["crossed"][:][w][:, mat], db["mean"][:][w][:, mat]))
+            sd = math.nan  # the per-window variances are not kept
+            hist = db["count"][:][w][:, mat].sum(axis=0)
+        p = paper[4] if paper else math.nan
+        height = float(db.attrs["dense_bed_height"])
+        # dense_bed_escapes: the same counted when the particles leave the dense bed
+        es = f["dense_bed_escapes"] if "dense_bed_escapes" in f else None
+        escaped, escape_mean = 0, math.nan
+        if es is not None:
+            we = window_mask(es, since, dt)
+            escaped = int(es["crossed"][:][we][:, mat].sum())
+            escape_mean = float(weighted_mean(es["crossed"][:][we][:, mat],
+                                              es["mean"][:][we][:, mat]))
+        write_csv(os.path.join(out, "table5.csv"),
+                  ["quantity", "run", "paper"],
+                  [["mean_dense_bed_residence_s", "std_dense_bed_residence_s", "crossed",
+                    "exited_never_crossed", "dense_bed_height_m", "escapes_mean_s", "escaped"],
+                   [mean, sd, crossed, never, height, escape_mean, escaped],
+                   [p, math.nan, "", "", "", p, ""]])
+        made.append("table5.csv")
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        pats = [1, 2, 3, 4]
+        ax.bar([x - 0.2 for x in pats], [PAPER[k][4] for k in pats], width=0.4, color="0.6",
+               label="paper (Table 5)")
+        if crossed > 0 and pattern in PAPER:
+            ax.bar([pattern + 0.2], [mean], width=0.2, color="C0",
+                   label=f"run, at exit ({crossed})")
+        if escaped > 0 and pattern in PAPER:
+            ax.bar([pattern + 0.4], [escape_mean], width=0.2, color="C1",
+                   label=f"run, at escape ({escaped})")
+        ax.set_xticks(pats)
+        ax.set_xlabel("shrinkage pattern")
+        ax.set_ylabel("mean dense-bed residence (s)")
+        ax.set_title("Table 5: mean residence in the dense bed")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "table5.png"), dpi=110)
+        plt.close(fig)
+        made.append("table5.png")
+        nb, hi = int(db.attrs["rtd_bins"]), float(db.attrs["rtd_max"])
+        lines += ["", f"Table 5 (`table5.csv`, `table5.png`): mean residence of the biomass in "
+                  f"the dense bed (below z = {height} m, `analysis.dense_bed_height_m`), over the "
+                  f"{crossed} exited particles that rose above it ({never} exited without): "
+                  f"{mean:.4g} s" + (f"; paper {paper[4]} s" if paper else "") +
+                  (f"; over the {escaped} particles that rose above it, counted as they did "
+                   f"(dense_bed_escapes): {escape_mean:.4g} s" if es is not None else "") + "; the "
+                  f"histogram ({nb} bins on [0, {hi}) s + overflow): {list(map(int, hist))}.",
+                  ""]
+    ep = f["exit_position_residence"] if "exit_position_residence" in f else None
+    if ep is None:
+        return
+    w = window_mask(ep, since, dt)
+    tc = ep["rt_center"][:]
+    nk = len(tc)
+    t_hi = float(ep.attrs["rtd_max"])
+    feed_axis = ep.attrs["feed_axis"]
+    feed_axis = feed_axis.decode() if isinstance(feed_axis, bytes) else str(feed_axis)
+    for where, label, centre, lo, hi in (
+            ("exit", "x at exit", ep["x_center"][:], ep.attrs["x_min"], ep.attrs["x_max"]),
+            ("feed", f"{feed_axis} at feeding", ep["feed_center"][:], ep.attrs["feed_min"],
+             ep.attrs["feed_max"])):
+        nx, lo, hi = len(centre), float(lo), float(hi)
+        if since is None:
+            h = ep[f"total_{where}_histogram"][mat]  # [nx, nk + 1]
+            n = ep[f"total_{where}_count"][mat]
+            m = ep[f"total_{where}_mean"][mat]
+        else:
+            h = ep[f"{where}_histogram"][:][w][:, mat].sum(axis=0)
+            n = ep[f"{where}_count"][:][w][:, mat].sum(axis=0)
+            m = weighted_mean(ep[f"{where}_count"][:][w][:, mat], ep[f"{where}_mean"][:][w][:, mat])
+
+        def draw(ax, h=h, m=m, n=n, label=label, centre=centre, lo=lo, hi=hi):
+            im = ax.imshow(h[:, :nk].T, origin="lower", aspect="auto", cmap="Blues",
+                           extent=(lo, hi, 0.0, t_hi), interpolation="nearest")
+            plt.colorbar(im, ax=ax, label=f"{mat_name} particles per bin")
+            ok = n > 0
+            ax.plot(centre[ok], m[ok], "o-", color="C3", label="mean per bin")
+            ax.set_xlim(lo, hi)
+            ax.set_ylim(0.0, t_hi)
+            ax.set_xlabel(f"{label} (m)")
+            ax.set_ylabel("residence time at exit (s)")
+        ii, kk = np.meshgrid(range(nx), range(nk + 1), indexing="ij")
+        rt_lo = np.concatenate([tc - 0.5 * t_hi / nk, [t_hi]])
+        figure(f"fig07_residence_{where}_{'x' if where == 'exit' else 'position'}",
+               f"Fig. 7: residence time against {label} ({int(n.sum())} exits)", draw,
+               ["position_center_m", "rt_lo_s", "count", "bin_count", "bin_mean_s"],
+               [centre[ii.ravel()], rt_lo[kk.ravel()], h.ravel(), n[ii.ravel()],
+                m[ii.ravel()]])
 
 
 def write_csv(path, header, columns):
@@ -374,6 +501,8 @@ def main():
             figure("fig09_tar_cracking", "Fig. 9: time-averaged tar-cracking rate", f9b,
                    ["x_m", "z_m", "tar_cracking_kg_m3_s"],
                    [xc[ii.ravel()], zc[kk.ravel()], r.ravel()])
+        table5_and_fig07(f, a.since, dt, mat, mat_name, paper, pattern, out, plt, figure, made,
+                         lines)
         if budget is not None and len(budget["time_s"]) > 1:
             def f8(ax):
                 for k in ("char", "tar", "gas"):
@@ -388,8 +517,16 @@ def main():
                    ["time_s", "char_1", "tar_1", "gas_1", "unconverted_1"],
                    [budget["time_s"], budget["yield_char_1"], budget["yield_tar_1"],
                     budget["yield_gas_1"], budget["unconverted_1"]])
-    lines += ["", "Not drawn by this build (their tasks do not exist yet): Fig. 7 (residence "
-              "against feed and exit position), Table 5 (dense-bed residence)."]
+        missing = [what for what, t in (
+            ("Table 5 (dense-bed residence; needs analysis.dense_bed_height_m)",
+             "dense_bed_residence"),
+            ("Fig. 7 (residence against feed and exit position)", "exit_position_residence"))
+            if t not in f]
+        if "material_height_profile" in f and "total_mean_drag_z" not in f["material_height_profile"]:
+            missing.append("the drag half of Fig. 5 (the run's records have no drag_force)")
+    if missing:
+        lines += ["", "Not drawn for this run (its analysis lacks what they need): " +
+                  "; ".join(missing) + "."]
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {len(made)} files and report.md into {out}")

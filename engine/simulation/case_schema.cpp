@@ -562,6 +562,29 @@ config::Schema build_schema() {
                             "runs the scene's default set, and \"default\" in the list stands "
                             "for it: [\"default\", \"exits\"] adds a task to it")
                .with_default("[]"));
+    an.add(Key::floating("dense_bed_height_m", "m", "(0, inf)",
+                         "dense_bed_residence and dense_bed_escapes tasks (scenes with feeders "
+                         "or removal): the height of the dense bed's surface; a particle has "
+                         "left the dense bed when its centre first rises above it (the particle "
+                         "field dense_bed_exit_time); no default: unset, the field and the "
+                         "tasks are absent")
+               .required_when("dense_bed_residence is wanted (no default)"));
+    an.add(Key::integer("position_bins", "[1, 100000]",
+                        "exit_position_residence task (scenes with feeders or removal): bins "
+                        "of the exit x across the domain, and of the feed position across the "
+                        "feeders' ports")
+               .with_default("20"));
+    an.add(Key::integer("position_rt_bins", "[1, 100000]",
+                        "exit_position_residence task: bins of the residence time at exit on "
+                        "[0, rtd_max_s) in its 2D histograms (longer residence in an overflow "
+                        "bin)")
+               .with_default("10"));
+    an.add(Key::enumeration("feed_position_axis", {"auto", "x", "y", "z"},
+                            "exit_position_residence task: the axis of the feed position it bins "
+                            "the residence against (bins over the feeders' ports along it); "
+                            "auto: the first of x, z, y that no feeder's face is normal to (a "
+                            "side-fed bed: z, a bottom-fed one: x)")
+               .with_default("\"auto\""));
     an.add(Key::integer("max_in_flight", "[1, 1000]",
                         "record batches a simulation rank may have in flight to its analysis "
                         "rank before it waits")
@@ -916,6 +939,11 @@ private:
         const toml::array& names = *an.get("tasks")->as_array();
         for (std::size_t i = 0; i < names.size(); ++i)
             a.tasks_where.push_back(doc_.where(*names.get(i), an.get("tasks")));
+        if (const toml::node* h = an.get("dense_bed_height_m"))
+            a.dense_bed_height_m = *h->value<double>();
+        a.position_bins = static_cast<int>(config::get_int(an, "position_bins"));
+        a.position_rt_bins = static_cast<int>(config::get_int(an, "position_rt_bins"));
+        a.feed_position_axis = config::get_string(an, "feed_position_axis");
         if (a.window_steps % a.sample_every != 0)
             error(*an.get("window_steps"),
                   "analysis.window_steps = " + config::format_value(*an.get("window_steps")) +

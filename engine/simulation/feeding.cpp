@@ -131,6 +131,25 @@ void Simulation::insert_fed(const std::vector<particles::FeedChoice>& chosen) {
     for (const auto& hook : m_insert_hooks) hook(m_p, first, last);
 }
 
+void Simulation::init_feeding_fields(std::size_t i) {
+    // where it entered: the feeder's candidate position, or an initial particle's start
+    m_p[*m_fields.feed_x][i] = m_p.x[i].x;
+    m_p[*m_fields.feed_y][i] = m_p.x[i].y;
+    m_p[*m_fields.feed_z][i] = m_p.x[i].z;
+    if (m_fields.dense_bed_exit_time)
+        m_p[*m_fields.dense_bed_exit_time][i] =
+            m_p.x[i].z > *m_case.analysis.dense_bed_height_m ? m_feed_time : -1.0;
+}
+
+void Simulation::mark_dense_bed_exits(double t) {
+    // one compare per particle: the first step whose drift takes the centre above the height
+    // (a particle that falls back keeps its first time)
+    const double h = *m_case.analysis.dense_bed_height_m;
+    auto& exit_time = m_p[*m_fields.dense_bed_exit_time];
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i)
+        if (exit_time[i] < 0.0 && m_p.x[i].z > h) exit_time[i] = t;
+}
+
 void Simulation::remove_exited(std::vector<std::array<std::int32_t, 2>>& owners,
                                std::vector<double>& cost) {
     const std::size_t n = m_p.n_owned();

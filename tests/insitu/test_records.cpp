@@ -283,6 +283,9 @@ TEST_CASE("analysis.tasks resolves against the defaults and names the bad entry"
     CHECK_THAT(error({"bed_height"}), Catch::StartsWith("c.toml:3:10: analysis.tasks[0] = "
                                                         "\"bed_height\": needs a gas phase"));
     CHECK(task_problem("particle_count", c).empty());
+    CHECK_THAT(error({"dense_bed_residence"}),
+               Catch::StartsWith("c.toml:3:10: analysis.tasks[0] = \"dense_bed_residence\": needs "
+                                 "analysis.dense_bed_height_m (m, allowed (0, inf))"));
 }
 
 TEST_CASE("gas tasks: pressure drop, bed surface and centroid of hand-made fields", "[unit]") {
