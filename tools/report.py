@@ -348,10 +348,11 @@ def main():
             lines.append(f"| {k} | {t4[k]:.4g} | {'' if p is None else f'{p:.4g}'} |")
         lines.append("")
 
-        def figure(name, title, draw, header, columns, panels=1):
-            # panels > 1: draw gets the list of axes side by side, the title goes above them
-            fig, axes = plt.subplots(1, panels, figsize=(6 * panels if panels > 1 else 6, 4.2),
-                                     squeeze=False)
+        def figure(name, title, draw, header, columns, panels=1, size=None):
+            # panels > 1: draw gets the list of axes side by side, the title goes above them;
+            # size: (width, height) in inches instead of the default
+            fig, axes = plt.subplots(1, panels, squeeze=False, figsize=size or (
+                6 * panels if panels > 1 else 6, 4.2))
             axes = list(axes[0])
             draw(axes if panels > 1 else axes[0])
             (fig.suptitle if panels > 1 else axes[0].set_title)(title)
@@ -484,23 +485,25 @@ def main():
             r = np.nanmean(tf["total_tar_cracking_mean"][:], axis=1)
 
             def xz_map(field, cmap, label):
+                # a column 18 times as tall as wide: x is stretched (the paper's Fig. 9 too)
                 def draw(ax):
-                    im = ax.pcolormesh(xc, zc, field, shading="nearest", cmap=cmap)
+                    im = ax.pcolormesh(xc * 1e3, zc * 1e3, field, shading="nearest", cmap=cmap)
                     plt.colorbar(im, ax=ax, label=label)
-                    ax.set_xlabel("x (m)")
-                    ax.set_ylabel("z (m)")
-                    ax.set_aspect("equal")
+                    ax.set_xlabel("x (mm, stretched)")
+                    ax.set_ylabel("z (mm)")
+                    ax.xaxis.set_major_locator(plt.MaxNLocator(3))
+                    ax.title.set_fontsize(9)
                 return draw
             f9 = xz_map(y, "viridis", "time-averaged Y_tar")
             kk, ii = np.meshgrid(range(len(zc)), range(len(xc)), indexing="ij")
-            figure("fig09_tar_field", "Fig. 9: time-averaged tar mass fraction", f9,
+            figure("fig09_tar_field", "Fig. 9: time-averaged Y_tar", f9,
                    ["x_m", "z_m", "y_tar_1", "tar_cracking_kg_m3_s"],
-                   [xc[ii.ravel()], zc[kk.ravel()], y.ravel(), r.ravel()])
+                   [xc[ii.ravel()], zc[kk.ravel()], y.ravel(), r.ravel()], size=(3.6, 7.0))
 
             f9b = xz_map(r, "magma", "tar cracking (kg/m³/s)")
-            figure("fig09_tar_cracking", "Fig. 9: time-averaged tar-cracking rate", f9b,
+            figure("fig09_tar_cracking", "Fig. 9: time-averaged tar cracking", f9b,
                    ["x_m", "z_m", "tar_cracking_kg_m3_s"],
-                   [xc[ii.ravel()], zc[kk.ravel()], r.ravel()])
+                   [xc[ii.ravel()], zc[kk.ravel()], r.ravel()], size=(3.6, 7.0))
         table5_and_fig07(f, a.since, dt, mat, mat_name, paper, pattern, out, plt, figure, made,
                          lines)
         if budget is not None and len(budget["time_s"]) > 1:
