@@ -190,13 +190,7 @@ public:
         for (const Window& w : windows) rows(window_csv_prefix(w), w.acc[task].data());
         if (!windows.empty()) {
             const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
-            std::size_t samples = 0;
-            bool complete = true;
-            for (const Window& w : windows) samples += w.samples.size(), complete &= w.complete;
-            rows("all," + std::to_string(windows.front().step_begin) + "," +
-                     std::to_string(windows.back().step_end) + "," + std::to_string(samples) + "," +
-                     (complete ? "1" : "0"),
-                 total.data());
+            rows(totals_csv_prefix(windows), total.data());
         }
         return out;
     }

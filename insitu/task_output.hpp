@@ -110,4 +110,15 @@ inline std::string window_csv_prefix(const Window& w) {
            (w.complete ? "1" : "0");
 }
 
+/// The CSV prefix of the totals row over all (non-empty) windows: window "all", the steps from
+/// the first window's start to the last one's end, the samples, complete when every window is.
+inline std::string totals_csv_prefix(std::span<const Window> windows) {
+    std::size_t samples = 0;
+    bool complete = true;
+    for (const Window& w : windows) samples += w.samples.size(), complete &= w.complete;
+    return "all," + std::to_string(windows.front().step_begin) + "," +
+           std::to_string(windows.back().step_end) + "," + std::to_string(samples) + "," +
+           (complete ? "1" : "0");
+}
+
 } // namespace pyrobed::insitu::task_output
