@@ -11,14 +11,6 @@ namespace {
 
 using namespace task_output;
 
-/// Bin of x on [0, max) with `bins` bins; x ≥ max (and x < 0, which a particle's age or
-/// residence time never is) go to the overflow bin `bins`.
-std::size_t value_bin(double x, double max, int bins) {
-    if (!(x >= 0.0) || !(x < max)) return static_cast<std::size_t>(bins);
-    const auto k = static_cast<int>(x / max * bins);
-    return static_cast<std::size_t>(k < bins ? k : bins - 1);
-}
-
 /// A per-particle quantity of residence_profile: its name in the results (and the sample column
 /// it comes from, except the first three, which are derived), unit and fixed-point bits.
 struct Quantity {
@@ -187,8 +179,6 @@ private:
     double m_max;
 };
 
-inline constexpr int residence_bits = 64; // s: resolution 5.4e-20 s; rt² (s²) the same
-
 // Accumulator of residence_time_distribution: per material slot (materials 0..M-1, then
 // "other") the histogram [rtd_bins, then overflow ≥ rtd_max] and [Σ rt, Σ rt²]; per window.
 class ResidenceTimeDistribution final : public WindowTask {
@@ -212,27 +202,11 @@ public:
                 m >= 0 && m < m_materials ? static_cast<std::size_t>(m) : slots() - 1;
             const double rt = time[i] - birth[i];
             Exact* a = &acc[s * stride()];
-            a[value_bin(rt, m_max, m_bins)] += 1;
-            a[hist() + 0] += quantize(rt, residence_bits);
-            a[hist() + 1] += quantize(rt * rt, residence_bits);
+            add_to_histogram(a, hist(), rt, m_max, m_bins);
         }
     }
 
     /// count, mean, variance (population) and pdf of one slot of an accumulator.
-    struct Moments {
-        std::int64_t n = 0;
-        double mean = nan, variance = nan;
-    };
-    Moments moments(const Exact* a) const {
-        Moments r;
-        for (std::size_t k = 0; k < hist(); ++k) r.n += to_i64(a[k]);
-        if (r.n == 0) return r;
-        const auto n = static_cast<double>(r.n);
-        r.mean = dequantize(a[hist()], residence_bits) / n;
-        r.variance = dequantize(a[hist() + 1], residence_bits) / n - r.mean * r.mean;
-        return r;
-    }
-
     ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
         ResultGroup g{name(),
                       {{"material_count", std::int64_t{m_materials}},
@@ -255,7 +229,7 @@ public:
         const double width = m_max / m_bins;
         for (std::size_t s = 0; s < slots(); ++s) {
             const Exact* a = &total[s * stride()];
-            const Moments mo = moments(a);
+            const Moments mo = histogram_moments(a, hist());
             tn.push_back(mo.n);
             mean.push_back(mo.mean);
             variance.push_back(mo.variance);
@@ -283,7 +257,7 @@ public:
         const double width = m_max / m_bins;
         for (std::size_t s = 0; s < slots(); ++s) {
             const Exact* a = &total[s * stride()];
-            const Moments mo = moments(a);
+            const Moments mo = histogram_moments(a, hist());
             for (std::size_t k = 0; k < hist(); ++k) {
                 const bool over = k == static_cast<std::size_t>(m_bins);
                 const std::int64_t c = to_i64(a[k]);
@@ -306,7 +280,7 @@ public:
         s.name = name();
         const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         for (std::size_t m = 0; m + 1 < slots(); ++m) {
-            const Moments mo = moments(&total[m * stride()]);
+            const Moments mo = histogram_moments(&total[m * stride()], hist());
             if (mo.n == 0) continue;
             s.scalars.emplace_back("RTD mean, material " + std::to_string(m) + " (s)",
                                    fmt_short(mo.mean));

@@ -13,16 +13,6 @@ namespace {
 
 using namespace task_output;
 
-inline constexpr int residence_bits = 64; // s: resolution 5.4e-20 s; rt² (s²) the same
-
-/// Bin of a residence time on [0, max) with `bins` bins; t >= max (and t < 0 or NaN, which a
-/// residence time never is) go to the overflow bin `bins`.
-std::size_t time_bin(double t, double max, int bins) {
-    if (!(t >= 0.0) || !(t < max)) return static_cast<std::size_t>(bins);
-    const auto k = static_cast<int>(t / max * bins);
-    return static_cast<std::size_t>(k < bins ? k : bins - 1);
-}
-
 /// Bin of x among `bins` equal bins of [lo, hi); outside: the nearest edge bin (a particle that
 /// leaves through an open x face has its centre just past it).
 std::size_t x_bin(double x, double lo, double hi, int bins) {
@@ -34,21 +24,6 @@ std::size_t x_bin(double x, double lo, double hi, int bins) {
 
 std::string material_label(std::size_t slot, std::size_t slots) {
     return slot + 1 == slots ? std::string("other") : std::to_string(slot);
-}
-
-/// Count, mean and population variance of [n, Σ t, Σ t²] (NaN when n = 0).
-struct Moments {
-    std::int64_t n = 0;
-    double mean = nan, variance = nan;
-};
-Moments moments(std::int64_t n, Exact sum, Exact sum2) {
-    Moments r;
-    r.n = n;
-    if (n == 0) return r;
-    const auto dn = static_cast<double>(n);
-    r.mean = dequantize(sum, residence_bits) / dn;
-    r.variance = dequantize(sum2, residence_bits) / dn - r.mean * r.mean;
-    return r;
 }
 
 // ------------------------------------------------------------------ dense_bed_residence
@@ -100,16 +75,8 @@ public:
                 continue;
             }
             const double t = left[i] - birth[i];
-            a[time_bin(t, m_max, m_bins)] += 1;
-            a[hist() + 0] += quantize(t, residence_bits);
-            a[hist() + 1] += quantize(t * t, residence_bits);
+            add_to_histogram(a, hist(), t, m_max, m_bins);
         }
-    }
-
-    Moments slot_moments(const Exact* a) const {
-        std::int64_t n = 0;
-        for (std::size_t k = 0; k < hist(); ++k) n += to_i64(a[k]);
-        return moments(n, a[hist()], a[hist() + 1]);
     }
 
     ResultGroup results(std::span<const Window> windows, std::size_t task) const override {
@@ -133,7 +100,7 @@ public:
             for (std::size_t s = 0; s < slots(); ++s) {
                 const Exact* a = &w.acc[task][s * stride()];
                 for (std::size_t k = 0; k < hist(); ++k) count.push_back(to_i64(a[k]));
-                const Moments mo = slot_moments(a);
+                const Moments mo = histogram_moments(a, hist());
                 crossed.push_back(mo.n);
                 mean.push_back(mo.mean);
                 never.push_back(to_i64(a[hist() + 2]));
@@ -149,7 +116,7 @@ public:
         const double width = m_max / m_bins;
         for (std::size_t s = 0; s < slots(); ++s) {
             const Exact* a = &total[s * stride()];
-            const Moments mo = slot_moments(a);
+            const Moments mo = histogram_moments(a, hist());
             tcrossed.push_back(mo.n);
             tnever.push_back(to_i64(a[hist() + 2]));
             tmean.push_back(mo.mean);
@@ -181,7 +148,7 @@ public:
         auto rows = [&](const std::string& prefix, const Exact* acc) {
             for (std::size_t s = 0; s < slots(); ++s) {
                 const Exact* a = &acc[s * stride()];
-                const Moments mo = slot_moments(a);
+                const Moments mo = histogram_moments(a, hist());
                 out += prefix + "," + material_label(s, slots()) + "," + std::to_string(mo.n) +
                        "," + (m_at_samples ? "" : std::to_string(to_i64(a[hist() + 2])) + ",") +
                        fmt(mo.mean) + "," + fmt(mo.variance) + "\n";
@@ -200,7 +167,7 @@ public:
         s.name = name();
         const std::vector<Exact> total = sum_windows(windows, task, accumulator_size()).acc;
         for (std::size_t m = 0; m + 1 < slots(); ++m) {
-            const Moments mo = slot_moments(&total[m * stride()]);
+            const Moments mo = histogram_moments(&total[m * stride()], hist());
             if (mo.n == 0) continue;
             s.scalars.emplace_back(std::string(m_at_samples ? "dense-bed escapes"
                                                             : "dense-bed "
@@ -261,7 +228,7 @@ public:
                 Exact* c = cell(a, block,
                                 block == 0 ? x_bin(position, m_xlo, m_xhi, m_xbins)
                                            : x_bin(position, m_flo, m_fhi, m_xbins));
-                c[time_bin(rt, m_max, m_tbins)] += 1;
+                c[value_bin(rt, m_max, m_tbins)] += 1;
                 c[hist() + 0] += q;
                 c[hist() + 1] += q2;
             };
@@ -315,7 +282,7 @@ public:
                 for (std::size_t s = 0; s < slots(); ++s)
                     for (std::size_t i = 0; i < nx; ++i) {
                         const Exact* c = cell(&w.acc[task][s * slot_size()], block, i);
-                        const Moments mo = cell_moments(c);
+                        const Moments mo = histogram_moments(c, hist());
                         count.push_back(mo.n);
                         mean.push_back(mo.mean);
                         for (std::size_t k = 0; k < hist(); ++k) hist_w.push_back(to_i64(c[k]));
@@ -329,7 +296,7 @@ public:
             for (std::size_t s = 0; s < slots(); ++s)
                 for (std::size_t i = 0; i < nx; ++i) {
                     const Exact* c = cell(&total[s * slot_size()], block, i);
-                    const Moments mo = cell_moments(c);
+                    const Moments mo = histogram_moments(c, hist());
                     tcount.push_back(mo.n);
                     tmean.push_back(mo.mean);
                     tvar.push_back(mo.variance);
@@ -359,7 +326,7 @@ public:
             for (int block = 0; block < 2; ++block)
                 for (std::size_t i = 0; i < static_cast<std::size_t>(m_xbins); ++i) {
                     const Exact* c = cell(&total[s * slot_size()], block, i);
-                    const Moments mo = cell_moments(c);
+                    const Moments mo = histogram_moments(c, hist());
                     const double lo = block == 0 ? m_xlo : m_flo, hi = block == 0 ? m_xhi : m_fhi;
                     const double d = (hi - lo) / m_xbins;
                     out += material_label(s, slots()) + "," + (block == 0 ? "exit_x" : feed) + "," +
@@ -390,11 +357,6 @@ private:
     }
     const Exact* cell(const Exact* slot, int block, std::size_t i) const {
         return slot + static_cast<std::size_t>(block) * block_size() + i * stride();
-    }
-    Moments cell_moments(const Exact* c) const {
-        std::int64_t n = 0;
-        for (std::size_t k = 0; k < hist(); ++k) n += to_i64(c[k]);
-        return moments(n, c[hist()], c[hist() + 1]);
     }
     int m_materials, m_xbins, m_tbins;
     double m_max, m_xlo, m_xhi;

@@ -110,6 +110,40 @@ inline std::string window_csv_prefix(const Window& w) {
            (w.complete ? "1" : "0");
 }
 
+/// Bin of x on [0, max) with `bins` bins; x >= max (and x < 0 or NaN, which an age or a
+/// residence time never is) go to the overflow bin `bins`.
+inline std::size_t value_bin(double x, double max, int bins) {
+    if (!(x >= 0.0) || !(x < max)) return static_cast<std::size_t>(bins);
+    const auto k = static_cast<int>(x / max * bins);
+    return static_cast<std::size_t>(k < bins ? k : bins - 1);
+}
+
+/// Fixed-point bits of residence-time sums: resolution 5.4e-20 s; rt² (s²) the same.
+inline constexpr int residence_bits = 64;
+
+/// Count, mean and population variance of a residence-time histogram laid out as the
+/// residence tasks keep it: [count per bin (`hist` entries: bins, then overflow), Σ t, Σ t²]
+/// (sums with residence_bits); NaN mean and variance when empty.
+struct Moments {
+    std::int64_t n = 0;
+    double mean = nan, variance = nan;
+};
+/// Adds residence time t to such a histogram (bins on [0, max), then overflow).
+inline void add_to_histogram(Exact* a, std::size_t hist, double t, double max, int bins) {
+    a[value_bin(t, max, bins)] += 1;
+    a[hist] += quantize(t, residence_bits);
+    a[hist + 1] += quantize(t * t, residence_bits);
+}
+inline Moments histogram_moments(const Exact* a, std::size_t hist) {
+    Moments r;
+    for (std::size_t k = 0; k < hist; ++k) r.n += to_i64(a[k]);
+    if (r.n == 0) return r;
+    const auto n = static_cast<double>(r.n);
+    r.mean = dequantize(a[hist], residence_bits) / n;
+    r.variance = dequantize(a[hist + 1], residence_bits) / n - r.mean * r.mean;
+    return r;
+}
+
 /// The CSV prefix of the totals row over all (non-empty) windows: window "all", the steps from
 /// the first window's start to the last one's end, the samples, complete when every window is.
 inline std::string totals_csv_prefix(std::span<const Window> windows) {
