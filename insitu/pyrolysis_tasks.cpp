@@ -284,6 +284,7 @@ public:
             if (mo.n == 0) continue;
             s.scalars.emplace_back("RTD mean, material " + std::to_string(m) + " (s)",
                                    fmt_short(mo.mean));
+            s.residence.push_back({static_cast<int>(m), mo.n, mo.mean});
         }
         return s;
     }

@@ -27,6 +27,13 @@ struct MaterialRange {
     double mean = 0, min = 0, max = 0;
 };
 
+/// A mean per material of the closed windows (residence_time_distribution: the RTD mean).
+struct MaterialMean {
+    int material = 0;
+    std::int64_t count = 0; // events (exits)
+    double mean = 0;
+};
+
 /// For the live status: a few scalars (as text) and one profile for a text plot.
 struct TaskSummary {
     std::string name;
@@ -35,6 +42,9 @@ struct TaskSummary {
     std::vector<double> plot_x, plot_y;
     /// T_p per material (K) of the latest closed window: filled by temperature_profile.
     std::vector<MaterialRange> temperature{};
+    /// Residence time at exit per material (s) of the closed windows: filled by
+    /// residence_time_distribution.
+    std::vector<MaterialMean> residence{};
 };
 
 class WindowTask {

@@ -233,24 +233,13 @@ private:
         s.yields = y;
     }
 
-    /// The RTD mean per material from the residence_time_distribution summary's scalars
-    /// ("RTD mean, material <m> (s)" = "<value>"; pyrolysis_tasks.cpp).
+    /// The RTD mean per material of the residence_time_distribution summary.
     void update_residence(const std::vector<insitu::TaskSummary>& tasks) {
         auto& s = m_status;
         s.residence.clear();
-        const std::string prefix = "RTD mean, material ";
-        for (const auto& t : tasks) {
-            if (t.name != "residence_time_distribution") continue;
-            for (const auto& [key, value] : t.scalars) {
-                if (!key.starts_with(prefix)) continue;
-                try {
-                    const std::size_t m = std::stoul(key.substr(prefix.size()));
-                    s.residence.push_back({material(m), std::stod(value)});
-                } catch (const std::exception&) {
-                    // a label or value this reader does not know: the task list still shows it
-                }
-            }
-        }
+        for (const auto& t : tasks)
+            for (const insitu::MaterialMean& r : t.residence)
+                s.residence.push_back({material(static_cast<std::size_t>(r.material)), r.mean});
     }
 
     std::string m_path;

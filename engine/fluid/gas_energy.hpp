@@ -1,37 +1,51 @@
 #pragma once
 // The gas energy equation of the thermal model (PHYSICS.md §2; docs/fluid.md "Energy"):
 //
-//   ε_f ρ_f c_p (∂T/∂t + u·∇T) = ∇·(ε_f k_f ∇T) + Q_p
+//   ε_f ρ_f c_p (∂T/∂t + u·∇T) = ∇·(ε_f k_f ∇T) + Q_p,   ρ_f = p_th M/(R T)
 //
-// (Q_p: heat from the particles, W/m³). Explicit, in the discretely conservative form with the
-// face mass fluxes of the continuity equation, F_f = (ρ_f ε_f)^n_face u^n A_f (the fluxes the
-// previous step's continuity carried, kg/s), for θ = T − T_ref (T_ref = GasParams::temperature,
-// the initial temperature; the offset only keeps the round-off relative to the temperature
-// differences, the scheme is the same for any T_ref):
+// (Q_p: heat from the particles, W/m³), solved for θ = T − T_ref (T_ref = GasParams::temperature,
+// the initial temperature; the offset keeps the round-off relative to the temperature
+// differences) in the conservative form of the enthalpy E = ε_f ρ_f c_p θ V, twice per step:
 //
-//   m̂ c_p θ^{n+1} = m^n V c_p θ^n − Δt Σ_f F_f c_p θ_f + Δt [Σ_f ε_face k (θ_nb − θ_c) A_f/Δx_f
-//                   + Q_p V],
-//   m̂ = m^n V − Δt Σ_f F_f,   m^n = (ε_f ρ_f)^n,   m̃ = m̂ + Δt R_f V
-//
-// (Σ_f over the cell's faces, F_f outward). θ_f: the upwind or van Leer value of the momentum
-// equation's schemes (convection.hpp); on a domain face the entering gas's temperature at
-// velocity inlets and mass-inlet patches, else the boundary cell's (outlets either way). Mass
-// released by the particles (R_f) enters at the cell's new temperature: m̃ θ^{n+1} = m̂ θ^{n+1}
-// + Δt R_f V θ^{n+1} (the enthalpy relative to the particles is the source's business, in Q_p).
-// Conduction through the ghost cells: mirrored (zero flux) at adiabatic walls and outlets,
-// 2 T_b − T_c (Dirichlet at the face) at fixed walls, velocity inlets and patches.
-// Summed over the cells, the interior fluxes cancel (each is computed by both cells with the
-// same arithmetic), so per step, to round-off,
-//   Σ m̃ c_p θ^{n+1} − Σ m^n V c_p θ^n = Δt (Σ Q_p V + boundary convection + boundary conduction
-//                                        + Σ R_f V c_p θ^{n+1}).
-// The gas enthalpy of that statement is the transported one, H = Σ m c_p (T − T_ref): with
-// ρ = p_th M/(R T) at a fixed p_th, ρ T is constant and Σ ε ρ c_p T of the EOS density could
-// not change in a closed box (docs/fluid.md).
+// 1. predict(), before the momentum predictor, with the face mass fluxes the previous step's
+//    continuity carried, F_f = ½(ρ_L+ρ_R)^n ½(ε_L+ε_R)^n u^n A_f (kg/s, outward):
+//      m̂ c_p θ* = m^n V c_p θ^n − Δt Σ_f F_f c_p θ_f + Δt [Σ_f ε k (θ_nb − θ_c) A_f/Δx_f + Q V]
+//      m̂ = m^n V − Δt Σ_f F_f,   m^n = (ε_f ρ_f)^n
+//    T* only gives the density ρ^{n+1} = p_th M/(R T*) of the pressure equation.
+// 2. correct(), after the pressure correction (and the species transport), with the fluxes of
+//    the new velocities F^{n+1} (which the pressure solve made consistent with (ε ρ)^{n+1}) and
+//    the state's new mass m^{n+1} = (ε_f ρ_f)^{n+1} V:
+//      m^{n+1} c_p^{n+1} θ^{n+1} = m^n V c_p θ^n − Δt Σ_f F_f c_p,f θ_f
+//          + Δt [Σ_f ε k (θ_nb − θ_c) A_f/Δx_f + Σ_f θ̄_f H_f + (Q_p + Q_r) V] + Δt C_S V θ^{n+1}
+//    θ^n at the faces (explicit); c_p,f: the convected composition's Σ_k Y_k,f c_p,k (species,
+//    the species transport's own face values) or the carrier's; H_f = Σ_k c_p,k J_k the species
+//    diffusion's enthalpy per kelvin at the face mean θ̄_f; Q_r the tar cracking's heat and the
+//    sensible change of its composition; C_S = Σ_k S_k c_p,k (without species R_f c_p): the
+//    released gas enters at the cell's new temperature (its enthalpy relative to the particle
+//    is in Q_p). T^{n+1} is the state's temperature.
+// The corrector's enthalpy after the step is the state's, Σ (ε ρ)^{n+1} c_p(Y^{n+1}) θ^{n+1} V,
+// and the next step starts from it, so the gas enthalpy changes by exactly the heat of the
+// steps, also across steps (round-off). The price: ρ^{n+1} is that of T*, not of T^{n+1} (an
+// equation-of-state lag of T^{n+1} − T*, which the next step's density takes up; it does not
+// accumulate), as M_mix lags by the step's composition change. A uniform θ stays uniform to the
+// continuity residual of the pressure solve (its tolerance), which the corrector's mass carries.
+// θ_f: the upwind or van Leer value of the momentum equation's schemes (convection.hpp); on a
+// domain face the entering gas's temperature at velocity inlets and mass-inlet patches, else
+// the boundary cell's (outlets either way). Conduction through the ghost cells: mirrored (zero
+// flux) at adiabatic walls and outlets, 2 T_b − T_c (Dirichlet at the face) at fixed walls,
+// velocity inlets and patches. Summed over the cells, the interior fluxes cancel (each is
+// computed by both cells with the same arithmetic), so per step, to round-off,
+//   H^{n+1} − H^n = Δt (Σ (Q_p + Q_r) V + boundary convection + boundary conduction
+//                       + boundary species-diffusion enthalpy + Σ C_S V θ^{n+1}).
+// In a closed box the fixed p_th makes the pressure equation incompatible (the gas would need
+// to expand): the EOS mass then changes with T while the enthalpy is conserved, so T absorbs
+// the difference; the reactor has an outlet.
 #include "fluid/gas_mixture.hpp"
 #include "fluid/gas_params.hpp"
 #include "fluid/gas_state.hpp"
 #include "grid/field.hpp"
 
+#include <array>
 #include <vector>
 
 namespace pyrobed::fluid {
@@ -39,31 +53,45 @@ namespace pyrobed::fluid {
 /// The heat budget of one energy step (global sums over the domain). Heat flows in W,
 /// enthalpies in J relative to T_ref, positive into the gas.
 struct GasHeatBudget {
-    double dt = 0.0;                   // s
-    double heat_source = 0.0;          // Σ Q_p V, W (heat from the particles)
-    double boundary_convection = 0.0;  // Σ over domain faces of F c_p (T_b − T_ref) into the gas
+    double dt = 0.0;                  // s
+    double heat_source = 0.0;         // Σ Q_p V, W (heat from the particles)
+    double boundary_convection = 0.0; // Σ over domain faces of F c_p,f (T_b − T_ref) into the gas
     double boundary_conduction = 0.0;  // Σ over domain faces of ε k ∂T/∂n A into the gas
-    double mass_source_enthalpy = 0.0; // Σ R_f V c_p (T^{n+1} − T_ref), W
-    double enthalpy_before = 0.0;      // Σ m^n V c_p (T^n − T_ref), J
-    double enthalpy_after = 0.0;       // Σ m̃ c_p (T^{n+1} − T_ref), J
-    double enthalpy_change = 0.0;      // Σ (m̃ c_p θ^{n+1} − m^n V c_p θ^n), cell by cell, J
+    double boundary_diffusion = 0.0;   // Σ over domain faces of θ̄ Σ_k c_p,k J_k into the gas
+    double mass_source_enthalpy = 0.0; // Σ C_S V (T^{n+1} − T_ref), W
+    double enthalpy_before = 0.0;      // Σ (ε ρ)^n c_p(Y^n) (T^n − T_ref) V, J (the state's)
+    double enthalpy_after = 0.0;       // Σ (ε ρ)^{n+1} c_p(Y^{n+1}) (T^{n+1} − T_ref) V, J
+    double enthalpy_change = 0.0;      // Σ (after − before), cell by cell, J
     double reaction_heat = 0.0;        // Σ −ΔH4 R_crack V, W (tar cracking in the gas)
+    double composition_heat = 0.0;     // Σ R_crack (c_p,gas − c_p,tar)(T^n − T_ref) V, W
 
     /// Total heat flow into the gas, W.
     double heat_in() const {
-        return heat_source + boundary_convection + boundary_conduction + mass_source_enthalpy +
-               reaction_heat;
+        return heat_source + boundary_convection + boundary_conduction + boundary_diffusion +
+               mass_source_enthalpy + reaction_heat + composition_heat;
     }
     /// enthalpy_change − Δt heat_in(), J (round-off).
     double residual() const { return enthalpy_change - dt * heat_in(); }
 };
 
-/// Per-cell mixture and the gas-phase reaction heat (species, species.hpp); null members: the
-/// constant c_p, k of the carrier and no reaction heat.
+/// Per-cell mixture and the gas-phase reaction heat (species, species.hpp) for predict(); null
+/// members: the constant c_p, k of the carrier and no reaction heat.
 struct MixtureFields {
     const grid::Field* heat_capacity = nullptr; // c_p, J/kg/K, cells (stored entries)
     const grid::Field* conductivity = nullptr;  // k, W/m/K, cells (stored entries)
     const grid::Field* reaction_heat = nullptr; // W/m³, cells (owned), added to Q_p
+};
+
+/// What correct() takes of the species (species.hpp): the mixture of predict() (c_p, k of the
+/// step start, the reaction heat), the sensible change of the cracked composition and the
+/// transport's enthalpy flows. Null: the carrier alone.
+struct SpeciesEnthalpy {
+    MixtureFields start;                                             // as given to predict()
+    const grid::Field* composition_heat = nullptr;                   // W/m³, owned cells
+    const std::array<grid::Field, 3>* face_heat_capacity = nullptr;  // J/kg/K, faces
+    const std::array<grid::Field, 3>* diffusion_heat_flow = nullptr; // W/K along +d, faces
+    const grid::Field* heat_capacity = nullptr;                      // c_p of Y^{n+1}, owned cells
+    const grid::Field* source_heat_capacity = nullptr; // Σ_k S_k c_p,k, W/m³/K, owned cells
 };
 
 class GasEnergy {
@@ -75,17 +103,22 @@ public:
     /// 2 T_b − T_c at fixed walls, velocity inlets and mass-inlet patches). Collective.
     void complete_ghosts(grid::Field& temperature) const;
 
-    /// One explicit step of the energy equation: s.temperature (owned and ghosts complete)
-    /// from T^n to T^{n+1} with the fluxes of s.u and (ε_f ρ_f) of s.eps_f_prev, s.rho_f_prev,
-    /// ghosts complete on return. heat_source Q_p (W/m³) and mass_source R_f (kg/m³/s): cell
-    /// fields, owned entries read, null = 0. Collective (the budget's sums).
-    /// mixture: species (per-cell c_p, face k = mean of the two cells, the reaction heat).
-    GasHeatBudget advance(GasState& s, const grid::Field* heat_source,
+    /// Step 1: T* from s.temperature (T^n, owned and ghosts complete) with the fluxes of s.u
+    /// and (ε_f ρ_f) of s.eps_f_prev, s.rho_f_prev; s.temperature = T* (ghosts complete) on
+    /// return, T^n and m^n c_p θ^n kept for correct(). heat_source Q_p (W/m³), mass_source
+    /// R_f (kg/m³/s): cell fields, owned entries read, null = 0. Collective (halo exchange).
+    void predict(GasState& s, const grid::Field* heat_source, const grid::Field* mass_source,
+                 double dt, const MixtureFields& mixture = {});
+    /// Step 2: T^{n+1} from the kept T^n with the fluxes of s.u (new level) and (ε_f ρ_f)^{n+1}
+    /// of s.eps_f, s.rho_f into s.temperature (ghosts complete); the same heat_source and
+    /// mass_source as predict(). Returns the step's budget. Collective.
+    GasHeatBudget correct(GasState& s, const grid::Field* heat_source,
                           const grid::Field* mass_source, double dt,
-                          const MixtureFields& mixture = {});
+                          const SpeciesEnthalpy& species = {});
 
-    /// Σ ε_f ρ_f c_p (T − T_ref) V of the state, J (c_p per cell when given). Collective.
-    double enthalpy(const GasState& s, const grid::Field* heat_capacity = nullptr) const;
+    /// Σ ε_f ρ_f c_p (T − T_ref) V of the state with the carrier's c_p, J (species:
+    /// SpeciesTransport::enthalpy). Collective.
+    double enthalpy(const GasState& s) const;
 
     /// The ideal-gas density at temperature T, p_thermo M_mix / (R T), kg/m³.
     double density(double temperature) const {
@@ -105,6 +138,20 @@ private:
     };
     FaceCondition face_condition(int d, int side, const grid::Index3& c) const;
 
+    /// The face sums of one cell of a step: fluxes with (ρ, ε) and u of s, θ of `theta_t`
+    /// (T with ghosts), face c_p and species-diffusion enthalpy of `species` (null: the
+    /// carrier's c_p, or the mean of the cells' c_p in `cell_cp`).
+    struct CellFlows {
+        double mass_out = 0.0; // Σ_f F_f outward, kg/s
+        double conv_out = 0.0; // Σ_f F_f c_p,f θ_f outward, W
+        double cond_in = 0.0;  // conduction into the cell, W
+        double diff_in = 0.0;  // species-diffusion enthalpy into the cell, W
+        double boundary_conv = 0.0, boundary_cond = 0.0, boundary_diff = 0.0; // into the gas
+    };
+    CellFlows cell_flows(const GasState& s, const grid::Field& rho, const grid::Field& eps,
+                         const grid::Field& theta_t, const grid::Index3& c,
+                         const MixtureFields& mixture, const SpeciesEnthalpy* species) const;
+
     grid::Layout m_layout;
     GasBoundaryConditions m_bc;
     std::vector<PatchFaces> m_patch_faces;
@@ -112,7 +159,8 @@ private:
     MixtureProperties m_mixture;
     double m_p_thermo;
     double m_t_ref;
-    grid::Field m_next; // T^{n+1} while the step reads T^n
+    grid::Field m_start;          // T^n (ghosts complete) from predict() to correct()
+    grid::Field m_start_enthalpy; // m^n V c_p θ^n per cell of predict(), J (owned)
 };
 
 } // namespace pyrobed::fluid

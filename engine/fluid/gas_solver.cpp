@@ -417,8 +417,9 @@ GasStepReport GasSolver::step(GasState& s, const CouplingInputs& in) {
 void GasSolver::predict(GasState& s, const CouplingInputs& in) {
     complete_ghosts(s);
     if (m_energy) {
-        // energy first, with the fluxes of u^n: T^{n+1}, then ρ^{n+1} = p_th M/(R T^{n+1}) and
-        // the prescribed normal velocities (inlets, patches) for the new ρ
+        // the energy predictor first, with the fluxes of u^n: T*, then ρ^{n+1} = p_th M/(R T*)
+        // and the prescribed normal velocities (inlets, patches) for the new ρ; correct()
+        // makes T^{n+1} with the new fluxes (gas_energy.hpp)
         if (m_species) {
             // species: the tar cracking over the step (its heat joins Q_p), then the mixture of
             // the cracked composition for the energy equation and the density
@@ -426,14 +427,14 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
             m_species->update_mixture(s);
             const MixtureFields mix{&m_species->heat_capacity(), &m_species->conductivity(),
                                     m_species->cracking_heat()};
-            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt, mix);
+            m_energy->predict(s, in.heat_source, in.mass_source, m_params.dt, mix);
             const Field& T = s.temperature;
             const Field& M = m_species->molar_mass();
             Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
                 s.rho_f(i, j, k) = m_species->density(T(i, j, k), M(i, j, k));
             });
         } else {
-            m_heat = m_energy->advance(s, in.heat_source, in.mass_source, m_params.dt);
+            m_energy->predict(s, in.heat_source, in.mass_source, m_params.dt);
             const Field& T = s.temperature;
             Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
                 s.rho_f(i, j, k) = m_energy->density(T(i, j, k));
@@ -692,6 +693,21 @@ GasStepReport GasSolver::correct(GasState& s, const CouplingInputs& in) {
     // species: Y_tar, Y_gas with the new fluxes and (ε_f ρ_f)^{n+1} (species.hpp)
     SpeciesBudget species;
     if (m_species) species = m_species->transport(s, in.species_source, dt);
+    // energy: T^{n+1} with the same fluxes and (ε_f ρ_f)^{n+1} (gas_energy.hpp)
+    if (m_energy) {
+        SpeciesEnthalpy se;
+        if (m_species) {
+            const SpeciesEnthalpyFlows& fl = m_species->enthalpy_flows();
+            se.start = {&m_species->heat_capacity(), &m_species->conductivity(),
+                        m_species->cracking_heat()};
+            se.composition_heat = m_species->cracking_composition_heat();
+            se.face_heat_capacity = &fl.face_heat_capacity;
+            se.diffusion_heat_flow = &fl.diffusion_heat_flow;
+            se.heat_capacity = &fl.heat_capacity;
+            se.source_heat_capacity = &fl.source_heat_capacity;
+        }
+        m_heat = m_energy->correct(s, in.heat_source, in.mass_source, dt, se);
+    }
 
     // Diagnostics: the discrete continuity residual and the net outflow.
     double worst = 0.0;
@@ -778,7 +794,7 @@ TimeStepCheck GasSolver::check_time_step(const GasState& s) const {
 
 double GasSolver::gas_enthalpy(const GasState& s) const {
     PYROBED_VERIFY(m_energy, "gas_enthalpy: the gas model is not thermal");
-    return m_energy->enthalpy(s, m_species ? &m_species->heat_capacity() : nullptr);
+    return m_species ? m_species->enthalpy(s) : m_energy->enthalpy(s);
 }
 
 double GasSolver::species_mass(const GasState& s, std::size_t k) const {

@@ -14,16 +14,19 @@
 //   pressure    ∇·(a ∇p) = ∇·(ρ_f ε_f u*) + [(ε_f ρ_f)^{n+1} − (ε_f ρ_f)^n]/Δt − R_f,
 //               a = ρ_f ε_f² Δt / (ε_f ρ_f + Δt K)   on the faces
 //   correction  u^{n+1} = u* − Δt ε_f / (ε_f ρ_f + Δt K) ∇p
-// Thermal model: the energy step comes first, with the fluxes of u^n, giving T^{n+1} and
-// ρ^{n+1} = p_th M/(R T^{n+1}); the predictor then uses m = (ε_f ρ_f)^{n+1} and the pressure
-// equation the density change. p is the full (non-incremental) pressure; its previous value is the
-// PCG initial guess. The solve works on p - p_ref (p_ref: the first pressure outlet's value, else
-// 0), so that the relative PCG tolerance measures the flow, not the atmospheric offset. Every face
-// and cell loop runs over owned entries, followed by grid::exchange and the boundary conditions in
-// the wall ghosts, so results do not depend on the rank count beyond the pressure-solver tolerance.
-// Species (GasParams::species, species.hpp): the tar cracking before the energy step (its heat
-// joins Q_p), the mixture M_mix, c_p, k per cell for the density and the energy equation, and
-// the transport of Y_tar, Y_gas after the correction with the new fluxes.
+// Thermal model: the energy predictor comes first, with the fluxes of u^n, giving T* and
+// ρ^{n+1} = p_th M/(R T*); the predictor then uses m = (ε_f ρ_f)^{n+1} and the pressure
+// equation the density change; after the correction the energy corrector gives T^{n+1} with
+// the new fluxes and (ε_f ρ_f)^{n+1}, so the gas enthalpy is conserved across steps. p is the full
+// (non-incremental) pressure; its previous value is the PCG initial guess. The solve works on p -
+// p_ref (p_ref: the first pressure outlet's value, else 0), so that the relative PCG tolerance
+// measures the flow, not the atmospheric offset. Every face and cell loop runs over owned entries,
+// followed by grid::exchange and the boundary conditions in the wall ghosts, so results do not
+// depend on the rank count beyond the pressure-solver tolerance. Species (GasParams::species,
+// species.hpp): the tar cracking before the energy step (its heat joins Q_p), the mixture M_mix,
+// c_p, k per cell for the density and the energy equation, and the transport of Y_tar, Y_gas after
+// the correction with the new fluxes, before the energy corrector, which convects the enthalpy with
+// the transport's face compositions.
 #include "fluid/gas_energy.hpp"
 #include "fluid/gas_params.hpp"
 #include "fluid/gas_state.hpp"
@@ -116,8 +119,9 @@ public:
 
     /// Σ ε_f ρ_f V over the domain, kg. Collective.
     double gas_mass(const GasState& s) const;
-    /// Thermal model: Σ ε_f ρ_f c_p (T_f − T_ref) V, J (T_ref = GasParams::temperature; the
-    /// budget's enthalpy_before at the start of a step). InternalError otherwise. Collective.
+    /// Thermal model: Σ ε_f ρ_f c_p (T_f − T_ref) V, J (T_ref = GasParams::temperature; c_p
+    /// of the state's Y with species; the budget's enthalpy_before at the start of a step and
+    /// its enthalpy_after at the end). InternalError otherwise. Collective.
     double gas_enthalpy(const GasState& s) const;
     /// The energy equation (thermal model), else null.
     const GasEnergy* energy() const { return m_energy ? &*m_energy : nullptr; }

@@ -31,14 +31,22 @@ SpeciesTransport::SpeciesTransport(const grid::Layout& layout, const GasParams& 
     , m_cracking(params.tar_cracking)
     , m_scheme(params.convection)
     , m_p_thermo(params.p_thermo)
+    , m_t_ref(params.temperature)
     , m_molar_mass(layout, grid::Stagger::cell, params.molar_mass)
     , m_heat_capacity(layout, grid::Stagger::cell, params.heat_capacity)
     , m_conductivity(layout, grid::Stagger::cell, params.conductivity)
     , m_viscosity(layout, grid::Stagger::cell, params.viscosity)
     , m_diffusivity(layout, grid::Stagger::cell)
     , m_cracking_rate(layout, grid::Stagger::cell, 0.0)
-    , m_cracking_heat(layout, grid::Stagger::cell, 0.0) {
+    , m_cracking_heat(layout, grid::Stagger::cell, 0.0)
+    , m_composition_heat(layout, grid::Stagger::cell, 0.0) {
     for (Field& f : m_next) f = Field(layout, grid::Stagger::cell);
+    for (int d = 0; d < 3; ++d) {
+        m_enthalpy.face_heat_capacity[axis_index(d)] = Field(layout, grid::face_stagger(d), 0.0);
+        m_enthalpy.diffusion_heat_flow[axis_index(d)] = Field(layout, grid::face_stagger(d), 0.0);
+    }
+    m_enthalpy.heat_capacity = Field(layout, grid::Stagger::cell, params.heat_capacity);
+    m_enthalpy.source_heat_capacity = Field(layout, grid::Stagger::cell, 0.0);
     for (const MassInletPatch& p : m_bc.mass_inlets)
         m_patch_faces.push_back(patch_faces(p, layout.geometry()));
 }
@@ -121,6 +129,7 @@ void SpeciesTransport::crack(GasState& s, double dt) {
     // sums: tar before, gas before, tar change, gas change, converted (kg)
     std::array<double, 5> sum{};
     const double dh = m_cracking ? m_cracking->enthalpy_j_per_kg : 0.0;
+    const double dcp = m_params.table[2].heat_capacity - m_params.table[1].heat_capacity;
     Field::for_each(yt.owned(), [&](int i, int j, int k) {
         const double m = s.eps_f_prev(i, j, k) * s.rho_f_prev(i, j, k) * vol; // kg
         const double t0 = yt(i, j, k), g0 = yg(i, j, k);
@@ -136,6 +145,7 @@ void SpeciesTransport::crack(GasState& s, double dt) {
         const double rate = m * d / (vol * dt); // kg/m³/s
         m_cracking_rate(i, j, k) = rate;
         m_cracking_heat(i, j, k) = -dh * rate; // W/m³ (ΔH4 < 0: exothermic, heats the gas)
+        m_composition_heat(i, j, k) = rate * dcp * (s.temperature(i, j, k) - m_t_ref);
         sum[2] += m * t1 - m * t0;
         sum[3] += m * g1 - m * g0;
         sum[4] += m * d;
@@ -158,8 +168,7 @@ void SpeciesTransport::update_mixture(const GasState& s) {
     Field::for_each(yt.allocated(), [&](int i, int j, int k) {
         const double a = yt(i, j, k), b = yg(i, j, k), c = 1.0 - a - b;
         m_molar_mass(i, j, k) = mixture_molar_mass(t, a, b);
-        m_heat_capacity(i, j, k) =
-            c * t[0].heat_capacity + a * t[1].heat_capacity + b * t[2].heat_capacity;
+        m_heat_capacity(i, j, k) = mixture_heat_capacity(t, a, b);
         m_conductivity(i, j, k) =
             c * t[0].conductivity + a * t[1].conductivity + b * t[2].conductivity;
         m_viscosity(i, j, k) = c * t[0].viscosity + a * t[1].viscosity + b * t[2].viscosity;
@@ -217,15 +226,32 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
     for (int d = 0; d < 3; ++d) {
         cs[axis_index(d)] = static_cast<std::ptrdiff_t>(eps.stride(d));
         fs[axis_index(d)] = static_cast<std::ptrdiff_t>(s.u[axis_index(d)].stride(d));
+        for (const Field* f : {&m_enthalpy.face_heat_capacity[axis_index(d)],
+                               &m_enthalpy.diffusion_heat_flow[axis_index(d)]})
+            PYROBED_VERIFY(f->allocated().lo == s.u[axis_index(d)].allocated().lo &&
+                               f->allocated().hi == s.u[axis_index(d)].allocated().hi,
+                           "gas species: face fields on different storage");
     }
+    // the energy corrector's enthalpy flows: c_p of the convected composition and the species
+    // diffusion's enthalpy per kelvin, Σ_k c_p,k J_k with J_N2 = −J_tar − J_gas
+    const auto& tab = m_params.table;
+    const std::array<double, 2> dcp{tab[1].heat_capacity - tab[0].heat_capacity,
+                                    tab[2].heat_capacity - tab[0].heat_capacity};
+    const double cp_n2 = tab[0].heat_capacity;
+    double* CPN = m_enthalpy.heat_capacity.data();
+    double* CPS = m_enthalpy.source_heat_capacity.data();
     const CellBox& box = eps.owned();
     for (int k3 = box.lo[2]; k3 < box.hi[2]; ++k3)
         for (int j = box.lo[1]; j < box.hi[1]; ++j) {
             const auto c0 = static_cast<std::ptrdiff_t>(Yt.index(box.lo[0], j, k3));
             std::array<const double*, 3> U0{};
-            for (int d = 0; d < 3; ++d)
-                U0[axis_index(d)] =
-                    s.u[axis_index(d)].data() + s.u[axis_index(d)].index(box.lo[0], j, k3);
+            std::array<double*, 3> FC{}, FD{};
+            for (int d = 0; d < 3; ++d) {
+                const std::size_t f0 = s.u[axis_index(d)].index(box.lo[0], j, k3);
+                U0[axis_index(d)] = s.u[axis_index(d)].data() + f0;
+                FC[axis_index(d)] = m_enthalpy.face_heat_capacity[axis_index(d)].data() + f0;
+                FD[axis_index(d)] = m_enthalpy.diffusion_heat_flow[axis_index(d)].data() + f0;
+            }
             for (int i = box.lo[0]; i < box.hi[0]; ++i) {
                 const std::ptrdiff_t di = i - box.lo[0], cc = c0 + di;
                 const Index3 c{i, j, k3};
@@ -235,8 +261,8 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                     for (int side : {-1, +1}) {
                         // the face: its hi cell f and lo cell lc (flat), its u entry
                         const std::ptrdiff_t f = side < 0 ? cc : cc + sd, lc = f - sd;
-                        const double uf =
-                            U0[axis_index(d)][di + (side < 0 ? 0 : fs[axis_index(d)])];
+                        const std::ptrdiff_t fi = di + (side < 0 ? 0 : fs[axis_index(d)]);
+                        const double uf = U0[axis_index(d)][fi];
                         // F = ρ_face ε_face u A: the continuity equation's mass flux, kg/s
                         const double rf = 0.5 * (R[lc] + R[f]), ef = 0.5 * (E[lc] + E[f]);
                         const double flux = rf * ef * uf * area[axis_index(d)];
@@ -255,6 +281,7 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                             entering = bside < 0 ? flux > 0.0 : flux < 0.0;
                             fc = face_condition(d, bside, c);
                         }
+                        double face_cp = cp_n2, diff_heat = 0.0;
                         for (std::size_t q = 0; q < 2; ++q) {
                             const double* y = YY[q];
                             double face_y;
@@ -265,6 +292,8 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                                     face_value(m_scheme, flux, y[lc - sd], y[lc], y[f], y[f + sd]);
                             const double conv = flux * face_y;        // kg/s along +d
                             const double diff = dfa * (y[lc] - y[f]); // kg/s along +d
+                            face_cp += face_y * dcp[q];
+                            diff_heat += diff * dcp[q];
                             if (side < 0) {
                                 conv_out[q] -= conv;
                                 diff_in[q] += diff;
@@ -278,6 +307,8 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                                 sum[8 + q] += into * diff;
                             }
                         }
+                        FC[axis_index(d)][fi] = face_cp; // both cells of a face: the same bits
+                        FD[axis_index(d)][fi] = diff_heat;
                     }
                 }
                 const double m_n = Ep[cc] * Rp[cc] * vol; // kg
@@ -291,6 +322,9 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
                     sum[2 + q] += after - before;
                     sum[4 + q] += src * vol;
                 }
+                CPN[cc] = mixture_heat_capacity(tab, NX[0][cc], NX[1][cc]);
+                CPS[cc] = (SS[0] ? SS[0][cc] * tab[1].heat_capacity : 0.0) +
+                          (SS[1] ? SS[1][cc] * tab[2].heat_capacity : 0.0);
             }
         }
     for (std::size_t q = 0; q < 2; ++q) std::swap(mass_fraction(s, q), m_next[q]);
@@ -307,6 +341,19 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
         b.boundary_diffusion[q] = sum[8 + q];
     }
     return b;
+}
+
+double SpeciesTransport::enthalpy(const GasState& s) const {
+    const Field& yt = mass_fraction(s, 0);
+    const Field& yg = mass_fraction(s, 1);
+    double e = 0.0;
+    Field::for_each(s.eps_f.owned(), [&](int i, int j, int k) {
+        e += s.eps_f(i, j, k) * s.rho_f(i, j, k) *
+             mixture_heat_capacity(m_params.table, yt(i, j, k), yg(i, j, k)) *
+             (s.temperature(i, j, k) - m_t_ref);
+    });
+    MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_DOUBLE, MPI_SUM, m_layout.comm());
+    return e * m_layout.geometry().cell_volume();
 }
 
 double SpeciesTransport::species_mass(const GasState& s, std::size_t k) const {

@@ -24,6 +24,12 @@
 //     domain, Σ (ε ρ) Y V, change by exactly the step's fluxes and sources (round-off, also
 //     across steps); the N2 (derived) absorbs the continuity residual, i.e. the pressure
 //     solver's tolerance.
+// The energy corrector (gas_energy.hpp) transports the enthalpy with the same face values:
+// transport() leaves, per face, c_p of the convected composition Σ_k Y_k,f c_p,k and the
+// diffusive enthalpy flow Σ_k c_p,k J_k per kelvin (J_N2 = −J_tar − J_gas), and per cell c_p of
+// Y^{n+1} and Σ_k S_k c_p,k (SpeciesEnthalpyFlows). crack() leaves the sensible-enthalpy change
+// of the composition it changes, R (c_p,gas − c_p,tar)(T^n − T_ref): with it the energy step
+// keeps the temperature form ε ρ c_p DT/Dt = −ΔH4 R (ΔH4 at the local T, not at T_ref).
 // Mixture per cell (gas_mixture.hpp rules): M_mix for ρ = p_th M_mix/(R T), c_p and k in the
 // energy equation, μ in the momentum equation's stress (edges: the mean of the four cells); Y of
 // the step start after cracking (the transport step's Y enter the next step's density: a
@@ -62,6 +68,21 @@ struct SpeciesBudget {
         return -(boundary_convection[k] + boundary_diffusion[k]);
     }
 };
+
+/// What the step's transport leaves for the energy corrector (GasEnergy::correct).
+struct SpeciesEnthalpyFlows {
+    std::array<grid::Field, 3> face_heat_capacity;  // Σ_k Y_k,f c_p,k of the convected Y_f, J/kg/K
+    std::array<grid::Field, 3> diffusion_heat_flow; // Σ_k c_p,k J_k along +d, W/K
+    grid::Field heat_capacity;                      // c_p of Y^{n+1}, J/kg/K, owned cells
+    grid::Field source_heat_capacity; // Σ_k S_k c_p,k of the particles' sources, W/m³/K, owned
+};
+
+/// c_p = (1 − Y_tar − Y_gas) c_p,N2 + Y_tar c_p,tar + Y_gas c_p,gas, J/kg/K.
+inline double mixture_heat_capacity(const std::array<GasSpecies, 3>& t, double y_tar,
+                                    double y_gas) {
+    return (1.0 - y_tar - y_gas) * t[0].heat_capacity + y_tar * t[1].heat_capacity +
+           y_gas * t[2].heat_capacity;
+}
 
 /// M_mix = 1 / (Y_tar/M_tar + Y_gas/M_gas + (1 − Y_tar − Y_gas)/M_N2), kg/kmol.
 inline double mixture_molar_mass(const std::array<GasSpecies, 3>& t, double y_tar, double y_gas) {
@@ -117,6 +138,15 @@ public:
     const grid::Field& cracking_rate() const { return m_cracking_rate; }
     /// Its heat −ΔH4 R, W/m³, owned cells; null without tar cracking.
     const grid::Field* cracking_heat() const { return m_cracking ? &m_cracking_heat : nullptr; }
+    /// The sensible-enthalpy change of its composition change at T^n, R (c_p,gas − c_p,tar)
+    /// (T^n − T_ref), W/m³, owned cells; null without tar cracking.
+    const grid::Field* cracking_composition_heat() const {
+        return m_cracking ? &m_composition_heat : nullptr;
+    }
+    /// The last transport()'s face c_p, diffusive enthalpy flows, new c_p and source c_p.
+    const SpeciesEnthalpyFlows& enthalpy_flows() const { return m_enthalpy; }
+    /// Σ ε_f ρ_f c_p(Y) (T − T_ref) V of the state, c_p from the state's Y, J. Collective.
+    double enthalpy(const GasState& s) const;
     const SpeciesParams& params() const { return m_params; }
     bool cracking() const { return m_cracking.has_value(); }
 
@@ -136,8 +166,10 @@ private:
     std::optional<chemistry::Arrhenius> m_cracking;
     ConvectionScheme m_scheme;
     double m_p_thermo;
+    double m_t_ref; // GasParams::temperature, the energy equation's T_ref
     grid::Field m_molar_mass, m_heat_capacity, m_conductivity, m_viscosity, m_diffusivity;
-    grid::Field m_cracking_rate, m_cracking_heat;
+    grid::Field m_cracking_rate, m_cracking_heat, m_composition_heat;
+    SpeciesEnthalpyFlows m_enthalpy;
     std::array<grid::Field, transported_species> m_next;
     SpeciesBudget m_budget; // of the current step (crack() starts it)
 };

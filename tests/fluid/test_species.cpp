@@ -214,6 +214,9 @@ struct BoxRun {
     double worst_continuation = 0.0; // |mass_before(n+1) − mass_after(n)| / mass
     double worst_mass = 0.0;         // |species_mass(s) − mass_after| / mass
     double worst_heat = 0.0;         // energy budget residual / (Δt Σ|heat|)
+    // the gas enthalpy across steps: |enthalpy_before(n+1) − enthalpy_after(n)| and
+    // |gas_enthalpy(s) − enthalpy_after| after each step, / (Δt Σ|heat|)
+    double worst_heat_continuation = 0.0, worst_enthalpy = 0.0;
     double reaction_heat_vs_cracking = 0.0;
     double y_min = 1.0, y_sum_max = 0.0;
     double tar = 0.0, gas = 0.0, cracking = 0.0, outflow_tar = 0.0; // net: outlet − patch
@@ -260,7 +263,7 @@ BoxRun box_run(MPI_Comm comm, const grid::GridGeometry& geom, int steps) {
     CouplingInputs in;
     in.mass_source = &mass;
     in.species_source = &src;
-    double last_after[2] = {0.0, 0.0};
+    double last_after[2] = {0.0, 0.0}, last_enthalpy = 0.0;
     for (int n = 0; n <= steps; ++n) {
         grid::Field& e = n == 0 ? s.eps_f_prev : s.eps_f;
         grid::Field::for_each(e.owned(), [&](int i, int j, int k) {
@@ -285,9 +288,17 @@ BoxRun box_run(MPI_Comm comm, const grid::GridGeometry& geom, int steps) {
         }
         const GasHeatBudget& h = rep.heat;
         const double heat = std::abs(h.heat_source) + std::abs(h.boundary_convection) +
-                            std::abs(h.boundary_conduction) + std::abs(h.mass_source_enthalpy) +
-                            std::abs(h.reaction_heat);
+                            std::abs(h.boundary_conduction) + std::abs(h.boundary_diffusion) +
+                            std::abs(h.mass_source_enthalpy) + std::abs(h.reaction_heat) +
+                            std::abs(h.composition_heat);
         r.worst_heat = std::max(r.worst_heat, std::abs(h.residual()) / (h.dt * heat));
+        if (n > 1)
+            r.worst_heat_continuation =
+                std::max(r.worst_heat_continuation,
+                         std::abs(h.enthalpy_before - last_enthalpy) / (h.dt * heat));
+        last_enthalpy = h.enthalpy_after;
+        r.worst_enthalpy = std::max(
+            r.worst_enthalpy, std::abs(solver.gas_enthalpy(s) - h.enthalpy_after) / (h.dt * heat));
         r.reaction_heat_vs_cracking =
             std::max(r.reaction_heat_vs_cracking,
                      std::abs(h.reaction_heat - b.cracking_heat) / std::abs(b.cracking_heat));
@@ -317,10 +328,11 @@ TEST_CASE("species: the tar and gas budget closes per step and across steps",
     if (grid::test::world_rank() == 0)
         std::printf("species box: tar %.4e kg, gas %.4e kg, cracking %.3e kg/s, tar outflow "
                     "%.3e kg/s; budget residual %.1e, across steps %.1e, mass vs budget %.1e, "
-                    "heat residual %.1e, reaction heat vs cracking %.1e, min Y %.2e, max "
-                    "Y_tar + Y_gas %.4f\n",
+                    "heat residual %.1e, across steps %.1e, state's enthalpy vs budget %.1e, "
+                    "reaction heat vs cracking %.1e, min Y %.2e, max Y_tar + Y_gas %.4f\n",
                     r.tar, r.gas, r.cracking, r.outflow_tar, r.worst_budget, r.worst_continuation,
-                    r.worst_mass, r.worst_heat, r.reaction_heat_vs_cracking, r.y_min, r.y_sum_max);
+                    r.worst_mass, r.worst_heat, r.worst_heat_continuation, r.worst_enthalpy,
+                    r.reaction_heat_vs_cracking, r.y_min, r.y_sum_max);
     CHECK(r.tar > 0.0);
     CHECK(r.gas > 0.0);
     CHECK(r.cracking > 0.0);    // the cracking ran
@@ -333,6 +345,12 @@ TEST_CASE("species: the tar and gas budget closes per step and across steps",
     CHECK(r.worst_continuation < 1e-13);
     CHECK(r.worst_mass < 1e-13);
     CHECK(r.worst_heat < 1e-12);
+    // the gas enthalpy across steps (the energy corrector's mass and c_p are the state's):
+    // the next step's enthalpy_before is the cracked composition's m c_p(Y') θ less the
+    // composition heat, the state's a sum of m c_p(Y) θ: equal up to a few roundings per
+    // cell of |m c_p θ| (measured 8.6e-14 at 1-4 ranks)
+    CHECK(r.worst_heat_continuation < 1e-12);
+    CHECK(r.worst_enthalpy < 1e-12);
     CHECK(r.reaction_heat_vs_cracking < 1e-12);
     // bounds: 0 <= Y_k and Y_tar + Y_gas <= 1 (N2 = 1 − Y_tar − Y_gas >= 0): the scheme is a
     // convex combination at CFL < 1 up to the continuity residual (1e-12 relative)

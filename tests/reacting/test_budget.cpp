@@ -196,6 +196,16 @@ TEST_CASE("the mass balance of a reactive run with feeding and removal closes to
     CHECK(b.convection_heat != 0.0);
     CHECK(b.mass_loss_enthalpy != 0.0);
     CHECK(b.exited_enthalpy != 0.0);
+    // the gas's energy: its enthalpy Σ (ε ρ) c_p(Y) (T − T_ref) V changes by the heat of its
+    // energy steps (Δt heat_in: the particles' heat, the boundary flows, the released gas's
+    // enthalpy, the cracking), because each step's corrector ends on the state's mass and
+    // c_p and the next starts from them (docs/fluid.md "Energy"): per fluid step a few
+    // roundings of each cell's m c_p θ, 500 steps of them far below 1e-10 of the enthalpy and
+    // heat's scale. The extrapolated-mass scheme missed 10 % of the heat here.
+    const double gas_scale = std::abs(b.gas_enthalpy) + std::abs(b.initial_gas_enthalpy) +
+                             std::abs(b.gas_heat_in);
+    CHECK(std::abs(b.gas_heat_in) > 1e-3 * gas_scale); // the heat is a visible part of it
+    CHECK(std::abs(b.gas_energy_residual()) <= 1e-10 * gas_scale);
     // the particles' enthalpy is the composition's Σ C (T_p − T_ref), recomputed here from the
     // gathered fields (every grain is of the reactive material, T_ref = the gas's 773 K) to
     // 1e-12 of Σ |C θ| (sums in another order); with m c_p it would differ by the char's
