@@ -202,8 +202,8 @@ TEST_CASE("the mass balance of a reactive run with feeding and removal closes to
     // c_p and the next starts from them (docs/fluid.md "Energy"): per fluid step a few
     // roundings of each cell's m c_p θ, 500 steps of them far below 1e-10 of the enthalpy and
     // heat's scale. The extrapolated-mass scheme missed 10 % of the heat here.
-    const double gas_scale = std::abs(b.gas_enthalpy) + std::abs(b.initial_gas_enthalpy) +
-                             std::abs(b.gas_heat_in);
+    const double gas_scale =
+        std::abs(b.gas_enthalpy) + std::abs(b.initial_gas_enthalpy) + std::abs(b.gas_heat_in);
     CHECK(std::abs(b.gas_heat_in) > 1e-3 * gas_scale); // the heat is a visible part of it
     CHECK(std::abs(b.gas_energy_residual()) <= 1e-10 * gas_scale);
     // the particles' enthalpy is the composition's Σ C (T_p − T_ref), recomputed here from the
