@@ -138,9 +138,9 @@ private:
     };
     FaceCondition face_condition(int d, int side, const grid::Index3& c) const;
 
-    /// The face sums of one cell of a step: fluxes with (ρ, ε) and u of s, θ of `theta_t`
-    /// (T with ghosts), face c_p and species-diffusion enthalpy of `species` (null: the
-    /// carrier's c_p, or the mean of the cells' c_p in `cell_cp`).
+    /// The face sums of one cell of a step: fluxes with (ρ, ε) and u of s, θ of `T` (with
+    /// ghosts), face c_p and species-diffusion enthalpy of `species` (null: the mean of the
+    /// cells' c_p of `mixture`, or the carrier's).
     struct CellFlows {
         double mass_out = 0.0; // Σ_f F_f outward, kg/s
         double conv_out = 0.0; // Σ_f F_f c_p,f θ_f outward, W
@@ -148,9 +148,11 @@ private:
         double diff_in = 0.0;  // species-diffusion enthalpy into the cell, W
         double boundary_conv = 0.0, boundary_cond = 0.0, boundary_diff = 0.0; // into the gas
     };
-    CellFlows cell_flows(const GasState& s, const grid::Field& rho, const grid::Field& eps,
-                         const grid::Field& theta_t, const grid::Index3& c,
-                         const MixtureFields& mixture, const SpeciesEnthalpy* species) const;
+    /// fn(flat cell offset, CellFlows) for every owned cell, in storage order.
+    template <class CellFn>
+    void sweep(const GasState& s, const grid::Field& rho, const grid::Field& eps,
+               const grid::Field& T, const MixtureFields& mixture, const SpeciesEnthalpy* species,
+               CellFn&& fn) const;
 
     grid::Layout m_layout;
     GasBoundaryConditions m_bc;
