@@ -16,6 +16,7 @@ endfunction()
 
 add_executable(test_dem
   support/mpi_main.cpp
+  dem/test_close_pairs.cpp
   dem/test_collisions.cpp
   dem/test_granular_gas.cpp
   dem/test_guards.cpp
@@ -77,6 +78,38 @@ pyrobed_cli_test(cli_check_gas_cells_too_small EXIT 2
 pyrobed_cli_test(cli_run_gas_cells_too_small EXIT 2 MATCH "coldflow.toml: gas.cells = \\[20, 10, 176\\]: grid cell size 0.5 mm along y is smaller than the largest particle diameter 0.52 mm"
   COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_COLDFLOW}
   --set gas.cells=[20,10,176] --out ${CMAKE_CURRENT_BINARY_DIR}/runs/cells_too_small)
+# The start-up particle check, shared by check and run (engine/simulation/particle_check.hpp):
+# a particle file's particles outside the domain, coincident pairs and deep overlaps are input
+# errors (exit 2) naming the CSV line; the run stops the coincident pair the same way (it used to
+# end in a NaN at step 0). The settled bed of the benchmarks (84,456 grains) passes.
+set(PYROBED_PARTICLE_FILE ${CMAKE_CURRENT_SOURCE_DIR}/check/particle_file.toml)
+pyrobed_cli_test(cli_check_particles_clean EXIT 0
+  MATCH "total +5 .*inside the domain, no coincident pair, no overlap above stability.overlap_error"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_PARTICLE_FILE})
+pyrobed_cli_test(cli_check_particles_outside EXIT 2
+  MATCH "ERROR: initial particles: 1 particle outside the domain\n  [^\n]*check/outside.csv:3: particle 2 at [(]0.004, 0.005, -0.002[)] m, radius 0.0005 m lies outside the domain and overlaps the z wall by 0.0025 m, more than stability.overlap_warn = 0.05 of its diameter [(]domain z from 0 to 0.01 m[)]"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_PARTICLE_FILE} --set insert[0].file=outside.csv)
+pyrobed_cli_test(cli_check_particles_coincident EXIT 2
+  MATCH "ERROR: initial particles: 1 coincident pair\n  coincident particles [(]distance 0[)]: [^\n]*coincident.csv:4: particle 2 at [(]0.004, 0.005, 0.0005[)] m, radius 0.0005 m. and [^\n]*coincident.csv:6: particle 4 "
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_PARTICLE_FILE} --set insert[0].file=coincident.csv)
+pyrobed_cli_test(cli_check_particles_overlapping EXIT 2
+  MATCH "ERROR: initial particles: 1 pair overlapping above stability.overlap_error\n  overlapping particles: [^\n]*overlapping.csv:3: particle 2 [^\n]*overlapping.csv:4: particle 3 at [(]0.0046, 0.005, 0.0005[)] m, radius 0.0005 m. overlap 40 % of the smaller diameter, above stability.overlap_error = 25 %"
+  COMMAND $<TARGET_FILE:pyrobed> check ${PYROBED_PARTICLE_FILE} --set insert[0].file=overlapping.csv)
+pyrobed_cli_test(cli_run_particles_coincident EXIT 2
+  MATCH "error: [^\n]*particle_file.toml: initial particles: 1 coincident pair\n  coincident particles [(]distance 0[)]: [^\n]*coincident.csv:4: "
+  COMMAND $<TARGET_FILE:pyrobed> run ${PYROBED_PARTICLE_FILE} --set insert[0].file=coincident.csv
+  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/particles_coincident)
+add_test(NAME cli_check_particles_settled_bed COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/check/settled_bed_check.py $<TARGET_FILE:pyrobed>
+  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/check_settled_bed)
+set_tests_properties(cli_check_particles_settled_bed PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
+# The bounded fuzz run (tests/fuzz/fuzz_cases.py, docs/verification.md "Fuzzing"): 36 random
+# cases (check, then a few steps of run) and 30 malformed files, two at a time, about 2.5
+# minutes on 2 cores; a failing case's file and command are printed and kept in fuzz_work/.
+add_test(NAME fuzz_cases COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_cases.py
+  --pyrobed $<TARGET_FILE:pyrobed> --cases ${PROJECT_SOURCE_DIR}/cases --seed 16 --count 36
+  --malformed 30 --jobs 2 --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
+set_tests_properties(fuzz_cases PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" TIMEOUT 600)
 # resume after a change of the analysis configuration: refused with the remedy, then
 # --restart-analysis keeps the old results aside and starts the analysis afresh
 set(PYROBED_REANALYSIS ${CMAKE_CURRENT_BINARY_DIR}/runs/reanalysis)

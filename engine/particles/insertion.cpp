@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -43,39 +45,74 @@ double standard_normal(std::uint64_t seed, std::uint64_t counter) {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
+namespace {
+
+/// A CSV line as a message shows it: bytes outside printable ASCII as \xNN (a binary file shows
+/// as such, a NUL does not cut the message), at most 80 characters.
+std::string shown_line(const std::string& line) {
+    std::string s;
+    for (const char ch : line) {
+        const auto b = static_cast<unsigned char>(ch);
+        if (b >= 0x20 && b < 0x7f) {
+            s += ch;
+        } else {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", b);
+            s += hex;
+        }
+        if (s.size() >= 80) return s + "... (" + std::to_string(line.size()) + " characters)";
+    }
+    return s;
+}
+
+} // namespace
+
 std::vector<std::array<double, 4>> read_particle_csv(const std::string& path,
-                                                     double default_diameter) {
-    std::ifstream in(path);
+                                                     double default_diameter,
+                                                     std::vector<int>* line_numbers) {
+    std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot open the particle file");
     std::vector<std::array<double, 4>> rows;
     std::string line;
     int lineno = 0;
     while (std::getline(in, line)) {
         ++lineno;
+        if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3); // a UTF-8 BOM
         if (auto h = line.find('#'); h != std::string::npos) line.erase(h);
         if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
-        std::replace(line.begin(), line.end(), ',', ' ');
-        std::istringstream ls(line);
+        const std::string where = path + ":" + std::to_string(lineno) + ": ";
+        const std::string expected =
+            "expected 3 or 4 numbers 'x, y, z[, d]' in metres, got '" + shown_line(line) + "'";
+        // fields separated by commas and/or blanks, each a whole number in double range
         std::array<double, 4> row{0, 0, 0, default_diameter};
-        int k = 0;
-        double val = 0;
-        while (ls >> val) {
-            if (k >= 4) break;
-            row[static_cast<std::size_t>(k++)] = val;
+        std::size_t k = 0;
+        for (std::size_t a = line.find_first_not_of(" \t\r,"); a != std::string::npos;) {
+            std::size_t b = line.find_first_of(" \t\r,", a);
+            if (b == std::string::npos) b = line.size();
+            if (k >= 4) throw InputError(where + expected);
+            const char* first = line.data() + a;
+            if (*first == '+' && b - a > 1) ++first; // from_chars takes no '+'
+            double v = 0;
+            const auto res = std::from_chars(first, line.data() + b, v);
+            const std::string field = shown_line(line.substr(a, b - a));
+            if (res.ec == std::errc::result_out_of_range)
+                throw InputError(where + "'" + field + "' is outside the range of a double; " +
+                                 expected);
+            if (res.ec != std::errc() || res.ptr != line.data() + b)
+                throw InputError(where + "'" + field + "' is not a number; " + expected);
+            row[k++] = v;
+            a = line.find_first_not_of(" \t\r,", b);
         }
-        std::string rest;
-        ls.clear();
-        if (k > 4 || (ls >> rest) || k < 3)
-            throw InputError(path + ":" + std::to_string(lineno) +
-                             ": expected 3 or 4 numbers 'x, y, z[, d]' in metres, got '" + line +
-                             "'");
+        if (k < 3) throw InputError(where + expected);
         if (!(row[3] > 0) || !std::isfinite(row[3]))
-            throw InputError(path + ":" + std::to_string(lineno) + ": diameter " + fmt(row[3]) +
+            throw InputError(where + "diameter " + fmt(row[3]) +
                              " m is out of range; allowed (0, inf)");
         for (int d = 0; d < 3; ++d)
             if (!std::isfinite(row[static_cast<std::size_t>(d)]))
-                throw InputError(path + ":" + std::to_string(lineno) + ": non-finite coordinate");
+                throw InputError(where + "non-finite coordinate " + std::string(1, "xyz"[d]) +
+                                 " = " + fmt(row[static_cast<std::size_t>(d)]));
         rows.push_back(row);
+        if (line_numbers) line_numbers->push_back(lineno);
     }
     return rows;
 }
@@ -172,8 +209,12 @@ std::vector<NewParticle> generate(const InsertRegion& reg, int mat, double rho,
         break;
     }
     case InsertRegion::Kind::file: {
-        for (const auto& row : read_particle_csv(reg.file, reg.diameter_m))
-            add({row[0], row[1], row[2]}, 0.5 * row[3]);
+        std::vector<int> lines;
+        const auto rows = read_particle_csv(reg.file, reg.diameter_m, &lines);
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            add({rows[k][0], rows[k][1], rows[k][2]}, 0.5 * rows[k][3]);
+            out.back().source_line = lines[k];
+        }
         break;
     }
     }

@@ -17,7 +17,8 @@ struct NewParticle {
     int material = 0;
     double radius = 0, mass = 0;
     Vec3 x{}, v{};
-    int region = 0; // index of the insertion ([[insert]] table) that made it
+    int region = 0;      // index of the insertion ([[insert]] table) that made it
+    int source_line = 0; // kind = file: the line of its CSV row (1-based); 0 otherwise
 };
 
 /// Uniform double in [0, 1) from (seed, counter).
@@ -36,8 +37,10 @@ std::vector<NewParticle> generate(const InsertRegion& region, int material_index
 /// zero, fixed, or Gaussian per component with zero net momentum (mass weighted).
 void assign_velocities(const VelocityInit& init, std::vector<NewParticle>& ps);
 
-/// Read a CSV of x,y,z[,d] (metres); '#' starts a comment. Errors name file and line.
+/// Read a CSV of x,y,z[,d] (metres); '#' starts a comment. Errors name file and line. With
+/// `line_numbers`, the line of each row returned (for messages about a particle).
 std::vector<std::array<double, 4>> read_particle_csv(const std::string& path,
-                                                     double default_diameter);
+                                                     double default_diameter,
+                                                     std::vector<int>* line_numbers = nullptr);
 
 } // namespace pyrobed::particles

@@ -3,6 +3,7 @@ add_library(pyrobed_simulation
   simulation.cpp
   feeding.cpp
   case_check.cpp
+  particle_check.cpp
   scene.cpp
   scene_fields.cpp
   step_tasks.cpp

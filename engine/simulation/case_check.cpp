@@ -5,6 +5,7 @@
 #include "coupling/dpvm.hpp"
 #include "decomposition/load_balance.hpp"
 #include "grid/layout.hpp"
+#include "simulation/particle_check.hpp"
 #include "simulation/scene.hpp"
 
 #include <algorithm>
@@ -203,6 +204,20 @@ void check_feeding(const Case& c, std::ostream& out) {
     }
 }
 
+/// The initial particles against the domain and each other, the test `run` applies at the start
+/// (particle_check.hpp). Returns 2 when it found a problem.
+int check_particles(const Case& c, const std::vector<particles::NewParticle>& ps,
+                    std::ostream& out) {
+    const auto problems = check_initial_particles(c, ps);
+    if (!problems.any()) {
+        out << "  inside the domain, no coincident pair, no overlap above "
+               "stability.overlap_error\n";
+        return 0;
+    }
+    out << "  ERROR: " << problems.report() << "\n";
+    return 2;
+}
+
 } // namespace
 
 int check_case(const Case& c, int ranks, std::ostream& out) {
@@ -232,6 +247,7 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     std::snprintf(line, sizeof line, "  %-16s %10zu   (solid volume fraction of the box %.4f)\n",
                   "total", ps.size(), volume / (L.x * L.y * L.z));
     out << line;
+    if (check_particles(c, ps, out) != 0) status = 2;
 
     // memory: the field table (~16 doubles), list (~8 neighbours x (4 + 24) bytes), ghosts ~15 %
     const double bytes_per_particle = 16 * 8 + 8 * 28;

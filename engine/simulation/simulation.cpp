@@ -1,4 +1,5 @@
 #include "simulation/simulation.hpp"
+#include "simulation/particle_check.hpp"
 #include "simulation/scene.hpp"
 
 #include "base/agreed_failure.hpp"
@@ -240,24 +241,10 @@ void Simulation::insert_particles() {
     for (const auto& f : m_case.feeders) m_rmax = std::max(m_rmax, f.radius());
     m_next_id = 1;
     for (const auto& q : all) m_next_id = std::max(m_next_id, q.id + 1);
-    // Particles may press into a wall as in a settled bed (overlap <= stability.overlap_warn of
-    // the diameter, like particle contacts); deeper is an input error.
+    // outside the domain, coincident or overlapping above stability.overlap_error: an input
+    // error, the same test as `pyrobed check` (particle_check.hpp)
+    require_valid_initial_particles(m_case, all);
     const auto& dom = m_case.domain;
-    const double tol = m_case.stability.overlap_warn;
-    for (const auto& q : all)
-        for (int d = 0; d < 3; ++d) {
-            if (dom.periodic[static_cast<std::size_t>(d)]) continue;
-            const double ov =
-                std::max(dom.lo_m[d] - (q.x[d] - q.radius), q.x[d] + q.radius - dom.hi_m[d]);
-            if (ov > tol * 2 * q.radius)
-                throw InputError(m_case.file + ": particle " + std::to_string(q.id) + " at " +
-                                 fmt_vec(q.x) + " with diameter " + fmt_g(2 * q.radius) +
-                                 " m overlaps the " + std::string(1, "xyz"[d]) + " wall by " +
-                                 fmt_g(ov) +
-                                 " m, more than stability.overlap_warn = " + fmt_g(tol) +
-                                 " of its diameter; move the insertion region or "
-                                 "the particles away from the walls");
-        }
     set_range();
     if (m_case.gas.enabled) {
         // cut planes on cell faces: the gas cells of a block belong to its rank
