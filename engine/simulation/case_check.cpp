@@ -294,10 +294,11 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     h.cost.assign(static_cast<std::size_t>(h.bins[0]) * h.bins[1] * h.bins[2], 0.0);
     for (const auto& p : ps) {
         int b[3];
-        for (int d = 0; d < 3; ++d)
-            b[d] = std::clamp(static_cast<int>((p.x[d] - c.domain.lo_m[d]) / L[d] *
-                                               h.bins[static_cast<std::size_t>(d)]),
-                              0, h.bins[static_cast<std::size_t>(d)] - 1);
+        // the bin clamped as a double: a particle far outside (reported above) casts no huge value
+        for (int d = 0; d < 3; ++d) {
+            const double n = h.bins[static_cast<std::size_t>(d)];
+            b[d] = static_cast<int>(std::clamp((p.x[d] - c.domain.lo_m[d]) / L[d] * n, 0.0, n - 1));
+        }
         h.cost[static_cast<std::size_t>((b[2] * h.bins[1] + b[1]) * h.bins[0] + b[0])] += 1;
     }
     out << "\ndecomposition for " << ranks << " simulation rank(s)\n";

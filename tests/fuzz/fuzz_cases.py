@@ -33,6 +33,7 @@ import sys
 import threading
 import time
 import tomllib
+import traceback
 
 BASE_CASES = ["verify/small_bed.toml", "verify/small_bed_thermal.toml", "verify/small_bed_feed.toml",
               "reacting/hot_cellulose.toml"]
@@ -279,8 +280,8 @@ def substeps(doc):
     try:
         if doc["gas"].get("model", "none") != "none":
             return max(1, round(doc["gas"]["dt_s"] / doc["time"]["dt_s"]))
-    except (KeyError, TypeError, ZeroDivisionError, AttributeError):
-        pass
+    except (KeyError, TypeError, ZeroDivisionError, AttributeError, OverflowError, ValueError):
+        pass  # a redrawn dt (inf, nan, a string): the case is bad input anyway
     return 1
 
 
@@ -463,8 +464,10 @@ def main():
     failures, outcomes = [], {}
     lock = threading.Lock()
 
+    stop = threading.Event()  # the binary cannot be started: no point in going on
+
     def out_of_time():
-        return args.minutes > 0 and time.monotonic() - start > 60 * args.minutes
+        return stop.is_set() or (args.minutes > 0 and time.monotonic() - start > 60 * args.minutes)
 
     def execute(n, case_dir, case_file, cmds, notes, csv_defect=None):
         """Runs the commands in turn (no run after a check that found bad input); the files
@@ -554,7 +557,17 @@ def main():
         if out_of_time():
             return
         fn, n, seed = task
-        k = fn(n, seed)
+        try:
+            k = fn(n, seed)
+        except OSError:  # the binary cannot be started
+            stop.set()
+            with lock:
+                failures.append((n, "-", "-", "cannot run pyrobed", [], traceback.format_exc()))
+            k = 0
+        except Exception:  # a bug of this driver: reported, the other cases go on
+            with lock:
+                failures.append((n, "-", "-", "fuzz driver error", [], traceback.format_exc()))
+            k = 0
         with lock:
             done["random" if fn is random_case else "malformed"] += 1
             done["commands"] += k
@@ -571,7 +584,10 @@ def main():
     if made + m == 0:
         print("fuzz: FAILED: no case ran")
         return 1
-    for n, case_file, cmd, problem, notes, out in sorted(failures):
+    for i, (n, case_file, cmd, problem, notes, out) in enumerate(sorted(failures)):
+        if i >= 20:
+            print(f"FAILED case {n}: {problem}: {case_file}")
+            continue
         print(f"\nFAILED case {n}: {problem}\n  case file: {case_file}\n  command: {cmd}\n"
               f"  draws: {'; '.join(notes)}\n  output (tail):\n" +
               "\n".join("    " + x for x in out.splitlines()[-25:]))
