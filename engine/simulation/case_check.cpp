@@ -205,10 +205,12 @@ void check_feeding(const Case& c, std::ostream& out) {
 }
 
 /// The initial particles against the domain and each other, the test `run` applies at the start
-/// (particle_check.hpp). Returns 2 when it found a problem.
-int check_particles(const Case& c, const std::vector<particles::NewParticle>& ps,
-                    std::ostream& out) {
+/// (particle_check.hpp). Returns 2 when it found a problem; `degenerate` when a particle has no
+/// positive finite radius or mass.
+int check_particles(const Case& c, const std::vector<particles::NewParticle>& ps, std::ostream& out,
+                    bool& degenerate) {
     const auto problems = check_initial_particles(c, ps);
+    degenerate = problems.degenerate > 0;
     if (!problems.any()) {
         out << "  inside the domain, no coincident pair, no overlap above "
                "stability.overlap_error\n";
@@ -247,7 +249,11 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     std::snprintf(line, sizeof line, "  %-16s %10zu   (solid volume fraction of the box %.4f)\n",
                   "total", ps.size(), volume / (L.x * L.y * L.z));
     out << line;
-    if (check_particles(c, ps, out) != 0) status = 2;
+    bool degenerate = false;
+    if (check_particles(c, ps, out, degenerate) != 0) status = 2;
+    // particles of no size: the collision times, the gas grid against d_max and the
+    // decomposition have nothing to work with
+    if (degenerate) return status;
 
     // memory: the field table (~16 doubles), list (~8 neighbours x (4 + 24) bytes), ghosts ~15 %
     const double bytes_per_particle = 16 * 8 + 8 * 28;

@@ -4,6 +4,7 @@
 #include "particles/close_pairs.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace pyrobed::simulation {
@@ -38,6 +39,8 @@ std::string InitialParticleProblems::report() const {
     const auto add = [&](std::size_t k, const char* what) {
         if (k > 0) kinds += (kinds.empty() ? "" : ", ") + std::to_string(k) + " " + what;
     };
+    add(degenerate, degenerate == 1 ? "particle of zero or infinite size or mass"
+                                    : "particles of zero or infinite size or mass");
     add(outside, outside == 1 ? "particle outside the domain" : "particles outside the domain");
     add(coincident, coincident == 1 ? "coincident pair" : "coincident pairs");
     add(overlapping, overlapping == 1 ? "pair overlapping above stability.overlap_error"
@@ -58,6 +61,18 @@ InitialParticleProblems check_initial_particles(const Case& c,
     std::vector<char> outside(ps.size(), 0);
     for (std::size_t i = 0; i < ps.size(); ++i) {
         const auto& q = ps[i];
+        // a diameter inside (0, inf) can still halve to 0 (5e-324 m) or give an infinite mass
+        if (!(q.radius > 0 && std::isfinite(q.radius) && q.mass > 0 && std::isfinite(q.mass))) {
+            outside[i] = 1; // in no pair either
+            if (++out.degenerate > max_listed) continue;
+            const auto& mat = c.materials[static_cast<std::size_t>(q.material)];
+            out.messages.push_back(describe(c, q) + " and mass " + fmt_g(q.mass) +
+                                   " kg: its diameter " + fmt_g(2 * q.radius) + " m and " +
+                                   mat.name + ".density_kg_m3 = " + fmt_g(mat.density_kg_m3) +
+                                   " give no positive finite radius and mass; use a "
+                                   "physical diameter and density");
+            continue;
+        }
         for (int d = 0; d < 3 && !outside[i]; ++d) {
             if (dom.periodic[static_cast<std::size_t>(d)]) continue;
             const double ov =
@@ -97,13 +112,14 @@ InitialParticleProblems check_initial_particles(const Case& c,
                                    fmt_g(100 * st.overlap_error, 3) + " %; move them apart");
         }
     }
-    const std::size_t shown = std::min(out.outside, max_listed) +
-                              std::min(out.coincident, max_listed) +
-                              std::min(out.overlapping, max_listed);
-    if (shown < out.outside + out.coincident + out.overlapping)
-        out.messages.push_back(
-            "(" + std::to_string(out.outside + out.coincident + out.overlapping - shown) +
-            " more not listed: the first " + std::to_string(max_listed) + " of each kind are)");
+    const std::size_t shown =
+        std::min(out.degenerate, max_listed) + std::min(out.outside, max_listed) +
+        std::min(out.coincident, max_listed) + std::min(out.overlapping, max_listed);
+    const std::size_t total = out.degenerate + out.outside + out.coincident + out.overlapping;
+    if (shown < total)
+        out.messages.push_back("(" + std::to_string(total - shown) +
+                               " more not listed: the first " + std::to_string(max_listed) +
+                               " of each kind are)");
     return out;
 }
 

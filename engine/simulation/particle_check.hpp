@@ -1,6 +1,7 @@
 #pragma once
 // The start-up check of the initial particles, one function for `pyrobed check` and `run` (so
-// the two cannot disagree): particles outside the domain (pressing into a wall by more than
+// the two cannot disagree): particles whose radius or mass is no positive finite double, particles
+// outside the domain (pressing into a wall by more than
 // stability.overlap_warn of the diameter), coincident pairs (distance 0) and pairs overlapping by
 // more than stability.overlap_error of the smaller diameter. docs/user-guide.md, "check".
 #include "particles/insertion.hpp"
@@ -14,8 +15,9 @@ namespace pyrobed::simulation {
 
 struct InitialParticleProblems {
     std::size_t outside = 0, coincident = 0, overlapping = 0; // counts of each kind
+    std::size_t degenerate = 0; // radius or mass not a positive finite double (5e-324 m, 1e300 m)
     std::vector<std::string> messages; // the first max_listed of each kind, one line each
-    bool any() const { return outside + coincident + overlapping > 0; }
+    bool any() const { return outside + coincident + overlapping + degenerate > 0; }
     /// "FILE: N particle(s) outside the domain, ...:" followed by the messages, one per line.
     std::string report() const;
 };

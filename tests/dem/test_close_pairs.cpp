@@ -128,3 +128,20 @@ TEST_CASE("the initial-particle check names the CSV rows of outside, coincident 
     CHECK_THAT(report, !Contains(":8:"));
     std::filesystem::remove(csv);
 }
+
+TEST_CASE("the initial-particle check stops particles of no size before anything divides by it",
+          "[unit]") {
+    // diameter_m = 5e-324 m is inside the schema's (0, inf) but halves to a radius of 0 (found
+    // by the fuzz run: the gas grid check then failed with a message naming no key)
+    testing::Scene s;
+    const double c[3] = {0.005, 0.005, 0.005}, v[3] = {0, 0, 0};
+    s.inserts = testing::one_particle(c, 5e-324, v, 0.001);
+    const auto cs = testing::make_case(s);
+    const auto problems =
+        simulation::check_initial_particles(cs, simulation::generate_case_particles(cs));
+    CHECK(problems.degenerate == 1);
+    CHECK_THAT(problems.report(), Contains("1 particle of zero or infinite size or mass") &&
+                                      Contains("insert[0] at ") &&
+                                      Contains("radius 0 m and mass 0 kg") &&
+                                      Contains("grain.density_kg_m3 = 2500"));
+}
