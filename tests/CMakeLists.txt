@@ -103,12 +103,12 @@ add_test(NAME cli_check_particles_settled_bed COMMAND /usr/bin/python3
   ${CMAKE_CURRENT_SOURCE_DIR}/check/settled_bed_check.py $<TARGET_FILE:pyrobed>
   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/check_settled_bed)
 set_tests_properties(cli_check_particles_settled_bed PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
-# The bounded fuzz run (tests/fuzz/fuzz_cases.py, docs/verification.md "Fuzzing"): 36 random
-# cases (check, then a few steps of run) and 30 malformed files, two at a time, about 2.5
+# The bounded fuzz run (tests/fuzz/fuzz_cases.py, docs/verification.md "Fuzzing"): 90 random
+# cases (check, then a few steps of run) and 70 malformed files, two at a time, about 2
 # minutes on 2 cores; a failing case's file and command are printed and kept in fuzz_work/.
 add_test(NAME fuzz_cases COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_cases.py
-  --pyrobed $<TARGET_FILE:pyrobed> --cases ${PROJECT_SOURCE_DIR}/cases --seed 16 --count 36
-  --malformed 30 --jobs 2 --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
+  --pyrobed $<TARGET_FILE:pyrobed> --cases ${PROJECT_SOURCE_DIR}/cases --seed 16 --count 90
+  --malformed 70 --minutes 4 --jobs 2 --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
 set_tests_properties(fuzz_cases PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" TIMEOUT 600)
 # resume after a change of the analysis configuration: refused with the remedy, then
 # --restart-analysis keeps the old results aside and starts the analysis afresh

@@ -19,7 +19,8 @@ namespace {
 
 /// The gas section of `check`: grid and cell size against the largest particle, fluid step and
 /// sub-steps, the inlets and the time-step numbers for a gas at the inlet velocity. Returns 2 when
-/// the cells are smaller than the particles.
+/// the cells are smaller than the particles or an explicit limit the run checks at the start (an
+/// inlet's CFL number, the viscous and thermal diffusion numbers) is exceeded.
 int check_gas(const Case& c, double d_max, std::ostream& out) {
     char line[256];
     const auto& g = c.gas;
@@ -36,6 +37,7 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
     out << line;
     const auto cell =
         coupling::check_cell_size(grid::GridGeometry{c.domain.lo_m, c.domain.hi_m, g.cells}, d_max);
+    int status = cell.status == coupling::CellSizeStatus::error ? 2 : 0;
     std::snprintf(line, sizeof line, "  smallest cell / largest diameter %.3g (%s)\n",
                   cell.cell_size / d_max,
                   cell.status == coupling::CellSizeStatus::ok
@@ -61,13 +63,42 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
                           "xyz"[a], side == 0 ? "lo" : "hi", bc.velocity, ramp_text,
                           std::fabs(bc.velocity) * g.params.dt / h[a], g.params.cfl_max);
             out << line;
+            // the run's start-up check sees this velocity on the inlet face's cells
+            // (GasSolver::check_time_step)
+            if (!(std::fabs(bc.velocity) * g.params.dt / h[a] <= g.params.cfl_max)) {
+                out << "  ERROR: the inlet's CFL number is above the limit; the run stops at the "
+                       "start: a smaller gas.dt_s\n";
+                status = 2;
+            }
         }
+    const double viscous = 2 * nu * g.params.dt * inv_h2;
     std::snprintf(line, sizeof line,
                   "  viscous number 2 nu dt sum 1/dx^2 = %.3g (limit 1); the run checks both "
                   "limits on the actual gas velocities\n",
-                  2 * nu * g.params.dt * inv_h2);
+                  viscous);
     out << line;
-    return cell.status == coupling::CellSizeStatus::error ? 2 : 0;
+    // the explicit limits the run checks at the start (GasSolver::check_time_step) on the
+    // initial gas: ν = μ/ρ and α = k/(ρ c_p) of the carrier gas, which the initial gas is
+    const auto limit_error = [&](const char* what, double number) {
+        if (number <= 1) return;
+        std::snprintf(line, sizeof line,
+                      "  ERROR: the %s number is above 1; the run stops at the start: gas.dt_s "
+                      "at most %.4g s\n",
+                      what, g.params.dt / number);
+        out << line;
+        status = 2;
+    };
+    limit_error("viscous", viscous);
+    if (g.params.thermal()) {
+        const double alpha = g.params.conductivity / (g.params.density() * g.params.heat_capacity);
+        const double thermal = 2 * alpha * g.params.dt * inv_h2;
+        std::snprintf(line, sizeof line,
+                      "  thermal diffusion number 2 alpha dt sum 1/dx^2 = %.3g (limit 1)\n",
+                      thermal);
+        out << line;
+        limit_error("thermal diffusion", thermal);
+    }
+    return status;
 }
 
 /// The heat-transfer part of the report: mechanisms, cadences, each material's lumped time

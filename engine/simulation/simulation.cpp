@@ -249,10 +249,13 @@ void Simulation::insert_particles() {
     if (m_case.gas.enabled) {
         // cut planes on cell faces: the gas cells of a block belong to its rank
         const grid::GridGeometry geom{dom.lo_m, dom.hi_m, m_case.gas.cells};
-        const auto cell = coupling::check_cell_size(geom, 2 * m_rmax);
-        if (cell.status == coupling::CellSizeStatus::error)
-            throw InputError(gas_cells_context(m_case) + ": " + cell.message);
-        if (!cell.message.empty()) log::warn(gas_cells_context(m_case) + ": " + cell.message);
+        // no particles, neither inserted nor fed (an empty particle file): no cell to compare
+        if (m_rmax > 0) {
+            const auto cell = coupling::check_cell_size(geom, 2 * m_rmax);
+            if (cell.status == coupling::CellSizeStatus::error)
+                throw InputError(gas_cells_context(m_case) + ": " + cell.message);
+            if (!cell.message.empty()) log::warn(gas_cells_context(m_case) + ": " + cell.message);
+        }
         m_dec = grid::make_decomposition(geom, dom.periodic, m_range, m_comm);
     } else {
         m_dec = decomposition::Decomposition(dom.lo_m, dom.hi_m, dom.periodic, m_range, m_comm);

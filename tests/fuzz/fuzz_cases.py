@@ -17,7 +17,8 @@ usage: fuzz_cases.py --pyrobed BIN --cases DIR [--seed N] [--count N] [--malform
 A command passes when it exits with 0, 2 (input error, the message names the file or key) or 3
 (numerical failure, with a message): never a signal, an abort, exit 1 or 4, an uncaught exception
 ("terminate called"), or a hang (--timeout seconds). A particle CSV the run rejects at the start
-(exit 2) must be rejected by check too. The run stops after --count + --malformed cases or
+(exit 2) must be rejected by check too; other cases that check passes and run rejects are listed
+as notes. The run stops after --count + --malformed cases or
 --minutes minutes, whichever comes first. On failure it prints each failing case file and
 command, and keeps the files under --work; exit 1. Exit-code meanings: docs/exit-codes.md.
 """
@@ -461,7 +462,7 @@ def main():
     texts = {b: open(b, encoding="utf-8").read() for b in bases}
     shutil.rmtree(args.work, ignore_errors=True)
     os.makedirs(args.work)
-    failures, outcomes = [], {}
+    failures, outcomes, disagreements = [], {}, []
     lock = threading.Lock()
 
     stop = threading.Event()  # the binary cannot be started: no point in going on
@@ -472,14 +473,19 @@ def main():
     def execute(n, case_dir, case_file, cmds, notes, csv_defect=None):
         """Runs the commands in turn (no run after a check that found bad input); the files
         are removed when every outcome passes, kept otherwise."""
-        codes, failed = [], False
+        codes, failed, keep = [], False, False
         for name, cmd in cmds:
             rc, out, timed_out = run_cmd(cmd, args.timeout, env)
             codes.append(rc)
             problem = judge(name, rc, out, timed_out, case_file)
-            if problem is None and name == "run" and rc == 2 and csv_defect and codes[0] == 0 \
-                    and "initial particles" in out:
-                problem = "run rejected the particle file at the start but check passed it"
+            if problem is None and name == "run" and rc == 2 and codes[0] == 0:
+                if csv_defect and "initial particles" in out:
+                    problem = "run rejected the particle file at the start but check passed it"
+                else:  # check passed what run rejects: listed, not a failure
+                    line = next((x for x in out.splitlines() if x.startswith("error")), out[-200:])
+                    keep = True
+                    with lock:
+                        disagreements.append((n, case_file, line[:300]))
             with lock:
                 outcomes[(name, rc)] = outcomes.get((name, rc), 0) + 1
                 if problem:
@@ -489,7 +495,7 @@ def main():
                 break
             if name == "check" and rc == 2:
                 break  # bad input: no run
-        if not failed:
+        if not failed and not keep:
             shutil.rmtree(case_dir, ignore_errors=True)
             shutil.rmtree(os.path.join(args.work, f"run_{n:06d}"), ignore_errors=True)
         return len(codes)
@@ -581,6 +587,8 @@ def main():
           f"commands in {elapsed:.0f} s")
     for (name, rc), k in sorted(outcomes.items(), key=lambda x: (x[0][0], str(x[0][1]))):
         print(f"  {name:6s} exit {rc}: {k}")
+    for n, case_file, line in sorted(disagreements):
+        print(f"  note: case {n}: check passed, run stopped with exit 2: {line} ({case_file})")
     if made + m == 0:
         print("fuzz: FAILED: no case ran")
         return 1
