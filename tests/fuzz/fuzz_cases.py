@@ -5,7 +5,7 @@ usage: fuzz_cases.py --pyrobed BIN --cases DIR [--seed N] [--count N] [--malform
                      [--minutes M] [--timeout S] [--work DIR]
 
 (a) `--count` random valid-looking cases: a small case of the repository (cases/verify/small_bed*,
-    cases/reacting/hot_cellulose.toml) with 1-3 of its keys redrawn from the schema's ranges
+    cases/reacting/hot_cellulose.toml) with 1-3 of its keys (1 in half of the cases) redrawn from the schema's ranges
     (`pyrobed schema`): inside the range, at its edges, just outside it, of a wrong type; or its
     first insertion replaced by a particle CSV file, clean or with a particle outside the domain,
     a coincident or a deeply overlapping pair, a malformed row. Each is checked, then run for a
@@ -170,7 +170,7 @@ WRONG_TYPES = ["text", True, [1, 2], {"a": 1}, 1.5, 7, Raw("1979-05-27T07:32:00Z
 
 def draw_value(rng, key, typ, allowed, base, section):
     """A new value for `key` of schema type `typ`, and the draw's mode."""
-    mode = rng.choices(["inside", "edge", "outside", "wrong_type"], [50, 20, 15, 15])[0]
+    mode = rng.choices(["inside", "edge", "outside", "wrong_type"], [60, 16, 12, 12])[0]
     if mode == "wrong_type":
         return rng.choice(WRONG_TYPES), mode
     size = SIZE_KEYS.get(f"{section}.{key}")
@@ -298,7 +298,7 @@ def mutate_case(rng, schema, doc, base_dir):
         ins["file"] = "particles.csv"
         notes.append(f"insert[0] from a particle file ({defect})")
         csv = (text, defect)
-    for _ in range(rng.randint(1 if csv is None else 0, 3)):
+    for _ in range(rng.choice([1, 1, 2, 3]) if csv is None else rng.randint(0, 1)):
         present = [(s, k) for s in schema for k in schema[s] if key_present(doc, s, k[0])]
         if present and rng.random() < 0.7:  # mostly keys the case has (others may not apply)
             section, (key, typ, allowed) = rng.choice(present)
