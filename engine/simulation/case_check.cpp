@@ -90,7 +90,10 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
     };
     limit_error("viscous", viscous);
     if (g.params.thermal()) {
-        const double alpha = g.params.conductivity / (g.params.density() * g.params.heat_capacity);
+        double alpha = g.params.conductivity / (g.params.density() * g.params.heat_capacity);
+        // species diffuse under the same limit: the larger of α and D(T) of the initial gas
+        if (g.params.species)
+            alpha = std::max(alpha, g.params.species->diffusivity_at(g.params.temperature));
         const double thermal = 2 * alpha * g.params.dt * inv_h2;
         std::snprintf(line, sizeof line,
                       "  thermal diffusion number 2 alpha dt sum 1/dx^2 = %.3g (limit 1)\n",
@@ -271,6 +274,12 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
         ++count[m];
         rmax = std::max(rmax, p.radius);
         volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+    }
+    // the particles the feeders will bring: their t_c/dt is checked as the run does before the
+    // first one arrives (Simulation::collision_times)
+    for (const auto& f : c.feeders) {
+        auto& fm = min_mass[static_cast<std::size_t>(f.material_index)];
+        fm = std::min(fm, f.particle_mass());
     }
     for (std::size_t m = 0; m < names.size(); ++m) {
         std::snprintf(line, sizeof line, "  %-16s %10ld\n", names[m].c_str(), count[m]);
