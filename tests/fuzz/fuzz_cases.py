@@ -485,7 +485,7 @@ def main():
                     line = next((x for x in out.splitlines() if x.startswith("error")), out[-200:])
                     keep = True
                     with lock:
-                        disagreements.append((n, case_file, line[:300]))
+                        disagreements.append((n, case_file, line[:1000]))
             with lock:
                 outcomes[(name, rc)] = outcomes.get((name, rc), 0) + 1
                 if problem:
