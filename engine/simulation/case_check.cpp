@@ -5,6 +5,7 @@
 #include "coupling/dpvm.hpp"
 #include "decomposition/load_balance.hpp"
 #include "grid/layout.hpp"
+#include "simulation/particle_check.hpp"
 #include "simulation/scene.hpp"
 
 #include <algorithm>
@@ -18,7 +19,8 @@ namespace {
 
 /// The gas section of `check`: grid and cell size against the largest particle, fluid step and
 /// sub-steps, the inlets and the time-step numbers for a gas at the inlet velocity. Returns 2 when
-/// the cells are smaller than the particles.
+/// the cells are smaller than the particles or an explicit limit the run checks at the start (an
+/// inlet's CFL number, the viscous and thermal diffusion numbers) is exceeded.
 int check_gas(const Case& c, double d_max, std::ostream& out) {
     char line[256];
     const auto& g = c.gas;
@@ -35,6 +37,7 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
     out << line;
     const auto cell =
         coupling::check_cell_size(grid::GridGeometry{c.domain.lo_m, c.domain.hi_m, g.cells}, d_max);
+    int status = cell.status == coupling::CellSizeStatus::error ? 2 : 0;
     std::snprintf(line, sizeof line, "  smallest cell / largest diameter %.3g (%s)\n",
                   cell.cell_size / d_max,
                   cell.status == coupling::CellSizeStatus::ok
@@ -60,13 +63,45 @@ int check_gas(const Case& c, double d_max, std::ostream& out) {
                           "xyz"[a], side == 0 ? "lo" : "hi", bc.velocity, ramp_text,
                           std::fabs(bc.velocity) * g.params.dt / h[a], g.params.cfl_max);
             out << line;
+            // the run's start-up check sees this velocity on the inlet face's cells
+            // (GasSolver::check_time_step)
+            if (!(std::fabs(bc.velocity) * g.params.dt / h[a] <= g.params.cfl_max)) {
+                out << "  ERROR: the inlet's CFL number is above the limit; the run stops at the "
+                       "start: a smaller gas.dt_s\n";
+                status = 2;
+            }
         }
+    const double viscous = 2 * nu * g.params.dt * inv_h2;
     std::snprintf(line, sizeof line,
                   "  viscous number 2 nu dt sum 1/dx^2 = %.3g (limit 1); the run checks both "
                   "limits on the actual gas velocities\n",
-                  2 * nu * g.params.dt * inv_h2);
+                  viscous);
     out << line;
-    return cell.status == coupling::CellSizeStatus::error ? 2 : 0;
+    // the explicit limits the run checks at the start (GasSolver::check_time_step) on the
+    // initial gas: ν = μ/ρ and α = k/(ρ c_p) of the carrier gas, which the initial gas is
+    const auto limit_error = [&](const char* what, double number) {
+        if (number <= 1) return;
+        std::snprintf(line, sizeof line,
+                      "  ERROR: the %s number is above 1; the run stops at the start: gas.dt_s "
+                      "at most %.4g s\n",
+                      what, g.params.dt / number);
+        out << line;
+        status = 2;
+    };
+    limit_error("viscous", viscous);
+    if (g.params.thermal()) {
+        double alpha = g.params.conductivity / (g.params.density() * g.params.heat_capacity);
+        // species diffuse under the same limit: the larger of α and D(T) of the initial gas
+        if (g.params.species)
+            alpha = std::max(alpha, g.params.species->diffusivity_at(g.params.temperature));
+        const double thermal = 2 * alpha * g.params.dt * inv_h2;
+        std::snprintf(line, sizeof line,
+                      "  thermal diffusion number 2 alpha dt sum 1/dx^2 = %.3g (limit 1)\n",
+                      thermal);
+        out << line;
+        limit_error("thermal diffusion", thermal);
+    }
+    return status;
 }
 
 /// The heat-transfer part of the report: mechanisms, cadences, each material's lumped time
@@ -203,6 +238,22 @@ void check_feeding(const Case& c, std::ostream& out) {
     }
 }
 
+/// The initial particles against the domain and each other, the test `run` applies at the start
+/// (particle_check.hpp). Returns 2 when it found a problem; `degenerate` when a particle has no
+/// positive finite radius or mass.
+int check_particles(const Case& c, const std::vector<particles::NewParticle>& ps, std::ostream& out,
+                    bool& degenerate) {
+    const auto problems = check_initial_particles(c, ps);
+    degenerate = problems.degenerate > 0;
+    if (!problems.any()) {
+        out << "  inside the domain, no coincident pair, no overlap above "
+               "stability.overlap_error\n";
+        return 0;
+    }
+    out << "  ERROR: " << problems.report() << "\n";
+    return 2;
+}
+
 } // namespace
 
 int check_case(const Case& c, int ranks, std::ostream& out) {
@@ -224,6 +275,12 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
         rmax = std::max(rmax, p.radius);
         volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
     }
+    // the particles the feeders will bring: their t_c/dt is checked as the run does before the
+    // first one arrives (Simulation::collision_times)
+    for (const auto& f : c.feeders) {
+        auto& fm = min_mass[static_cast<std::size_t>(f.material_index)];
+        fm = std::min(fm, f.particle_mass());
+    }
     for (std::size_t m = 0; m < names.size(); ++m) {
         std::snprintf(line, sizeof line, "  %-16s %10ld\n", names[m].c_str(), count[m]);
         out << line;
@@ -232,6 +289,11 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     std::snprintf(line, sizeof line, "  %-16s %10zu   (solid volume fraction of the box %.4f)\n",
                   "total", ps.size(), volume / (L.x * L.y * L.z));
     out << line;
+    bool degenerate = false;
+    if (check_particles(c, ps, out, degenerate) != 0) status = 2;
+    // particles of no size: the collision times, the gas grid against d_max and the
+    // decomposition have nothing to work with
+    if (degenerate) return status;
 
     // memory: the field table (~16 doubles), list (~8 neighbours x (4 + 24) bytes), ghosts ~15 %
     const double bytes_per_particle = 16 * 8 + 8 * 28;
@@ -278,10 +340,11 @@ int check_case(const Case& c, int ranks, std::ostream& out) {
     h.cost.assign(static_cast<std::size_t>(h.bins[0]) * h.bins[1] * h.bins[2], 0.0);
     for (const auto& p : ps) {
         int b[3];
-        for (int d = 0; d < 3; ++d)
-            b[d] = std::clamp(static_cast<int>((p.x[d] - c.domain.lo_m[d]) / L[d] *
-                                               h.bins[static_cast<std::size_t>(d)]),
-                              0, h.bins[static_cast<std::size_t>(d)] - 1);
+        // the bin clamped as a double: a particle far outside (reported above) casts no huge value
+        for (int d = 0; d < 3; ++d) {
+            const double n = h.bins[static_cast<std::size_t>(d)];
+            b[d] = static_cast<int>(std::clamp((p.x[d] - c.domain.lo_m[d]) / L[d] * n, 0.0, n - 1));
+        }
         h.cost[static_cast<std::size_t>((b[2] * h.bins[1] + b[1]) * h.bins[0] + b[0])] += 1;
     }
     out << "\ndecomposition for " << ranks << " simulation rank(s)\n";
