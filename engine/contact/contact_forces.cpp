@@ -192,8 +192,12 @@ void force_pass(particles::ParticleStore& p, const particles::NeighborList& list
         const std::int32_t i = home[k], j = nbr[k];
         stats.max_overlap_ratio = max_ratio[l];
         const auto o = static_cast<std::size_t>(i < n_owned ? i : j);
+        const auto q = static_cast<std::size_t>(i < n_owned ? j : i);
         stats.max_overlap_id = p.id[o];
         stats.max_overlap_x = p.x[o];
+        stats.max_overlap_partner_id = p.id[q];
+        stats.max_overlap_material = p.material[o];
+        stats.max_overlap_partner_material = p.material[q];
     }
 }
 
@@ -282,6 +286,9 @@ void add_wall_forces(particles::ParticleStore& p, const std::vector<Wall>& walls
             stats.max_overlap_ratio = ratio;
             stats.max_overlap_id = p.id[i];
             stats.max_overlap_x = p.x[i];
+            stats.max_overlap_partner_id = 0; // a wall
+            stats.max_overlap_material = p.material[i];
+            stats.max_overlap_partner_material = -1;
         }
     }
 }

@@ -48,9 +48,12 @@ struct WallContacts {
 struct ContactStats {
     double contacts = 0; // pairs in contact (cross-rank pairs count 1/2 on each rank)
     double wall_contacts = 0;
-    double max_overlap_ratio = 0; // overlap / smaller diameter
-    std::uint64_t max_overlap_id = 0;
+    double max_overlap_ratio = 0;     // overlap / smaller diameter
+    std::uint64_t max_overlap_id = 0; // an owned particle of the deepest contact
     Vec3 max_overlap_x{};
+    // its partner (id 0 and material -1: a wall) and both materials, for the guard's message
+    std::uint64_t max_overlap_partner_id = 0;
+    std::int32_t max_overlap_material = -1, max_overlap_partner_material = -1;
 };
 
 /// The particles of one material, radius and mass in a mixed scene (the bed material: sand

@@ -375,10 +375,19 @@ void Simulation::vote() {
     m_feed_time = m_time + m_dt;
     if (!m_need_rebuild && !m_case.feeders.empty()) m_need_rebuild = feed_wants_build();
     if (!m_need_rebuild && m_case.removal.any()) m_need_rebuild = any_exited();
-    int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
+    // the per-step overlap alarm (docs/stability.md): the force loops of the step just done
+    // measured an overlap above stability.overlap_error on this rank. It rides on this vote (no
+    // collective of its own) and runs the guards at once, on every rank, before the next
+    // forces: an unstable contact grows its overlap by a factor per step, so waiting for the
+    // guards' cadence (stability.check_every) would let it reach absurd or non-finite values.
+    constexpr int overlap_alarm = 1 << 30;
+    const bool alarm = m_stats.max_overlap_ratio > m_case.stability.overlap_error;
+    int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1) | (alarm ? overlap_alarm : 0);
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
+    if ((flags & overlap_alarm) != 0) [[unlikely]]
+        check_health(); // throws NumericalError on every rank (the overlap guard)
     m_need_rebuild = (flags & 1) != 0;
-    m_request_global = flags >> 1;
+    m_request_global = (flags & ~overlap_alarm) >> 1;
     m_request_local = 0;
     if (!m_need_rebuild) m_ghosts.update(m_p, std::exchange(m_ghost_fields_changed, false));
 }
@@ -768,7 +777,8 @@ void Simulation::check_health() {
                       "velocity, angular velocity or force" +
                       at + ", last position " + fmt_vec(x) +
                       ". Likely cause: an unstable time step or an extreme overlap; remedy: reduce "
-                      "time.dt_s (check t_c/dt with 'pyrobed check')";
+                      "time.dt_s (check t_c/dt with 'pyrobed check')" +
+                      tc_cause();
             break;
         }
         for (int d = 0; d < 3; ++d) {
@@ -782,7 +792,8 @@ void Simulation::check_health() {
                           fmt_g(norm(v)) +
                           " m/s. Likely cause: the wall stiffness is too low "
                           "for this speed or the time step too large; remedy: raise the wall "
-                          "law's stiffness_n_m or reduce time.dt_s";
+                          "law's stiffness_n_m or reduce time.dt_s" +
+                          tc_cause();
                 break;
             }
         }
@@ -809,13 +820,7 @@ void Simulation::check_health() {
     const auto& st = m_case.stability;
     if (glob.v > st.overlap_error) {
         std::string msg;
-        if (glob.rank == m_rank)
-            msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " at " +
-                  fmt_vec(m_stats.max_overlap_x) + " is " + fmt_g(100 * glob.v, 3) +
-                  " % of the smaller diameter" + at +
-                  ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
-                  " %. Likely cause: stiffness too low for the impact speeds or the bed weight; "
-                  "remedy: raise stiffness_n_m (and reduce time.dt_s to keep t_c/dt >= 20)";
+        if (glob.rank == m_rank) msg = overlap_message(glob.v, at);
         raise_agreed(m_comm, msg, "overlap above stability.overlap_error"); // every rank
     }
     if (glob.v > st.overlap_warn && glob.v > 1.5 * m_overlap_warned) {
@@ -879,10 +884,64 @@ std::string tc_remedy(const CollisionTime& ct, const StabilityParams& st) {
 }
 } // namespace
 
+void Simulation::remember_shortest(const std::vector<CollisionTime>& times) {
+    m_shortest_tc = {};
+    for (const auto& ct : times)
+        if (m_shortest_tc.ratio == 0 || ct.ratio < m_shortest_tc.ratio) m_shortest_tc = ct;
+}
+
+std::string Simulation::tc_cause() const {
+    const auto& st = m_case.stability;
+    const auto& ct = m_shortest_tc;
+    if (!(ct.ratio > 0 && ct.ratio < st.tc_ratio_warn)) return "";
+    // below tc_ratio_error only when the guard was switched off or lowered: say so
+    return ". The contacts are under-resolved: " + describe(ct, m_dt) +
+           (ct.ratio < verlet_tc_ratio_limit ? ", below pi/2, where velocity Verlet is unstable"
+                                             : "") +
+           (st.allow_low_tc_ratio ? " (stability.allow_low_tc_ratio = true)" : "") +
+           "; remedy: " + tc_remedy(ct, st);
+}
+
+std::string Simulation::overlap_message(double ratio, const std::string& at) const {
+    // the pair, its law's stiffness and the values that would pass: an impact's overlap
+    // δ = v sqrt(m_eff / k_n) falls as k_n^-1/2, a static load's F/k_n as k_n^-1, so
+    // k_n (ratio / overlap_warn)² brings either below stability.overlap_warn, and t_c (∝ k_n^-1/2)
+    // falls by ratio / overlap_warn with it
+    const auto& st = m_case.stability;
+    const int a = m_stats.max_overlap_material, b = m_stats.max_overlap_partner_material;
+    const auto name = [&](int m) {
+        return m < 0 ? std::string("wall") : m_material_names.at(static_cast<std::size_t>(m));
+    };
+    const std::string partner =
+        b < 0 ? "the wall"
+              : "particle " + std::to_string(m_stats.max_overlap_partner_id) + " (" + name(b) + ")";
+    std::string msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " (" +
+                      name(a) + ") with " + partner + " at " + fmt_vec(m_stats.max_overlap_x) +
+                      " is " + fmt_g(100 * ratio, 3) + " % of the smaller diameter" + at +
+                      ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
+                      " %.";
+    const std::string cause = tc_cause();
+    if (!cause.empty()) return msg + cause.substr(1);
+    std::string remedy = "raise stiffness_n_m";
+    if (a >= 0) {
+        const auto& law = b < 0 ? m_model.wall.at(static_cast<std::size_t>(a)) : m_model.law(a, b);
+        const double f = (ratio / st.overlap_warn) * (ratio / st.overlap_warn);
+        remedy = "raise stiffness_n_m of the " + name(a) + "-" + name(b) + " pair from " +
+                 fmt_g(law.kn) + " N/m to about " + fmt_g(f * law.kn, 3) + " N/m";
+        remedy += " (t_c of the pair falls by " + fmt_g(std::sqrt(f), 3) +
+                  ": keep t_c/dt >= stability.tc_ratio_warn, 'pyrobed check' prints it)";
+    }
+    return msg +
+           " Likely cause: stiffness too low for the impact speeds or the bed weight; "
+           "remedy: " +
+           remedy;
+}
+
 void Simulation::check_time_step() {
     // every unresolved pair in one message (a light material usually brings several)
     const auto& st = m_case.stability;
     const auto times = collision_times();
+    remember_shortest(times);
     m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     std::string unresolved, remedy;
     for (std::size_t k = 0; k < times.size(); ++k) {
@@ -910,6 +969,7 @@ void Simulation::check_time_step() {
 void Simulation::recheck_collision_times() {
     const auto& st = m_case.stability;
     const auto times = collision_times(); // global minima: every rank reaches the same verdict
+    remember_shortest(times);
     if (m_tc_warned.size() != times.size())
         m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     const std::string at =

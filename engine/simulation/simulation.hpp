@@ -407,6 +407,15 @@ private:
     contact::IdenticalParticles m_bed_particles; // a mixed scene's bed material (pair fast path)
     double m_overlap_warned = 0;
     std::vector<double> m_tc_warned; // per collision_times() entry: t_c/dt last warned about
+    // the shortest t_c/dt of the last collision-time check (the same on every rank; ratio 0:
+    // none yet), named by the guards' messages as the likely cause when below tc_ratio_warn
+    CollisionTime m_shortest_tc;
+    /// The shortest pair's diagnosis and remedy for a guard's message, or "" when every pair has
+    /// t_c/dt >= stability.tc_ratio_warn (docs/stability.md).
+    std::string tc_cause() const;
+    void remember_shortest(const std::vector<CollisionTime>& times);
+    /// The overlap guard's message (the rank holding the deepest contact).
+    std::string overlap_message(double ratio, const std::string& at) const;
 
     // feeding and removal
     std::vector<particles::FeederState> m_feed_states; // one per feeder, same on every rank
