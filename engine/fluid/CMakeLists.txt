@@ -10,7 +10,8 @@ add_library(pyrobed_fluid
   gas_mixture.cpp
   gas_energy.cpp
   species.cpp
-  gas_solver.cpp)
+  gas_solver.cpp
+  gas_guard.cpp)
 add_library(pyrobed::fluid ALIAS pyrobed_fluid)
 target_include_directories(pyrobed_fluid PRIVATE ${HYPRE_INCLUDE_DIR})
 target_link_libraries(pyrobed_fluid PUBLIC pyrobed::grid pyrobed::chemistry PRIVATE ${HYPRE_LIBRARY} pyrobed_warnings)

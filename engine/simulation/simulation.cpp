@@ -5,6 +5,7 @@
 #include "base/error.hpp"
 #include "base/log.hpp"
 #include "coupling/dpvm.hpp"
+#include "fluid/gas_guard.hpp"
 #include "grid/layout.hpp"
 #include "particles/insertion.hpp"
 #include "particles/integrator.hpp"
@@ -143,13 +144,17 @@ void Simulation::build_tasks() {
         add("deposit", gas, n, fluid, "gas", t_coupling, [this] { m_gas->receive_particles(m_p); });
         if (heat.enabled && heat.convection) // the exchange ran in the deposit, cell by cell
             add("convection", gas, n, fluid, "heat", timer("heat"), [this] { convection_step(); });
-        add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] { m_gas->predict(); });
+        add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] {
+            m_gas->predict();
+            check_gas_state(/*after_corrector=*/false); // docs/stability.md
+        });
         add("pressure solve", gas, n, fluid, "gas", timer("pressure"),
             [this] { m_gas_report.pressure = m_gas->project(); });
         add("gas corrector", gas, n, fluid, "gas", t_fluid, [this] {
             const auto pressure = m_gas_report.pressure;
             m_gas_report = m_gas->correct();
             m_gas_report.pressure = pressure;
+            check_gas_state(/*after_corrector=*/true); // docs/stability.md
             if (m_budget_on) account_gas_step();
         });
         add("sample gas", gas, n, fluid, "gas", t_coupling, [this] { m_gas->sample(m_p); });
@@ -829,6 +834,23 @@ void Simulation::check_health() {
                   " % of the smaller diameter at step " + std::to_string(m_step) +
                   " (stability.overlap_warn = " + fmt_g(100 * st.overlap_warn, 3) + " %)");
     }
+}
+
+void Simulation::check_gas_state(bool after_corrector) {
+    // the gas guards (fluid/gas_guard.hpp): rank-local over the owned cells, agreed here, before
+    // the pressure solve (after the predictor) and before the next fluid step (after the
+    // corrector). Cost: one pass over the owned cells and one MPI_Allreduce of one int, in the
+    // fluid task's timer (no timer of its own: the timers do not nest).
+    // above 1 the explicit (upwind or van Leer) convection of the next fluid step is unstable
+    constexpr double gas_cfl_error = 1.0;
+    const std::string at =
+        " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    const double dt = m_case.gas.params.dt;
+    const std::string problem =
+        after_corrector
+            ? fluid::check_gas_velocity(m_gas->layout(), m_gas->state(), dt, gas_cfl_error, at)
+            : fluid::check_gas_thermo(m_gas->layout(), m_gas->state(), dt, at);
+    agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
 }
 
 std::vector<CollisionTime> Simulation::collision_times() const {

@@ -414,6 +414,9 @@ private:
     /// t_c/dt >= stability.tc_ratio_warn (docs/stability.md).
     std::string tc_cause() const;
     void remember_shortest(const std::vector<CollisionTime>& times);
+    /// The gas guards after the predictor (T_f, rho_f) or the corrector (velocity, CFL): an
+    /// agreed NumericalError naming the cell, the values, the step and the remedy.
+    void check_gas_state(bool after_corrector);
     /// The overlap guard's message (the rank holding the deepest contact).
     std::string overlap_message(double ratio, const std::string& at) const;
 
