@@ -67,6 +67,14 @@ std::string check_gas_velocity(const grid::Layout& layout, const GasState& s, do
     if (worst <= cfl_error) return ""; // false for NaN: a non-finite velocity stops too
     std::ostringstream os;
     os.precision(4);
+    if (!std::isfinite(worst)) {
+        os << "non-finite gas velocity in " << describe_cell(g, at_cell[0], at_cell[1], at_cell[2])
+           << at
+           << ". Likely cause: an unstable fluid step (convective or viscous limit) or a source "
+              "of momentum, mass or heat that is not finite; remedy: reduce gas.dt_s (now "
+           << dt << " s) and check the sources";
+        return os.str();
+    }
     os << "gas velocity " << worst_u << " m/s in "
        << describe_cell(g, at_cell[0], at_cell[1], at_cell[2]) << at
        << ": convective number sum_d |u_d| dt/dx_d = " << worst << " with gas.dt_s = " << dt

@@ -915,8 +915,12 @@ void Simulation::remember_shortest(const std::vector<CollisionTime>& times) {
 std::string Simulation::tc_cause() const {
     const auto& st = m_case.stability;
     const auto& ct = m_shortest_tc;
-    if (!(ct.ratio > 0 && ct.ratio < st.tc_ratio_warn)) return "";
-    // below tc_ratio_error only when the guard was switched off or lowered: say so
+    // under-resolved: below tc_ratio_error (reached only with allow_low_tc_ratio) or below π,
+    // twice velocity Verlet's limit, where the restitution is off by tens of % (a guard lowered
+    // that far; docs/stability.md). Between them and tc_ratio_warn the step is stable and the
+    // contacts are not the likely cause of a blow-up.
+    if (!(ct.ratio > 0 && (ct.ratio < st.tc_ratio_error || ct.ratio < 2 * verlet_tc_ratio_limit)))
+        return "";
     return ". The contacts are under-resolved: " + describe(ct, m_dt) +
            (ct.ratio < verlet_tc_ratio_limit ? ", below pi/2, where velocity Verlet is unstable"
                                              : "") +
