@@ -148,8 +148,15 @@ void Simulation::build_tasks() {
             m_gas->predict();
             check_gas_state(/*after_corrector=*/false); // docs/stability.md
         });
-        add("pressure solve", gas, n, fluid, "gas", timer("pressure"),
-            [this] { m_gas_report.pressure = m_gas->project(); });
+        add("pressure solve", gas, n, fluid, "gas", timer("pressure"), [this] {
+            try {
+                m_gas_report.pressure = m_gas->project();
+            } catch (const NumericalError& e) {
+                // agreed by the solver (every rank is here with the same message): add the step
+                // and the remedies that are case keys (docs/stability.md)
+                throw NumericalError(pressure_failure(e.what()));
+            }
+        });
         add("gas corrector", gas, n, fluid, "gas", t_fluid, [this] {
             const auto pressure = m_gas_report.pressure;
             m_gas_report = m_gas->correct();
@@ -834,6 +841,21 @@ void Simulation::check_health() {
                   " % of the smaller diameter at step " + std::to_string(m_step) +
                   " (stability.overlap_warn = " + fmt_g(100 * st.overlap_warn, 3) + " %)");
     }
+}
+
+std::string Simulation::pressure_failure(const std::string& what) const {
+    std::string msg = "fluid step " + std::to_string(m_step / m_case.gas.substeps) + " at step " +
+                      std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s): " + what;
+    const auto& g = m_case.gas;
+    if (what.find("did not converge") != std::string::npos)
+        msg += ". Remedy: keep gas.pressure_tolerance (now " + fmt_g(g.params.pressure.tolerance) +
+               ") at or above 1e-12, far from round-off, or reduce gas.dt_s (now " +
+               fmt_g(g.params.dt) + " s) if the residual stalls far above it";
+    else
+        msg += ". Likely cause: a gas density or volume fraction that is no longer physical; "
+               "remedy: reduce gas.dt_s (now " +
+               fmt_g(g.params.dt) + " s)";
+    return msg;
 }
 
 void Simulation::check_gas_state(bool after_corrector) {

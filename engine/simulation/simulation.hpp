@@ -417,6 +417,8 @@ private:
     /// The gas guards after the predictor (T_f, rho_f) or the corrector (velocity, CFL): an
     /// agreed NumericalError naming the cell, the values, the step and the remedy.
     void check_gas_state(bool after_corrector);
+    /// A pressure solver failure's message with the step and the remedies as case keys.
+    std::string pressure_failure(const std::string& what) const;
     /// The overlap guard's message (the rank holding the deepest contact).
     std::string overlap_message(double ratio, const std::string& at) const;
 
