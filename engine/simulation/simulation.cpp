@@ -1008,7 +1008,7 @@ void Simulation::check_time_step() {
         }
     }
     if (!unresolved.empty())
-        throw InputError(m_case.file + ": " + unresolved +
+        throw InputError(m_case.file + ": " + unresolved + "; " + lightest_particles() +
                          ": the integration is unstable or inaccurate. Remedy: " + remedy +
                          ", or set stability.allow_low_tc_ratio = true to run anyway (only for "
                          "scenes without such contacts)");
@@ -1040,11 +1040,48 @@ void Simulation::recheck_collision_times() {
     }
     if (!unresolved.empty())
         throw NumericalError(
-            "unresolved contacts" + at + ": " + unresolved +
+            "unresolved contacts" + at + ": " + unresolved + "; " + lightest_particles() +
             ". A particle became lighter (conversion, shrinkage) or a lighter one was fed in, "
             "and these contacts would not be resolved by the step (restitution wrong, energy "
             "gained); stopped before the forces of this step. Remedy: " +
             remedy);
+}
+
+std::string Simulation::lightest_particles() const {
+    // collective, on the failure path only (every rank reaches the same verdict from the
+    // reduced minima): per material the lightest owned particle, MINLOC over the ranks, then
+    // its id and position from the rank that owns it
+    const int nm = m_model.n_materials;
+    struct MassRank {
+        double mass;
+        int rank;
+    };
+    std::vector<MassRank> loc(static_cast<std::size_t>(nm),
+                              {std::numeric_limits<double>::infinity(), m_rank});
+    std::vector<std::size_t> which(static_cast<std::size_t>(nm), 0);
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) {
+        const auto m = static_cast<std::size_t>(m_p.material[i]);
+        if (m_p.mass[i] < loc[m].mass) loc[m].mass = m_p.mass[i], which[m] = i;
+    }
+    std::vector<MassRank> glob(loc.size());
+    MPI_Allreduce(loc.data(), glob.data(), nm, MPI_DOUBLE_INT, MPI_MINLOC, m_comm);
+    std::string s = "lightest particle of each material:";
+    bool any = false;
+    for (std::size_t m = 0; m < glob.size(); ++m) {
+        if (!std::isfinite(glob[m].mass)) continue; // none present (or only still to be fed)
+        double buf[4] = {0, 0, 0, 0};               // id (exact below 2^53), position
+        if (glob[m].rank == m_rank) {
+            const std::size_t i = which[m];
+            buf[0] = static_cast<double>(m_p.id[i]);
+            for (int d = 0; d < 3; ++d) buf[1 + d] = m_p.x[i][d];
+        }
+        MPI_Bcast(buf, 4, MPI_DOUBLE, glob[m].rank, m_comm);
+        s += std::string(any ? "," : "") + " " +
+             std::to_string(static_cast<std::uint64_t>(buf[0])) + " (" + m_material_names[m] +
+             ", " + fmt_g(glob[m].mass) + " kg, at " + fmt_vec(Vec3{buf[1], buf[2], buf[3]}) + ")";
+        any = true;
+    }
+    return any ? s : "no particles yet";
 }
 
 // ---------------------------------------------------------------- diagnostics and run

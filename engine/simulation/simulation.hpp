@@ -417,6 +417,10 @@ private:
     /// The gas guards after the predictor (T_f, rho_f) or the corrector (velocity, CFL): an
     /// agreed NumericalError naming the cell, the values, the step and the remedy.
     void check_gas_state(bool after_corrector);
+    /// "lightest particle of each material: ID (material, mass, at position), ..." for the
+    /// collision-time guards' messages. Collective (one MPI_Allreduce, one MPI_Bcast per
+    /// material present): call it on every rank, on the failure path.
+    std::string lightest_particles() const;
     /// A pressure solver failure's message with the step and the remedies as case keys.
     std::string pressure_failure(const std::string& what) const;
     /// The overlap guard's message (the rank holding the deepest contact).
