@@ -6,6 +6,7 @@
 #include "base/error.hpp"
 #include "base/log.hpp"
 #include "coupling/dpvm.hpp"
+#include "fluid/gas_guard.hpp"
 #include "grid/layout.hpp"
 #include "particles/insertion.hpp"
 #include "particles/integrator.hpp"
@@ -144,13 +145,24 @@ void Simulation::build_tasks() {
         add("deposit", gas, n, fluid, "gas", t_coupling, [this] { m_gas->receive_particles(m_p); });
         if (heat.enabled && heat.convection) // the exchange ran in the deposit, cell by cell
             add("convection", gas, n, fluid, "heat", timer("heat"), [this] { convection_step(); });
-        add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] { m_gas->predict(); });
-        add("pressure solve", gas, n, fluid, "gas", timer("pressure"),
-            [this] { m_gas_report.pressure = m_gas->project(); });
+        add("gas predictor", gas, n, fluid, "gas", t_fluid, [this] {
+            m_gas->predict();
+            check_gas_state(/*after_corrector=*/false); // docs/stability.md
+        });
+        add("pressure solve", gas, n, fluid, "gas", timer("pressure"), [this] {
+            try {
+                m_gas_report.pressure = m_gas->project();
+            } catch (const NumericalError& e) {
+                // agreed by the solver (every rank is here with the same message): add the step
+                // and the remedies that are case keys (docs/stability.md)
+                throw NumericalError(pressure_failure(e.what()));
+            }
+        });
         add("gas corrector", gas, n, fluid, "gas", t_fluid, [this] {
             const auto pressure = m_gas_report.pressure;
             m_gas_report = m_gas->correct();
             m_gas_report.pressure = pressure;
+            check_gas_state(/*after_corrector=*/true); // docs/stability.md
             if (m_budget_on) account_gas_step();
         });
         add("sample gas", gas, n, fluid, "gas", t_coupling, [this] { m_gas->sample(m_p); });
@@ -365,10 +377,19 @@ void Simulation::vote() {
     m_feed_time = m_time + m_dt;
     if (!m_need_rebuild && !m_case.feeders.empty()) m_need_rebuild = feed_wants_build();
     if (!m_need_rebuild && m_case.removal.any()) m_need_rebuild = any_exited();
-    int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1);
+    // the per-step overlap alarm (docs/stability.md): the force loops of the step just done
+    // measured an overlap above stability.overlap_error on this rank. It rides on this vote (no
+    // collective of its own) and runs the guards at once, on every rank, before the next
+    // forces: an unstable contact grows its overlap by a factor per step, so waiting for the
+    // guards' cadence (stability.check_every) would let it reach absurd or non-finite values.
+    constexpr int overlap_alarm = 1 << 30;
+    const bool alarm = m_stats.max_overlap_ratio > m_case.stability.overlap_error;
+    int flags = (m_need_rebuild ? 1 : 0) | (m_request_local << 1) | (alarm ? overlap_alarm : 0);
     if (m_size > 1) MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, m_comm);
+    if ((flags & overlap_alarm) != 0) [[unlikely]]
+        check_health(); // throws NumericalError on every rank (the overlap guard)
     m_need_rebuild = (flags & 1) != 0;
-    m_request_global = flags >> 1;
+    m_request_global = (flags & ~overlap_alarm) >> 1;
     m_request_local = 0;
     if (!m_need_rebuild) m_ghosts.update(m_p, std::exchange(m_ghost_fields_changed, false));
 }
@@ -758,7 +779,8 @@ void Simulation::check_health() {
                       "velocity, angular velocity or force" +
                       at + ", last position " + fmt_vec(x) +
                       ". Likely cause: an unstable time step or an extreme overlap; remedy: reduce "
-                      "time.dt_s (check t_c/dt with 'pyrobed check')";
+                      "time.dt_s (check t_c/dt with 'pyrobed check')" +
+                      tc_cause();
             break;
         }
         for (int d = 0; d < 3; ++d) {
@@ -772,7 +794,8 @@ void Simulation::check_health() {
                           fmt_g(norm(v)) +
                           " m/s. Likely cause: the wall stiffness is too low "
                           "for this speed or the time step too large; remedy: raise the wall "
-                          "law's stiffness_n_m or reduce time.dt_s";
+                          "law's stiffness_n_m or reduce time.dt_s" +
+                          tc_cause();
                 break;
             }
         }
@@ -799,13 +822,7 @@ void Simulation::check_health() {
     const auto& st = m_case.stability;
     if (glob.v > st.overlap_error) {
         std::string msg;
-        if (glob.rank == m_rank)
-            msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " at " +
-                  fmt_vec(m_stats.max_overlap_x) + " is " + fmt_g(100 * glob.v, 3) +
-                  " % of the smaller diameter" + at +
-                  ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
-                  " %. Likely cause: stiffness too low for the impact speeds or the bed weight; "
-                  "remedy: raise stiffness_n_m (and reduce time.dt_s to keep t_c/dt >= 20)";
+        if (glob.rank == m_rank) msg = overlap_message(glob.v, at);
         raise_agreed(m_comm, msg, "overlap above stability.overlap_error"); // every rank
     }
     if (glob.v > st.overlap_warn && glob.v > 1.5 * m_overlap_warned) {
@@ -814,6 +831,38 @@ void Simulation::check_health() {
                   " % of the smaller diameter at step " + std::to_string(m_step) +
                   " (stability.overlap_warn = " + fmt_g(100 * st.overlap_warn, 3) + " %)");
     }
+}
+
+std::string Simulation::pressure_failure(const std::string& what) const {
+    std::string msg = "fluid step " + std::to_string(m_step / m_case.gas.substeps) + " at step " +
+                      std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s): " + what;
+    const auto& g = m_case.gas;
+    if (what.find("did not converge") != std::string::npos)
+        msg += ". Remedy: keep gas.pressure_tolerance (now " + fmt_g(g.params.pressure.tolerance) +
+               ") at or above 1e-12, far from round-off, or reduce gas.dt_s (now " +
+               fmt_g(g.params.dt) + " s) if the residual stalls far above it";
+    else
+        msg += ". Likely cause: a gas density or volume fraction that is no longer physical; "
+               "remedy: reduce gas.dt_s (now " +
+               fmt_g(g.params.dt) + " s)";
+    return msg;
+}
+
+void Simulation::check_gas_state(bool after_corrector) {
+    // the gas guards (fluid/gas_guard.hpp): rank-local over the owned cells, agreed here, before
+    // the pressure solve (after the predictor) and before the next fluid step (after the
+    // corrector). Cost: one pass over the owned cells and one MPI_Allreduce of one int, in the
+    // fluid task's timer (no timer of its own: the timers do not nest).
+    // above 1 the explicit (upwind or van Leer) convection of the next fluid step is unstable
+    constexpr double gas_cfl_error = 1.0;
+    const std::string at =
+        " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
+    const double dt = m_case.gas.params.dt;
+    const std::string problem =
+        after_corrector
+            ? fluid::check_gas_velocity(m_gas->layout(), m_gas->state(), dt, gas_cfl_error, at)
+            : fluid::check_gas_thermo(m_gas->layout(), m_gas->state(), dt, at);
+    agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
 }
 
 std::vector<CollisionTime> Simulation::collision_times() const {
@@ -869,10 +918,68 @@ std::string tc_remedy(const CollisionTime& ct, const StabilityParams& st) {
 }
 } // namespace
 
+void Simulation::remember_shortest(const std::vector<CollisionTime>& times) {
+    m_shortest_tc = {};
+    for (const auto& ct : times)
+        if (m_shortest_tc.ratio == 0 || ct.ratio < m_shortest_tc.ratio) m_shortest_tc = ct;
+}
+
+std::string Simulation::tc_cause() const {
+    const auto& st = m_case.stability;
+    const auto& ct = m_shortest_tc;
+    // under-resolved: below tc_ratio_error (reached only with allow_low_tc_ratio) or below π,
+    // twice velocity Verlet's limit, where the restitution is off by tens of % (a guard lowered
+    // that far; docs/stability.md). Between them and tc_ratio_warn the step is stable and the
+    // contacts are not the likely cause of a blow-up.
+    if (!(ct.ratio > 0 && (ct.ratio < st.tc_ratio_error || ct.ratio < 2 * verlet_tc_ratio_limit)))
+        return "";
+    return ". The contacts are under-resolved: " + describe(ct, m_dt) +
+           (ct.ratio < verlet_tc_ratio_limit ? ", below pi/2, where velocity Verlet is unstable"
+                                             : "") +
+           (st.allow_low_tc_ratio ? " (stability.allow_low_tc_ratio = true)" : "") +
+           "; remedy: " + tc_remedy(ct, st);
+}
+
+std::string Simulation::overlap_message(double ratio, const std::string& at) const {
+    // the pair, its law's stiffness and the values that would pass: an impact's overlap
+    // δ = v sqrt(m_eff / k_n) falls as k_n^-1/2, a static load's F/k_n as k_n^-1, so
+    // k_n (ratio / overlap_warn)² brings either below stability.overlap_warn, and t_c (∝ k_n^-1/2)
+    // falls by ratio / overlap_warn with it
+    const auto& st = m_case.stability;
+    const int a = m_stats.max_overlap_material, b = m_stats.max_overlap_partner_material;
+    const auto name = [&](int m) {
+        return m < 0 ? std::string("wall") : m_material_names.at(static_cast<std::size_t>(m));
+    };
+    const std::string partner =
+        b < 0 ? "the wall"
+              : "particle " + std::to_string(m_stats.max_overlap_partner_id) + " (" + name(b) + ")";
+    std::string msg = "overlap of particle " + std::to_string(m_stats.max_overlap_id) + " (" +
+                      name(a) + ") with " + partner + " at " + fmt_vec(m_stats.max_overlap_x) +
+                      " is " + fmt_g(100 * ratio, 3) + " % of the smaller diameter" + at +
+                      ", above stability.overlap_error = " + fmt_g(100 * st.overlap_error, 3) +
+                      " %.";
+    const std::string cause = tc_cause();
+    if (!cause.empty()) return msg + cause.substr(1);
+    std::string remedy = "raise stiffness_n_m";
+    if (a >= 0) {
+        const auto& law = b < 0 ? m_model.wall.at(static_cast<std::size_t>(a)) : m_model.law(a, b);
+        const double f = (ratio / st.overlap_warn) * (ratio / st.overlap_warn);
+        remedy = "raise stiffness_n_m of the " + name(a) + "-" + name(b) + " pair from " +
+                 fmt_g(law.kn) + " N/m to about " + fmt_g(f * law.kn, 3) + " N/m";
+        remedy += " (t_c of the pair falls by " + fmt_g(std::sqrt(f), 3) +
+                  ": keep t_c/dt >= stability.tc_ratio_warn, 'pyrobed check' prints it)";
+    }
+    return msg +
+           " Likely cause: stiffness too low for the impact speeds or the bed weight; "
+           "remedy: " +
+           remedy;
+}
+
 void Simulation::check_time_step() {
     // every unresolved pair in one message (a light material usually brings several)
     const auto& st = m_case.stability;
     const auto times = collision_times();
+    remember_shortest(times);
     m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     std::string unresolved, remedy;
     for (std::size_t k = 0; k < times.size(); ++k) {
@@ -891,7 +998,7 @@ void Simulation::check_time_step() {
         }
     }
     if (!unresolved.empty())
-        throw InputError(m_case.file + ": " + unresolved +
+        throw InputError(m_case.file + ": " + unresolved + "; " + lightest_particles() +
                          ": the integration is unstable or inaccurate. Remedy: " + remedy +
                          ", or set stability.allow_low_tc_ratio = true to run anyway (only for "
                          "scenes without such contacts)");
@@ -900,6 +1007,7 @@ void Simulation::check_time_step() {
 void Simulation::recheck_collision_times() {
     const auto& st = m_case.stability;
     const auto times = collision_times(); // global minima: every rank reaches the same verdict
+    remember_shortest(times);
     if (m_tc_warned.size() != times.size())
         m_tc_warned.assign(times.size(), std::numeric_limits<double>::infinity());
     const std::string at =
@@ -922,11 +1030,48 @@ void Simulation::recheck_collision_times() {
     }
     if (!unresolved.empty())
         throw NumericalError(
-            "unresolved contacts" + at + ": " + unresolved +
+            "unresolved contacts" + at + ": " + unresolved + "; " + lightest_particles() +
             ". A particle became lighter (conversion, shrinkage) or a lighter one was fed in, "
             "and these contacts would not be resolved by the step (restitution wrong, energy "
             "gained); stopped before the forces of this step. Remedy: " +
             remedy);
+}
+
+std::string Simulation::lightest_particles() const {
+    // collective, on the failure path only (every rank reaches the same verdict from the
+    // reduced minima): per material the lightest owned particle, MINLOC over the ranks, then
+    // its id and position from the rank that owns it
+    const int nm = m_model.n_materials;
+    struct MassRank {
+        double mass;
+        int rank;
+    };
+    std::vector<MassRank> loc(static_cast<std::size_t>(nm),
+                              {std::numeric_limits<double>::infinity(), m_rank});
+    std::vector<std::size_t> which(static_cast<std::size_t>(nm), 0);
+    for (std::size_t i = 0; i < m_p.n_owned(); ++i) {
+        const auto m = static_cast<std::size_t>(m_p.material[i]);
+        if (m_p.mass[i] < loc[m].mass) loc[m].mass = m_p.mass[i], which[m] = i;
+    }
+    std::vector<MassRank> glob(loc.size());
+    MPI_Allreduce(loc.data(), glob.data(), nm, MPI_DOUBLE_INT, MPI_MINLOC, m_comm);
+    std::string s = "lightest particle of each material:";
+    bool any = false;
+    for (std::size_t m = 0; m < glob.size(); ++m) {
+        if (!std::isfinite(glob[m].mass)) continue; // none present (or only still to be fed)
+        double buf[4] = {0, 0, 0, 0};               // id (exact below 2^53), position
+        if (glob[m].rank == m_rank) {
+            const std::size_t i = which[m];
+            buf[0] = static_cast<double>(m_p.id[i]);
+            for (int d = 0; d < 3; ++d) buf[1 + d] = m_p.x[i][d];
+        }
+        MPI_Bcast(buf, 4, MPI_DOUBLE, glob[m].rank, m_comm);
+        s += std::string(any ? "," : "") + " " +
+             std::to_string(static_cast<std::uint64_t>(buf[0])) + " (" + m_material_names[m] +
+             ", " + fmt_g(glob[m].mass) + " kg, at " + fmt_vec(Vec3{buf[1], buf[2], buf[3]}) + ")";
+        any = true;
+    }
+    return any ? s : "no particles yet";
 }
 
 // ---------------------------------------------------------------- diagnostics and run

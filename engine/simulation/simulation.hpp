@@ -407,6 +407,24 @@ private:
     contact::IdenticalParticles m_bed_particles; // a mixed scene's bed material (pair fast path)
     double m_overlap_warned = 0;
     std::vector<double> m_tc_warned; // per collision_times() entry: t_c/dt last warned about
+    // the shortest t_c/dt of the last collision-time check (the same on every rank; ratio 0:
+    // none yet), named by the guards' messages as the likely cause when below tc_ratio_warn
+    CollisionTime m_shortest_tc;
+    /// The shortest pair's diagnosis and remedy for a guard's message, or "" when every pair has
+    /// t_c/dt >= stability.tc_ratio_warn (docs/stability.md).
+    std::string tc_cause() const;
+    void remember_shortest(const std::vector<CollisionTime>& times);
+    /// The gas guards after the predictor (T_f, rho_f) or the corrector (velocity, CFL): an
+    /// agreed NumericalError naming the cell, the values, the step and the remedy.
+    void check_gas_state(bool after_corrector);
+    /// "lightest particle of each material: ID (material, mass, at position), ..." for the
+    /// collision-time guards' messages. Collective (one MPI_Allreduce, one MPI_Bcast per
+    /// material present): call it on every rank, on the failure path.
+    std::string lightest_particles() const;
+    /// A pressure solver failure's message with the step and the remedies as case keys.
+    std::string pressure_failure(const std::string& what) const;
+    /// The overlap guard's message (the rank holding the deepest contact).
+    std::string overlap_message(double ratio, const std::string& at) const;
 
     // feeding and removal
     std::vector<particles::FeederState> m_feed_states; // one per feeder, same on every rank
