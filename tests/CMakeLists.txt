@@ -179,6 +179,13 @@ add_test(NAME tools_snapshots COMMAND /usr/bin/python3
   ${PROJECT_SOURCE_DIR}/tests/tools/test_snapshots.py ${CMAKE_CURRENT_BINARY_DIR}/runs/coldflow_ci)
 set_tests_properties(tools_snapshots PROPERTIES DEPENDS cli_coldflow_ci)
 
+# bench/accuracy/run: the statistics of the run-time/error harness (batch means, crossings,
+# noise threshold, recommendation, 32-rank prediction) on synthetic series with known answers;
+# no pyrobed run (docs/accuracy.md)
+add_test(NAME accuracy_self_test COMMAND /usr/bin/python3
+  ${PROJECT_SOURCE_DIR}/bench/accuracy/run --self-test)
+set_tests_properties(accuracy_self_test PROPERTIES PASS_REGULAR_EXPRESSION "self-test passed: [0-9]+ checks")
+
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
 foreach(module base checkpoint vtkio insitu monitor service grid coupling fluid cfd_dem thermal heat chemistry reacting
