@@ -19,10 +19,15 @@ target_link_libraries(test_checkpoint PRIVATE pyrobed::checkpoint pyrobed_hdf5 C
   pyrobed_warnings)
 add_dependencies(test_checkpoint checkpoint_crash_helper)
 
+# [ranks1]: the disk-full test runs at 1 rank only (asserted in the test)
 foreach(np 1 2 3 4)
+  set(filter "")
+  if(np GREATER 1)
+    set(filter "~[ranks1]")
+  endif()
   add_test(NAME checkpoint_np${np}
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
-      $<TARGET_FILE:test_checkpoint>)
+      $<TARGET_FILE:test_checkpoint> ${filter})
   set_tests_properties(checkpoint_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS "mpi;checkpoint" TIMEOUT 120)
 endforeach()

@@ -56,11 +56,13 @@ private:
 
 } // namespace
 
-TEST_CASE("disk full: CheckpointError everywhere, no .tmp, older checkpoints intact", "[mpi]") {
-    // One rank only: at more ranks a write failure inside HDF5 1.10's metadata flush can leave
-    // the ranks in different collectives (rank 0 fails before MPI_File_sync, the others wait
-    // in it): a hang inside HDF5 that no caller can agree its way out of.
-    if (world_size() > 1) return;
+TEST_CASE("disk full: CheckpointError everywhere, no .tmp, older checkpoints intact",
+          "[mpi][ranks1]") {
+    // One rank only ([ranks1]: CMake runs it in checkpoint_np1 alone): at more ranks a write
+    // failure inside HDF5 1.10's metadata flush can leave the ranks in different collectives
+    // (rank 0 fails before MPI_File_sync, the others wait in it): a hang inside HDF5 that no
+    // caller can agree its way out of.
+    REQUIRE(world_size() == 1);
     TempDir dir;
     write_step(dir.path(), 1, 1000); // small: fits
     const fs::path older = checkpoint_path(dir.path(), 1);

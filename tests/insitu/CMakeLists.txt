@@ -11,10 +11,16 @@ target_include_directories(test_insitu PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_insitu PRIVATE pyrobed::insitu Catch2::Catch2 pyrobed_warnings)
 add_test(NAME insitu_unit COMMAND test_insitu "[unit]")
 set_tests_properties(insitu_unit PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}")
+# [ranks2]: tests that need an analysis rank (back-pressure, restore on another K) run at 2-4
+# ranks only and assert the rank count
 foreach(np 1 2 3 4)
+  set(filter "[mpi]")
+  if(np EQUAL 1)
+    set(filter "[mpi]~[ranks2]")
+  endif()
   add_test(NAME insitu_mpi_np${np}
     COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np}
-      $<TARGET_FILE:test_insitu> "[mpi]")
+      $<TARGET_FILE:test_insitu> "${filter}")
   set_tests_properties(insitu_mpi_np${np} PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
     LABELS mpi WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()

@@ -445,8 +445,9 @@ TEST_CASE("in-situ results are bitwise independent of P and K and match the seri
 
 TEST_CASE("back-pressure: with one batch in flight and a slow analysis, senders wait and "
           "nothing is lost",
-          "[mpi]") {
-    if (world_size() < 2) return; // needs an analysis rank
+          "[mpi][ranks2]") {
+    // needs an analysis rank: tagged [ranks2], which CMake runs only at 2-4 ranks
+    REQUIRE(world_size() >= 2);
     Run r;
     r.analysis_ranks = 1;
     r.particles = 6000; // ~100 kB per rank and batch: above the eager limit
@@ -466,10 +467,15 @@ TEST_CASE("back-pressure: with one batch in flight and a slow analysis, senders 
 
 TEST_CASE("collect_state mid-window, restore on another K, continue: bitwise the same as an "
           "uninterrupted run",
-          "[mpi]") {
+          "[mpi][ranks2]") {
+    // The two halves run on different K at every rank count (tagged [ranks2]: 2-4 ranks, since
+    // one rank allows only K = 0): K 1 -> 0 at 2 ranks, 1 -> 2 at 3 and 4 ranks.
+    REQUIRE(world_size() >= 2);
     const std::uint64_t n = 200;
     const std::int64_t last = 99, stop = 47; // window 2 is [40, 60): samples 40, 45 before stop
     const int k_max = world_size() - 1;
+    const int k_first = 1, k_second = k_max >= 2 ? 2 : 0;
+    REQUIRE(k_first != k_second);
     Run whole;
     whole.particles = n;
     whole.last = last;
@@ -478,7 +484,7 @@ TEST_CASE("collect_state mid-window, restore on another K, continue: bitwise the
     const Outcome uninterrupted = run(whole);
 
     Run first = whole;
-    first.analysis_ranks = std::min(1, k_max);
+    first.analysis_ranks = k_first;
     first.last = stop;
     first.collect_at = stop;
     first.label = "first_half";
@@ -487,7 +493,7 @@ TEST_CASE("collect_state mid-window, restore on another K, continue: bitwise the
     if (world_rank() == 0) REQUIRE_FALSE(blob.empty());
 
     Run second = whole;
-    second.analysis_ranks = std::min(2, k_max);
+    second.analysis_ranks = k_second;
     second.first = stop + 1;
     second.restore = &blob;
     second.label = "second_half";

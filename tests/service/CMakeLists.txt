@@ -156,3 +156,24 @@ add_test(NAME continuation_pyrolysis_np3_k1
     parallel.rebalance_threshold=1.001 parallel.rebalance_check_every=1)
 set_tests_properties(continuation_pyrolysis_np3_k1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   LABELS mpi TIMEOUT 300)
+
+# A checkpoint written at P ranks resumed at P' != P (2 -> 3, 3 -> 2, 1 -> 4, 4 -> 1): the state
+# after 200 more steps equals the uninterrupted run's to the rank-invariance bound (1e-10
+# relative, tests/service/resume_other_ranks.py), for the coupled gas bed and for the reactive
+# demo bed with feeding from t = 0 (773 K cellulose fed at 1 g/s into the hot sand)
+foreach(pair 2:3 3:2 1:4 4:1)
+  string(REPLACE ":" "_to_np" tag ${pair})
+  add_test(NAME resume_other_ranks_gas_np${tag}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+      $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+      ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_gas_np${tag}
+      ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml ${pair})
+  add_test(NAME resume_other_ranks_reacting_np${tag}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+      $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+      ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_reacting_np${tag}
+      ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml ${pair} feeders[0].start_time_s=0.0
+      feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3)
+  set_tests_properties(resume_other_ranks_gas_np${tag} resume_other_ranks_reacting_np${tag}
+    PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi TIMEOUT 300)
+endforeach()

@@ -99,6 +99,7 @@ TEST_CASE("VTK of a run and of its checkpoint hold the checkpointed particle sta
     MPI_Comm self = MPI_COMM_SELF;
     checkpoint::Reader r(ckpt.string(), self);
     const auto n = r.global_rows("particles/id");
+    REQUIRE(n > 0); // the lattice fills the box: the comparison below compares particles
     const auto ids = r.read_rows<std::uint64_t>("particles/id", 0, n);
     const auto x = r.read_rows<double>("particles/position", 0, n);
     const auto v = r.read_rows<double>("particles/velocity", 0, n);

@@ -24,8 +24,9 @@ TEST_CASE("parallel particle output: pieces per rank, header and series by rank 
     if (rank == 0) std::filesystem::remove_all(dir);
     MPI_Barrier(MPI_COMM_WORLD);
 
-    // Rank r owns r*2 particles (rank 0 none) with ids following on from the lower ranks.
-    const auto count = [](int r) { return static_cast<std::size_t>(2 * r); };
+    // Rank r owns r*2 particles (rank 0 none, an empty piece) with ids following on from the
+    // lower ranks; alone, rank 0 owns 3, so that every rank count reads non-empty data back.
+    const auto count = [size](int r) { return static_cast<std::size_t>(size == 1 ? 3 : 2 * r); };
     std::uint64_t first = 1;
     for (int r = 0; r < rank; ++r) first += count(r);
     std::vector<std::uint64_t> id(count(rank));
@@ -57,11 +58,22 @@ TEST_CASE("parallel particle output: pieces per rank, header and series by rank 
     reader->Update();
     std::size_t total = 0;
     for (int r = 0; r < size; ++r) total += count(r);
+    REQUIRE(total > 0); // the comparison below must compare particles
     vtkPolyData* poly = reader->GetOutput();
     REQUIRE(static_cast<std::size_t>(poly->GetNumberOfPoints()) == total);
     std::vector<std::uint64_t> expected(total);
     std::iota(expected.begin(), expected.end(), 1);
     CHECK(values_of<std::uint64_t>(poly->GetPointData()->GetArray("id"), 1) == expected);
+    // the positions too (x = id + 0.25 c), point by point
+    std::size_t positions_checked = 0;
+    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+        double p[3];
+        poly->GetPoint(i, p);
+        for (int c = 0; c < 3; ++c)
+            CHECK(p[c] == static_cast<double>(expected[static_cast<std::size_t>(i)]) + 0.25 * c);
+        ++positions_checked;
+    }
+    CHECK(positions_checked == total);
     const auto series = PvdSeries(dir + "/particles.pvd").entries();
     REQUIRE(series.size() == 2);
     CHECK(series[1].file == "particles_000000000100.pvtp");

@@ -1,0 +1,131 @@
+#!/usr/bin/python3
+"""A checkpoint written at P ranks and resumed at P' != P (issue 16: "write at 2, read at 3").
+
+For every pair P:P' of PAIRS (e.g. 2:3,3:2,1:4,4:1): one uninterrupted run of N steps at P ranks
+that writes a checkpoint at step K and at step N; a copy of its directory without the step-N
+checkpoint is resumed at P' ranks to step N (`pyrobed resume`, which reads the step-K checkpoint
+written by P ranks and distributes it over P'). The resumed state at step N is compared with the
+uninterrupted run's, dataset by dataset: every floating-point particle dataset (rows matched by
+particle id: the same ids must exist in both) and every gas field (cells matched by their global
+index), as max |a - b| / max |a| per dataset.
+
+The bound (BOUND, 1e-10 relative) is the rank-invariance bound of the other cross-rank tests
+(tests/mpi, continuation.py): a different rank count only reorders floating-point sums (contact
+forces summed in another order, halo sums of the deposited fields, the pressure solver's dot
+products), each a round-off change of ~1e-16 relative; the DEM contacts amplify such a
+perturbation, but over the few hundred steps run here the measured growth stays below 1e-12
+(printed per dataset as the largest difference; see docs/verification.md). A real error of the
+restore (a field not redistributed, a particle lost or doubled, a spring given to the wrong
+pair, gas cells misplaced) is of order 1e-3 or more, or changes the id set, and fails.
+
+The test must compare something: it fails unless at least one particle and one gas dataset were
+compared per pair and the step-K checkpoint was read on another rank count (the resume log names
+the rank count).
+
+usage: resume_other_ranks.py PYROBED MPIEXEC WORKDIR CASE PAIRS [SET...] [split=K,N]
+"""
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+BOUND = 1e-10
+pyrobed, mpiexec, work, case, pairs_arg = sys.argv[1:6]
+K_STEPS, N = 200, 400
+common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=0",
+          "--set", "checkpoint.every_hours=0", "--analysis-ranks", "0"]
+for override in sys.argv[6:]:
+    if override.startswith("split="):
+        K_STEPS, N = (int(v) for v in override[len("split="):].split(","))
+    else:
+        common += ["--set", override]
+pairs = [tuple(int(v) for v in p.split(":")) for p in pairs_arg.split(",")]
+
+
+def run(args, ranks):
+    cmd = [mpiexec, "--oversubscribe", "-np", str(ranks), pyrobed] + args
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"FAILED ({out.returncode}): {' '.join(cmd)}\n{out.stdout}\n{out.stderr}")
+    return out.stdout
+
+
+def ckpt(d, s):
+    return os.path.join(d, "checkpoints", f"checkpoint_{s:012d}.h5")
+
+
+def state(path):
+    """name -> array: particle datasets ordered by id, gas fields ordered by global index."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        ids = f["particles/id"][()]
+        order = np.argsort(ids)
+        out["particles/id"] = ids[order]
+        for name, d in f["particles"].items():
+            # x_at_build: the positions at the last neighbour-list build, a cache that a resume
+            # on another rank count rebuilds (its own layout) at the resume step
+            if d.dtype.kind == "f" and d.shape[:1] == ids.shape and name != "x_at_build":
+                out["particles/" + name] = d[()][order]
+        if "gas" in f:
+            for name, d in f["gas"].items():
+                if name.endswith("_index") or name.startswith("preconditioner"):
+                    continue  # the preconditioner is a solver cache, rebuilt on a layout change
+                index = f["gas/" + name + "_index"][()]
+                out["gas/" + name] = d[()][np.argsort(index)]
+    return out
+
+
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+fails = 0
+wholes = {}
+for p_from, p_to in pairs:
+    if p_from == p_to:
+        sys.exit(f"pair {p_from}:{p_to}: the resume must use another rank count")
+    whole = os.path.join(work, f"whole_np{p_from}")
+    if p_from not in wholes:
+        run(["run", case, "--out", whole, "--set", f"time.steps={N}",
+             "--set", f"checkpoint.every_steps={K_STEPS}"] + common, p_from)
+        wholes[p_from] = state(ckpt(whole, N))
+    resumed = os.path.join(work, f"resume_np{p_from}_to_np{p_to}")
+    shutil.copytree(whole, resumed)
+    for name in os.listdir(os.path.join(resumed, "checkpoints")):
+        if name.startswith("checkpoint_") and name != os.path.basename(ckpt(resumed, K_STEPS)):
+            os.remove(os.path.join(resumed, "checkpoints", name))
+    log = run(["resume", resumed, "--set", f"time.steps={N}"] + common[-2:], p_to)
+    if f"on {p_to} simulation rank" not in log:
+        print(f"{p_from} -> {p_to}: the resume log does not name {p_to} simulation ranks")
+        fails += 1
+    a, b = wholes[p_from], state(ckpt(resumed, N))
+    if not np.array_equal(a["particles/id"], b["particles/id"]):
+        print(f"{p_from} -> {p_to}: particle ids differ ({len(a['particles/id'])} uninterrupted, "
+              f"{len(b['particles/id'])} resumed)")
+        fails += 1
+        continue
+    if sorted(a) != sorted(b):
+        print(f"{p_from} -> {p_to}: datasets differ: {sorted(set(a) ^ set(b))}")
+        fails += 1
+    compared = {"particles": 0, "gas": 0}
+    worst = (0.0, "")
+    for name in sorted(set(a) & set(b)):
+        if name == "particles/id":
+            continue
+        scale = np.abs(a[name]).max() if a[name].size else 0.0
+        diff = np.abs(a[name] - b[name]).max() if a[name].size else 0.0
+        rel = diff / scale if scale > 0 else (0.0 if diff == 0 else np.inf)
+        compared[name.split("/")[0]] += 1
+        worst = max(worst, (rel, name))
+        if not rel <= BOUND:
+            print(f"{p_from} -> {p_to}: {name}: relative difference {rel:.3g} above {BOUND:g}")
+            fails += 1
+    print(f"checkpoint of step {K_STEPS} written at {p_from} rank(s), resumed at {p_to} to step "
+          f"{N}: {len(a['particles/id'])} particles, {compared['particles']} particle and "
+          f"{compared['gas']} gas datasets compared, largest relative difference {worst[0]:.3g} "
+          f"({worst[1]}; bound {BOUND:g})")
+    if compared["particles"] == 0 or compared["gas"] == 0 or len(a["particles/id"]) == 0:
+        print(f"{p_from} -> {p_to}: nothing compared")
+        fails += 1
+sys.exit(1 if fails else 0)
