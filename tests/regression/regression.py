@@ -9,21 +9,25 @@ min, max of p, eps_f, u, T, Y), the bed pressure-drop series of the analysis and
 budget.csv (reacting cases). Each number carries a scale (the largest magnitude of the data it was
 reduced from, or of its budget unit) and is compared with tests/data/regression/NAME.csv as
 
-    |value - reference| <= TOLERANCE * scale.
+    |value - reference| <= TOLERANCE[NAME] * scale.
 
-TOLERANCE = 1e-8 is set above what a change of round-off does and below any change of results:
-the same runs at 2 ranks instead of 1 (which reorders every floating-point sum: contact forces,
-deposition, halo sums, the pressure solver's dot products) move no quantity by more than 1e-10
-of its scale after these step counts (measured and printed by --compare-ranks; see
-docs/verification.md), so a compiler or library change that rounds differently stays 100x
-inside the bound; a change of a model, a coefficient, a time step or a boundary condition moves
-the moments by 1e-6 or more. The step counts are short on purpose: DEM contacts amplify a
-round-off perturbation exponentially (by about 10x per 100 steps in a dense bed), so after some
-thousand steps a round-off difference becomes O(1) and no tolerance separates it from a change.
+The tolerance is set above what a change of round-off does and below any change of results.
+A round-off change is measured by the same runs at 2, 3 and 4 ranks instead of 1 (which
+reorders every floating-point sum: contact forces, deposition, halo sums, the pressure solver's
+dot products; printed by --compare-ranks, table in docs/verification.md): at most 4e-12 of the
+scale for the two CI beds and the hot cellulose, 1.5e-9 for the reactive demo bed, whose settled
+sand is in dense contact (the contact forces amplify a perturbation fastest). The tolerances,
+1e-8 and 1e-7, leave a margin of 60x or more for a compiler or library that rounds differently,
+while a change of results is far larger: the gas viscosity changed by 1e-6 relative moves 38 of
+the cold bed's quantities beyond 1e-8, the largest by 1e-5. The step counts are short on
+purpose: DEM contacts amplify a round-off perturbation exponentially, so after some thousand
+steps in a dense bed a round-off difference becomes O(1) and no tolerance separates it from a
+change.
 
 usage: regression.py PYROBED WORKDIR NAME [--write] [--compare-ranks MPIEXEC]
   --write            store the run's numbers as the reference (tools/regenerate_regression.py)
-  --compare-ranks M  also run at 2 ranks (mpiexec M) and print the largest 1-vs-2-rank change
+  --compare-ranks M  also run at 2, 3 and 4 ranks (mpiexec M) and print the largest change
+                     against 1 rank (the measure of a round-off change)
 """
 import csv
 import math
@@ -35,7 +39,7 @@ import sys
 import h5py
 import numpy as np
 
-TOLERANCE = 1e-8
+TOLERANCE = {"coldflow_ci": 1e-8, "thermal_ci": 1e-8, "reactive_feed": 1e-7, "hot_cellulose": 1e-8}
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(ROOT, "tests", "data", "regression")
 COMMON = ["--set", "checkpoint.every_hours=0", "--set", "output.vtk_every=0",
@@ -166,12 +170,12 @@ def compare(name, got, ref):
         dev = deviation(value, ref_value, scale)
         compared += 1
         worst = max(worst, (dev, k))
-        if not dev <= TOLERANCE:
+        if not dev <= TOLERANCE[name]:
             print(f"{name}: {k} changed: {ref_value!r} -> {value!r} ({dev:.3g} of its scale "
-                  f"{scale:.6g}; tolerance {TOLERANCE:g})")
+                  f"{scale:.6g}; tolerance {TOLERANCE[name]:g})")
             fails += 1
     print(f"{name}: {compared} quantities compared with {reference_path(name)}, largest change "
-          f"{worst[0]:.3g} of scale ({worst[1]}), tolerance {TOLERANCE:g}: {fails} failures")
+          f"{worst[0]:.3g} of scale ({worst[1]}), tolerance {TOLERANCE[name]:g}: {fails} failures")
     if compared == 0:
         print(f"{name}: nothing compared")
         fails += 1
@@ -189,9 +193,11 @@ def main(argv):
     fails = compare(name, got, read_reference(name))
     if "--compare-ranks" in argv:
         mpiexec = argv[argv.index("--compare-ranks") + 1]
-        two = run_case(pyrobed, work, name, 2, mpiexec)
-        worst = max((deviation(two[k][0], got[k][0], got[k][1]), k) for k in got)
-        print(f"{name}: 2 ranks against 1: largest change {worst[0]:.3g} of scale ({worst[1]})")
+        for ranks in (2, 3, 4):
+            other = run_case(pyrobed, work, name, ranks, mpiexec)
+            worst = max((deviation(other[k][0], got[k][0], got[k][1]), k) for k in got)
+            print(f"{name}: {ranks} ranks against 1: largest change {worst[0]:.3g} of scale "
+                  f"({worst[1]})")
     return 1 if fails else 0
 
 

@@ -158,9 +158,10 @@ set_tests_properties(continuation_pyrolysis_np3_k1 PROPERTIES ENVIRONMENT "${PYR
   LABELS mpi TIMEOUT 300)
 
 # A checkpoint written at P ranks resumed at P' != P (2 -> 3, 3 -> 2, 1 -> 4, 4 -> 1): the state
-# after 200 more steps equals the uninterrupted run's to the rank-invariance bound (1e-10
-# relative, tests/service/resume_other_ranks.py), for the coupled gas bed and for the reactive
-# demo bed with feeding from t = 0 (773 K cellulose fed at 1 g/s into the hot sand)
+# after 200 more steps equals the uninterrupted run's to what the rank count does by round-off
+# (1e-11 relative for the coupled gas bed; 1e-9, and 1e-8 for contact forces, for the reactive
+# demo bed in dense contact, with feeding from t = 0: 773 K cellulose fed at 1 g/s into the hot
+# sand; the argument in tests/service/resume_other_ranks.py)
 foreach(pair 2:3 3:2 1:4 4:1)
   string(REPLACE ":" "_to_np" tag ${pair})
   add_test(NAME resume_other_ranks_gas_np${tag}
@@ -173,7 +174,8 @@ foreach(pair 2:3 3:2 1:4 4:1)
       $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
       ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_reacting_np${tag}
       ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml ${pair} feeders[0].start_time_s=0.0
-      feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3)
+      feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3 bound=1e-9
+      contact_bound=1e-8)
   set_tests_properties(resume_other_ranks_gas_np${tag} resume_other_ranks_reacting_np${tag}
     PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi TIMEOUT 300)
 endforeach()

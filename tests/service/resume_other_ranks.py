@@ -9,20 +9,28 @@ uninterrupted run's, dataset by dataset: every floating-point particle dataset (
 particle id: the same ids must exist in both) and every gas field (cells matched by their global
 index), as max |a - b| / max |a| per dataset.
 
-The bound (BOUND, 1e-10 relative) is the rank-invariance bound of the other cross-rank tests
-(tests/mpi, continuation.py): a different rank count only reorders floating-point sums (contact
-forces summed in another order, halo sums of the deposited fields, the pressure solver's dot
-products), each a round-off change of ~1e-16 relative; the DEM contacts amplify such a
-perturbation, but over the few hundred steps run here the measured growth stays below 1e-12
-(printed per dataset as the largest difference; see docs/verification.md). A real error of the
-restore (a field not redistributed, a particle lost or doubled, a spring given to the wrong
-pair, gas cells misplaced) is of order 1e-3 or more, or changes the id set, and fails.
+The bounds are what a different rank count does to these scenes by round-off: it reorders
+floating-point sums (contact forces summed in another order, halo sums of the deposited fields,
+the pressure solver's dot products), each a change of ~1e-16 relative, which the dynamics then
+amplify. Measured over all four pairs (200 steps after the resume; docs/verification.md):
+- the coupled gas bed (small_bed.toml, 300 grains in a loose bed): at most 8.4e-13 (gas p), so
+  bound=1e-11 (the default) for every dataset;
+- the reactive demo bed with feeding (demo.toml, 8,928 sand grains settled in dense contact):
+  states (positions, velocities, spins, masses, temperatures, gas fields) at most 1.8e-10 (spin),
+  so bound=1e-9; the contact-derived datasets (force, torque, heat_contact: a stiffness times an
+  overlap that is a small difference of positions, so the relative round-off of the overlap is
+  far larger than that of the positions) at most 1.7e-9, so contact_bound=1e-8. Two
+  uninterrupted runs on the two rank counts differ by as much (5e-10 in spin, 4e-9 in force and
+  torque after 400 steps): the restore adds nothing beyond the rank count's round-off.
+A real error of the restore (a field not redistributed, a particle lost or doubled, a spring
+given to the wrong pair, gas cells misplaced) is of order 1e-3 or more, or changes the id set.
 
 The test must compare something: it fails unless at least one particle and one gas dataset were
 compared per pair and the step-K checkpoint was read on another rank count (the resume log names
 the rank count).
 
 usage: resume_other_ranks.py PYROBED MPIEXEC WORKDIR CASE PAIRS [SET...] [split=K,N]
+                             [bound=B] [contact_bound=C]
 """
 import os
 import shutil
@@ -32,16 +40,23 @@ import sys
 import h5py
 import numpy as np
 
-BOUND = 1e-10
+CONTACT_DERIVED = ("particles/force", "particles/torque", "particles/heat_contact")
 pyrobed, mpiexec, work, case, pairs_arg = sys.argv[1:6]
 K_STEPS, N = 200, 400
+bound, contact_bound = 1e-11, None
+in_line_analysis = ["--analysis-ranks", "0"]
 common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=0",
-          "--set", "checkpoint.every_hours=0", "--analysis-ranks", "0"]
+          "--set", "checkpoint.every_hours=0"] + in_line_analysis
 for override in sys.argv[6:]:
     if override.startswith("split="):
         K_STEPS, N = (int(v) for v in override[len("split="):].split(","))
+    elif override.startswith("bound="):
+        bound = float(override[len("bound="):])
+    elif override.startswith("contact_bound="):
+        contact_bound = float(override[len("contact_bound="):])
     else:
         common += ["--set", override]
+contact_bound = bound if contact_bound is None else contact_bound
 pairs = [tuple(int(v) for v in p.split(":")) for p in pairs_arg.split(",")]
 
 
@@ -95,7 +110,7 @@ for p_from, p_to in pairs:
     for name in os.listdir(os.path.join(resumed, "checkpoints")):
         if name.startswith("checkpoint_") and name != os.path.basename(ckpt(resumed, K_STEPS)):
             os.remove(os.path.join(resumed, "checkpoints", name))
-    log = run(["resume", resumed, "--set", f"time.steps={N}"] + common[-2:], p_to)
+    log = run(["resume", resumed, "--set", f"time.steps={N}"] + in_line_analysis, p_to)
     if f"on {p_to} simulation rank" not in log:
         print(f"{p_from} -> {p_to}: the resume log does not name {p_to} simulation ranks")
         fails += 1
@@ -109,7 +124,7 @@ for p_from, p_to in pairs:
         print(f"{p_from} -> {p_to}: datasets differ: {sorted(set(a) ^ set(b))}")
         fails += 1
     compared = {"particles": 0, "gas": 0}
-    worst = (0.0, "")
+    worst = (0.0, 0.0, "")
     for name in sorted(set(a) & set(b)):
         if name == "particles/id":
             continue
@@ -117,14 +132,16 @@ for p_from, p_to in pairs:
         diff = np.abs(a[name] - b[name]).max() if a[name].size else 0.0
         rel = diff / scale if scale > 0 else (0.0 if diff == 0 else np.inf)
         compared[name.split("/")[0]] += 1
-        worst = max(worst, (rel, name))
-        if not rel <= BOUND:
-            print(f"{p_from} -> {p_to}: {name}: relative difference {rel:.3g} above {BOUND:g}")
+        limit = contact_bound if name in CONTACT_DERIVED else bound
+        worst = max(worst, (rel / limit, rel, name))
+        if not rel <= limit:
+            print(f"{p_from} -> {p_to}: {name}: relative difference {rel:.3g} above {limit:g}")
             fails += 1
+    worst_limit = contact_bound if worst[2] in CONTACT_DERIVED else bound
     print(f"checkpoint of step {K_STEPS} written at {p_from} rank(s), resumed at {p_to} to step "
           f"{N}: {len(a['particles/id'])} particles, {compared['particles']} particle and "
-          f"{compared['gas']} gas datasets compared, largest relative difference {worst[0]:.3g} "
-          f"({worst[1]}; bound {BOUND:g})")
+          f"{compared['gas']} gas datasets compared; closest to its bound: {worst[2]}, relative "
+          f"difference {worst[1]:.3g} (bound {worst_limit:g})")
     if compared["particles"] == 0 or compared["gas"] == 0 or len(a["particles/id"]) == 0:
         print(f"{p_from} -> {p_to}: nothing compared")
         fails += 1
