@@ -147,13 +147,14 @@ set_tests_properties(continuation_species_np3_k1 PROPERTIES ENVIRONMENT "${PYROB
   LABELS mpi TIMEOUT 300)
 # the reactive demo with feeding (773 K cellulose fed from t = 0 at 1 g/s, ~30 particles that
 # react at once), removal, shrinkage and tar cracking: bitwise across a checkpoint and a
-# rebalance, and to round-off on another rank count
+# rebalance, and to round-off on another rank count (the settled sand in dense contact grows
+# the reordered sums to 7.9e-12 in v after 100 steps: other_bound=1e-10, continuation.py)
 add_test(NAME continuation_pyrolysis_np3_k1
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
     ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_pyrolysis_np3_k1
     ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml feeders[0].start_time_s=0.0
     feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3
-    parallel.rebalance_threshold=1.001 parallel.rebalance_check_every=1)
+    parallel.rebalance_threshold=1.001 parallel.rebalance_check_every=1 other_bound=1e-10)
 set_tests_properties(continuation_pyrolysis_np3_k1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   LABELS mpi TIMEOUT 300)
 

@@ -5,8 +5,17 @@ N steps in one run against k steps + `pyrobed resume` + N - k steps, at the same
 every particle dataset of the final checkpoints and every analysis result must be bitwise equal.
 Then the k-step checkpoint resumed on another rank count, and on the same one with its recorded
 bin grid altered (as if written by a build with other bins: the resume must balance afresh):
-positions and velocities after 100 more steps agree with the uninterrupted run to 1e-10
-relative.
+positions and velocities after 100 more steps agree with the uninterrupted run to OTHER_BOUND
+relative (max |a - b| / max |a|).
+
+OTHER_BOUND (default 1e-13; other_bound=B sets it) is what another rank count does by round-off:
+it reorders the floating-point sums (contact forces, halo sums of the deposited fields, the
+pressure solver's dot products), each a change of a few ulp, which 100 steps of these loose and
+mixing beds grow to at most 2.8e-16 (measured for the mixing, gas, thermal, thermal gas and
+species beds); 1e-13 leaves a factor of 300. The reactive demo bed, settled sand in dense
+contact, amplifies the same reordering to 7.9e-12 in v and gets other_bound=1e-10
+(tests/service/CMakeLists.txt). A restore error (a field not redistributed, a spring on the wrong
+pair, a lost grain) is of order 1e-3 or changes the id set.
 
 With SET... (case overrides, e.g. parallel.rebalance_threshold=1.01 for a run whose cut planes
 move, gas grid included) the runs use them, and the whole run must have rebalanced; split=K,M
@@ -14,6 +23,7 @@ moves the split from step 250 to K and the other-rank comparison from step 350 t
 the run's length from 600 to N.
 
 usage: continuation.py PYROBED MPIEXEC NP K WORKDIR CASE [SET...] [split=K,M] [steps=N]
+                       [other_bound=B]
 """
 import os
 import shutil
@@ -25,6 +35,7 @@ import numpy as np
 
 pyrobed, mpiexec, np_ranks, k_ranks, work, case = sys.argv[1:7]
 N, K_STEPS, OTHER = 600, 250, 350
+OTHER_BOUND = 1e-13
 common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=100",
           "--set", "analysis.sample_every=10", "--set", "analysis.window_steps=200",
           "--set", "checkpoint.every_hours=0"]
@@ -34,6 +45,8 @@ for override in overrides:
         K_STEPS, OTHER = (int(v) for v in override[len("split="):].split(","))
     elif override.startswith("steps="):
         N = int(override[len("steps="):])
+    elif override.startswith("other_bound="):
+        OTHER_BOUND = float(override[len("other_bound="):])
     else:
         common += ["--set", override]
 
@@ -112,8 +125,8 @@ ic, xc, vc = by_id(ckpt(c, OTHER))
 ex = np.abs(xa - xc).max() / np.abs(xa).max()
 ev = np.abs(va - vc).max() / np.abs(va).max()
 print(f"resumed on {other_np} ranks: relative difference after {OTHER - K_STEPS} steps: "
-      f"x {ex:.3g}, v {ev:.3g} (limit 1e-10)")
-if not np.array_equal(ia, ic) or ex > 1e-10 or ev > 1e-10:
+      f"x {ex:.3g}, v {ev:.3g} (limit {OTHER_BOUND:g})")
+if not np.array_equal(ia, ic) or not (ex <= OTHER_BOUND and ev <= OTHER_BOUND):
     fails += 1
 
 # the same rank count, but a checkpoint whose cut planes index another bin grid (as one written
@@ -128,7 +141,7 @@ ex = np.abs(xa - xg).max() / np.abs(xa).max()
 ev = np.abs(va - vg).max() / np.abs(va).max()
 noticed = "balancing afresh" in out
 print(f"checkpoint on another bin grid: noticed {noticed}; relative difference after "
-      f"{OTHER - K_STEPS} steps: x {ex:.3g}, v {ev:.3g} (limit 1e-10)")
-if not noticed or not np.array_equal(ia, ig) or ex > 1e-10 or ev > 1e-10:
+      f"{OTHER - K_STEPS} steps: x {ex:.3g}, v {ev:.3g} (limit {OTHER_BOUND:g})")
+if not noticed or not np.array_equal(ia, ig) or not (ex <= OTHER_BOUND and ev <= OTHER_BOUND):
     fails += 1
 sys.exit(1 if fails else 0)
