@@ -25,8 +25,10 @@ purpose: DEM contacts amplify a round-off perturbation exponentially, so after s
 steps in a dense bed a round-off difference becomes O(1) and no tolerance separates it from a
 change.
 
-usage: regression.py PYROBED WORKDIR NAME [--write] [--compare-ranks MPIEXEC]
+usage: regression.py PYROBED WORKDIR NAME [--write] [--compare-ranks MPIEXEC] [--set KEY=VALUE]
   --write            store the run's numbers as the reference (tools/regenerate_regression.py)
+  --set KEY=VALUE    an extra case override (never with --write): ctest regression_detects_change
+                     changes the gas viscosity by 1e-6 relative and expects the comparison to fail
   --compare-ranks M  also run at 2, 3 and 4 ranks (mpiexec M) and print the largest change
                      against 1 rank (the measure of a round-off change)
 """
@@ -184,9 +186,15 @@ def compare(name, got, ref):
 
 
 def main(argv):
-    args = [a for a in argv if not a.startswith("--")]
+    extra = [argv[i + 1] for i, a in enumerate(argv) if a == "--set"]
+    args = [a for a in argv if not a.startswith("--") and a not in extra]
     pyrobed, work, name = args[:3]
     os.makedirs(work, exist_ok=True)
+    if extra:
+        if "--write" in argv:
+            sys.exit("--set and --write: a reference is written from the case as listed only")
+        case, steps, sets = CASES[name]
+        CASES[name] = (case, steps, sets + extra)
     got = run_case(pyrobed, work, name)
     if "--write" in argv:
         write_reference(name, got)

@@ -180,3 +180,12 @@ foreach(pair 2:3 3:2 1:4 4:1)
   set_tests_properties(resume_other_ranks_gas_np${tag} resume_other_ranks_reacting_np${tag}
     PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi TIMEOUT 300)
 endforeach()
+# ... and the comparison can fail: one grain's velocity in the step-200 checkpoint changed by
+# 1e-6 relative before the resume gives ~7e-8 in the velocities at step 400
+pyrobed_cli_test(resume_other_ranks_detects_change EXIT 1
+  MATCH "1 -> 2: particles/velocity: relative difference [0-9.e-]+ above 1e-11"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+  $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+  ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_detects_change
+  ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml 1:2 perturb=1e-6)
+set_tests_properties(resume_other_ranks_detects_change PROPERTIES LABELS mpi TIMEOUT 300)

@@ -29,8 +29,12 @@ The test must compare something: it fails unless at least one particle and one g
 compared per pair and the step-K checkpoint was read on another rank count (the resume log names
 the rank count).
 
+With perturb=R the step-K checkpoint's velocity of one grain (the first row, z component) is
+multiplied by 1 + R before the resume: ctest resume_other_ranks_detects_change uses R = 1e-6
+and expects this test to fail.
+
 usage: resume_other_ranks.py PYROBED MPIEXEC WORKDIR CASE PAIRS [SET...] [split=K,N]
-                             [bound=B] [contact_bound=C]
+                             [bound=B] [contact_bound=C] [perturb=R]
 """
 import os
 import shutil
@@ -43,7 +47,7 @@ import numpy as np
 CONTACT_DERIVED = ("particles/force", "particles/torque", "particles/heat_contact")
 pyrobed, mpiexec, work, case, pairs_arg = sys.argv[1:6]
 K_STEPS, N = 200, 400
-bound, contact_bound = 1e-11, None
+bound, contact_bound, perturb = 1e-11, None, 0.0
 in_line_analysis = ["--analysis-ranks", "0"]
 common = ["--set", "output.thermo_every=100", "--set", "output.vtk_every=0",
           "--set", "checkpoint.every_hours=0"] + in_line_analysis
@@ -52,6 +56,8 @@ for override in sys.argv[6:]:
         K_STEPS, N = (int(v) for v in override[len("split="):].split(","))
     elif override.startswith("bound="):
         bound = float(override[len("bound="):])
+    elif override.startswith("perturb="):
+        perturb = float(override[len("perturb="):])
     elif override.startswith("contact_bound="):
         contact_bound = float(override[len("contact_bound="):])
     else:
@@ -110,6 +116,12 @@ for p_from, p_to in pairs:
     for name in os.listdir(os.path.join(resumed, "checkpoints")):
         if name.startswith("checkpoint_") and name != os.path.basename(ckpt(resumed, K_STEPS)):
             os.remove(os.path.join(resumed, "checkpoints", name))
+    if perturb != 0.0:
+        with h5py.File(ckpt(resumed, K_STEPS), "r+") as f:
+            v = f["particles/velocity"]
+            row = v[0]
+            row[2] *= 1 + perturb
+            v[0] = row
     log = run(["resume", resumed, "--set", f"time.steps={N}"] + in_line_analysis, p_to)
     if f"on {p_to} simulation rank" not in log:
         print(f"{p_from} -> {p_to}: the resume log does not name {p_to} simulation ranks")
