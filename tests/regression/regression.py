@@ -16,9 +16,11 @@ A round-off change is measured by the same runs at 2, 3 and 4 ranks instead of 1
 reorders every floating-point sum: contact forces, deposition, halo sums, the pressure solver's
 dot products; printed by --compare-ranks, table in docs/verification.md): at most 7e-12 of the
 scale for the two CI beds and the hot cellulose, 1.5e-9 for the reactive demo bed, whose settled
-sand is in dense contact (the contact forces amplify a perturbation fastest). The tolerances,
-1e-8 and 1e-7, leave a margin of 60x or more for a compiler or library that rounds differently,
-while a change of results is far larger: the gas viscosity changed by 1e-6 relative moves 71 of
+sand is in dense contact (the contact forces amplify a perturbation fastest). A build that rounds
+differently is of the same class: the portable ci preset (no -march: no FMA contraction) against
+references from the native release build moves no quantity by more than 5.3e-11 of its scale
+(5.3e-9 for the reactive demo bed), inside the tolerances, 1e-8 and 1e-7, by 19x or more; while
+a change of results is far larger: the gas viscosity changed by 1e-6 relative moves 71 of
 the cold bed's 126 quantities beyond 1e-8 and 27 of the reactive bed's 178 beyond 1e-7, the
 largest by 1e-5 of their scale. The step counts are short on
 purpose: DEM contacts amplify a round-off perturbation exponentially, so after some thousand
