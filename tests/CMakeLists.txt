@@ -222,7 +222,7 @@ set_tests_properties(accuracy_self_test PROPERTIES PASS_REGULAR_EXPRESSION "self
 # run-service module tests (each directory defines its own executables and ctest entries;
 # PYROBED_MPI_ENV above is visible to them)
 foreach(module base checkpoint vtkio insitu monitor service grid coupling fluid cfd_dem thermal heat chemistry reacting
-    feeding slurm stress)
+    feeding slurm stress regression)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

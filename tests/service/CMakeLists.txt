@@ -147,12 +147,45 @@ set_tests_properties(continuation_species_np3_k1 PROPERTIES ENVIRONMENT "${PYROB
   LABELS mpi TIMEOUT 300)
 # the reactive demo with feeding (773 K cellulose fed from t = 0 at 1 g/s, ~30 particles that
 # react at once), removal, shrinkage and tar cracking: bitwise across a checkpoint and a
-# rebalance, and to round-off on another rank count
+# rebalance, and to round-off on another rank count (the settled sand in dense contact grows
+# the reordered sums to 7.9e-12 in v after 100 steps: other_bound=1e-10, continuation.py)
 add_test(NAME continuation_pyrolysis_np3_k1
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/continuation.py $<TARGET_FILE:pyrobed>
     ${MPIEXEC_EXECUTABLE} 3 1 ${CMAKE_CURRENT_BINARY_DIR}/continuation_pyrolysis_np3_k1
     ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml feeders[0].start_time_s=0.0
     feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3
-    parallel.rebalance_threshold=1.001 parallel.rebalance_check_every=1)
+    parallel.rebalance_threshold=1.001 parallel.rebalance_check_every=1 other_bound=1e-10)
 set_tests_properties(continuation_pyrolysis_np3_k1 PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}"
   LABELS mpi TIMEOUT 300)
+
+# A checkpoint written at P ranks resumed at P' != P (2 -> 3, 3 -> 2, 1 -> 4, 4 -> 1): the state
+# after 200 more steps equals the uninterrupted run's to what the rank count does by round-off
+# (1e-11 relative for the coupled gas bed; 1e-9, and 1e-8 for contact forces, for the reactive
+# demo bed in dense contact, with feeding from t = 0: 773 K cellulose fed at 1 g/s into the hot
+# sand; the argument in tests/service/resume_other_ranks.py)
+foreach(pair 2:3 3:2 1:4 4:1)
+  string(REPLACE ":" "_to_np" tag ${pair})
+  add_test(NAME resume_other_ranks_gas_np${tag}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+      $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+      ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_gas_np${tag}
+      ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml ${pair})
+  add_test(NAME resume_other_ranks_reacting_np${tag}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+      $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+      ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_reacting_np${tag}
+      ${PROJECT_SOURCE_DIR}/cases/demo/demo.toml ${pair} feeders[0].start_time_s=0.0
+      feeders[0].temperature_k=773.0 feeders[0].mass_flow_kg_s=1e-3 bound=1e-9
+      contact_bound=1e-8)
+  set_tests_properties(resume_other_ranks_gas_np${tag} resume_other_ranks_reacting_np${tag}
+    PROPERTIES ENVIRONMENT "${PYROBED_MPI_ENV}" LABELS mpi TIMEOUT 300)
+endforeach()
+# ... and the comparison can fail: one grain's velocity in the step-200 checkpoint changed by
+# 1e-6 relative before the resume gives ~7e-8 in the velocities at step 400
+pyrobed_cli_test(resume_other_ranks_detects_change EXIT 1
+  MATCH "1 -> 2: particles/velocity: relative difference [0-9.e-]+ above 1e-11"
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/resume_other_ranks.py
+  $<TARGET_FILE:pyrobed> ${MPIEXEC_EXECUTABLE}
+  ${CMAKE_CURRENT_BINARY_DIR}/resume_other_ranks_detects_change
+  ${PROJECT_SOURCE_DIR}/cases/verify/small_bed.toml 1:2 perturb=1e-6)
+set_tests_properties(resume_other_ranks_detects_change PROPERTIES LABELS mpi TIMEOUT 300)
