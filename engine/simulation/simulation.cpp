@@ -858,10 +858,11 @@ void Simulation::check_gas_state(bool after_corrector) {
     const std::string at =
         " at step " + std::to_string(m_step) + " (t = " + fmt_g(m_time, 6) + " s)";
     const double dt = m_case.gas.params.dt;
-    const std::string problem =
-        after_corrector
-            ? fluid::check_gas_velocity(m_gas->layout(), m_gas->state(), dt, gas_cfl_error, at)
-            : fluid::check_gas_thermo(m_gas->layout(), m_gas->state(), dt, at);
+    // after the corrector also the temperature: the energy corrector writes T^{n+1}
+    // (fluid/gas_energy.hpp), the predictor's T* gave ρ^{n+1}
+    std::string problem = fluid::check_gas_thermo(m_gas->layout(), m_gas->state(), dt, at);
+    if (problem.empty() && after_corrector)
+        problem = fluid::check_gas_velocity(m_gas->layout(), m_gas->state(), dt, gas_cfl_error, at);
     agree_failure(m_comm, problem); // NumericalError on every rank when any rank has one
 }
 
