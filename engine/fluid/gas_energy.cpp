@@ -19,6 +19,7 @@ using grid::axis_index;
 using grid::CellBox;
 using grid::Field;
 using grid::Index3;
+using grid::same_storage;
 using grid::shifted;
 
 } // namespace
@@ -90,17 +91,6 @@ void GasEnergy::complete_ghosts(Field& T) const {
             });
         }
 }
-
-namespace {
-
-/// Whether two fields share one storage layout (allocated box and strides), so that one flat
-/// offset addresses the same entry in both.
-bool same_storage(const Field& a, const Field& b) {
-    return a.allocated().lo == b.allocated().lo && a.allocated().hi == b.allocated().hi &&
-           a.stride(1) == b.stride(1) && a.stride(2) == b.stride(2);
-}
-
-} // namespace
 
 template <class CellFn>
 void GasEnergy::sweep(const GasState& s, const Field& rho, const Field& eps, const Field& T,
@@ -210,10 +200,9 @@ void GasEnergy::sweep(const GasState& s, const Field& rho, const Field& eps, con
         }
 }
 
-void GasEnergy::predict(GasState& s, const Field* heat_source, const Field* mass_source, double dt,
+void GasEnergy::predict(GasState& s, const Field* heat_source, double dt,
                         const MixtureFields& mixture) {
     PYROBED_VERIFY(s.thermal(), "gas energy: the state has no temperature field");
-    (void)mass_source; // the released mass enters at the new temperature: no term in T*
     const double vol = m_layout.geometry().cell_volume();
     for (const Field* f : std::initializer_list<const Field*>{
              heat_source, mixture.reaction_heat, mixture.heat_capacity, &s.temperature,

@@ -105,13 +105,15 @@ public:
 
     /// Step 1: T* from s.temperature (T^n, owned and ghosts complete) with the fluxes of s.u
     /// and (ε_f ρ_f) of s.eps_f_prev, s.rho_f_prev; s.temperature = T* (ghosts complete) on
-    /// return, T^n and m^n c_p θ^n kept for correct(). heat_source Q_p (W/m³), mass_source
-    /// R_f (kg/m³/s): cell fields, owned entries read, null = 0. Collective (halo exchange).
-    void predict(GasState& s, const grid::Field* heat_source, const grid::Field* mass_source,
-                 double dt, const MixtureFields& mixture = {});
+    /// return, T^n and m^n c_p θ^n kept for correct(). heat_source Q_p (W/m³): cell field,
+    /// owned entries read, null = 0 (the released mass enters at the new temperature: no term
+    /// in T*). Collective (halo exchange).
+    void predict(GasState& s, const grid::Field* heat_source, double dt,
+                 const MixtureFields& mixture = {});
     /// Step 2: T^{n+1} from the kept T^n with the fluxes of s.u (new level) and (ε_f ρ_f)^{n+1}
-    /// of s.eps_f, s.rho_f into s.temperature (ghosts complete); the same heat_source and
-    /// mass_source as predict(). Returns the step's budget. Collective.
+    /// of s.eps_f, s.rho_f into s.temperature (ghosts complete); the same heat_source as
+    /// predict(), mass_source R_f (kg/m³/s, cells, null = 0). Returns the step's budget.
+    /// Collective.
     GasHeatBudget correct(GasState& s, const grid::Field* heat_source,
                           const grid::Field* mass_source, double dt,
                           const SpeciesEnthalpy& species = {});

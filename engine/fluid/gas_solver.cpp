@@ -17,11 +17,7 @@ namespace pyrobed::fluid {
 
 namespace {
 
-/// Do two fields store their entries alike (the same box and strides)?
-bool same_storage(const grid::Field& a, const grid::Field& b) {
-    return a.allocated().lo == b.allocated().lo && a.allocated().hi == b.allocated().hi &&
-           a.stride(1) == b.stride(1) && a.stride(2) == b.stride(2);
-}
+using grid::same_storage;
 
 /// The interior cell mirrored by ghost cell index g beyond the low (side < 0) or high wall of
 /// an axis with n cells (ghost -1 <-> cell 0, ghost n <-> cell n - 1, ...).
@@ -427,14 +423,14 @@ void GasSolver::predict(GasState& s, const CouplingInputs& in) {
             m_species->update_mixture(s);
             const MixtureFields mix{&m_species->heat_capacity(), &m_species->conductivity(),
                                     m_species->cracking_heat()};
-            m_energy->predict(s, in.heat_source, in.mass_source, m_params.dt, mix);
+            m_energy->predict(s, in.heat_source, m_params.dt, mix);
             const Field& T = s.temperature;
             const Field& M = m_species->molar_mass();
             Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
                 s.rho_f(i, j, k) = m_species->density(T(i, j, k), M(i, j, k));
             });
         } else {
-            m_energy->predict(s, in.heat_source, in.mass_source, m_params.dt);
+            m_energy->predict(s, in.heat_source, m_params.dt);
             const Field& T = s.temperature;
             Field::for_each(s.rho_f.owned(), [&](int i, int j, int k) {
                 s.rho_f(i, j, k) = m_energy->density(T(i, j, k));

@@ -206,15 +206,11 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
     for (const Field* f :
          std::initializer_list<const Field*>{&rho, &T, &s.eps_f_prev, &s.rho_f_prev, Y[0], Y[1],
                                              &m_diffusivity, &m_next[0], &m_next[1]})
-        PYROBED_VERIFY(f->allocated().lo == eps.allocated().lo &&
-                           f->allocated().hi == eps.allocated().hi &&
-                           f->stride(1) == eps.stride(1) && f->stride(2) == eps.stride(2),
+        PYROBED_VERIFY(grid::same_storage(*f, eps),
                        "gas species: cell fields on different storage");
     if (source)
         for (const Field& f : *source)
-            PYROBED_VERIFY(f.allocated().lo == eps.allocated().lo &&
-                               f.allocated().hi == eps.allocated().hi &&
-                               f.stride(1) == eps.stride(1) && f.stride(2) == eps.stride(2),
+            PYROBED_VERIFY(grid::same_storage(f, eps),
                            "gas species: source fields on different storage");
     const double *E = eps.data(), *R = rho.data(), *TT = T.data(), *DD = m_diffusivity.data();
     const double *Ep = s.eps_f_prev.data(), *Rp = s.rho_f_prev.data();
@@ -228,8 +224,7 @@ SpeciesBudget SpeciesTransport::transport(GasState& s, const std::vector<Field>*
         fs[axis_index(d)] = static_cast<std::ptrdiff_t>(s.u[axis_index(d)].stride(d));
         for (const Field* f : {&m_enthalpy.face_heat_capacity[axis_index(d)],
                                &m_enthalpy.diffusion_heat_flow[axis_index(d)]})
-            PYROBED_VERIFY(f->allocated().lo == s.u[axis_index(d)].allocated().lo &&
-                               f->allocated().hi == s.u[axis_index(d)].allocated().hi,
+            PYROBED_VERIFY(grid::same_storage(*f, s.u[axis_index(d)]),
                            "gas species: face fields on different storage");
     }
     // the energy corrector's enthalpy flows: c_p of the convected composition and the species

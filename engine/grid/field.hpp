@@ -80,4 +80,11 @@ private:
     std::vector<double> m_data;
 };
 
+/// Do two fields store their entries alike (the same allocated box and strides), so that one
+/// flat offset addresses the same entry in both?
+inline bool same_storage(const Field& a, const Field& b) {
+    return a.allocated().lo == b.allocated().lo && a.allocated().hi == b.allocated().hi &&
+           a.stride(1) == b.stride(1) && a.stride(2) == b.stride(2);
+}
+
 } // namespace pyrobed::grid
